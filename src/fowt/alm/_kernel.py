@@ -1,0 +1,814 @@
+"""Compiled (numba) kernels of the actuator line and the engineering inflow: one call per stage and step.
+
+Measured first (``benchmarks/coupled_engineering.py``, OC3 case 1, dt = 0.01 s): the vectorised numpy path spent
+about 1.1 ms per step on the point kinematics, 1.1 ms on the forces and integrals and 0.5 ms on the inflow
+sampling, on arrays of only 3 blades x 50 points: dozens of small numpy calls, each a few microseconds of
+call overhead. The same arithmetic in a few compiled loops takes a few microseconds per stage, so the coupled
+slots (:class:`fowt.coupling.components.ActuatorRotor`, :class:`fowt.coupling.engineering.EngineeringFlow`)
+call these kernels on preallocated workspaces; the numpy formulation in :mod:`fowt.alm.line`,
+:mod:`fowt.alm.bem` and :mod:`fowt.coupling.engineering` stays the reference and the fallback (numba missing),
+and ``tests/alm/test_alm_kernels.py`` checks that both agree to round-off.
+
+The kernels are pure functions of plain float arrays (no Python objects), written in the formulas and order
+of the numpy path so that they agree to round-off:
+
+* :func:`rotor_kinematics`: positions and velocities of all actuator points from the platform pose and
+  velocity, azimuth, rotor speed, pitch, nacelle yaw and the blade deflections (see :mod:`fowt.alm.line`).
+* :func:`rotor_forces`: velocity triangle, polar look-up, tip/hub factors, blade-element and drag forces,
+  pitch-axis moments with the Theodorsen pitch-rate term and the integrated rotor loads.
+* :func:`bem_induction`: the steady BEM induction (Ning 2014 residual, bracketed Illinois solve) of
+  :mod:`fowt.alm.bem` for the engineering inflow.
+* :func:`engineering_sample`: power-law shear, tower shadow (potential flow) and BEM induction at points.
+
+The polar look-up uses the union angle grid of :class:`fowt.alm.airfoils.AirfoilTable` plus a uniform bucket
+index over it (built once), so locating an angle costs O(1) and interpolates exactly as ``searchsorted`` does.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+try:
+    import numba
+except ImportError:  # pragma: no cover - numba missing: the numpy path is used
+    numba = None
+
+_TINY = 1e-12
+_TWO_PI = 2.0 * math.pi
+
+# ------------------------------------------------------------------------------------------- layout constants
+# kinematics workspace ``rv`` rows (each a 3-vector); roots, frames (x_c, y_c, z_c per blade) and gravity follow
+RV_APEX, RV_SHAFT, RV_TOWER_TOP, RV_TOWER_AXIS, RV_REF, RV_RN = 0, 1, 2, 3, 4, 5   # RV_RN: 3 rows (R_n)
+RV_MONITOR, RV_HUB_VEL, RV_TOWER_BASE = 8, 9, 10
+RV_ROOTS = 11                                     # then B rows of roots, 3 B rows of frames, B rows of gravity
+# constants ``kc`` of the kinematics
+KC_TOWER_TOP, KC_TILT, KC_PRECONE, KC_HUB_RADIUS, KC_HUB_X, KC_HUB_Y, KC_HUB_Z, KC_VOFFSET, KC_TOWER_BASE = range(9)
+KC_MON_X, KC_MON_Y, KC_MON_Z, KC_DEFLECTED_ALWAYS = 9, 10, 11, 12
+KC_SIZE = 13
+# per-section constants ``sc`` (columns): rows of the (n_sec_const, n) table
+SC_DIST, SC_SPAN, SC_PREBEND, SC_SWEEP, SC_GA, SC_GB, SC_GC, SC_CHORD, SC_TWIST, SC_DR, SC_RADIUS = range(11)
+SC_SIZE = 11
+# section outputs ``so`` rows (n_blade_points,)
+SO_PHI, SO_ALPHA, SO_W2, SO_CL, SO_CD, SO_CM, SO_FN, SO_FT, SO_FACTOR, SO_UA, SO_UT, SO_MOMENT = range(12)
+SO_FLAP, SO_EDGE, SO_TORSION = 12, 13, 14        # point loads of the beams: fn dr, -ft dr, moment dr
+SO_SIZE = 15
+# integrals ``io`` (scalars, then 3-vectors, then per-blade values)
+IO_THRUST, IO_THRUST_X, IO_TORQUE, IO_POWER, IO_YAW, IO_TSR, IO_LSS_NORM = range(7)
+IO_LSS, IO_ROTOR_FORCE, IO_TOTAL_FORCE, IO_LOAD_F, IO_LOAD_M = 7, 10, 13, 16, 19
+IO_OOP = 22                                       # then B out-of-plane, B in-plane root moments
+# force options ``fo``
+FO_RHO, FO_TIP_MODE, FO_HUB_LOSS, FO_RATE_EFFECT, FO_TIP_RADIUS, FO_HUB_RADIUS, FO_WIND = range(7)
+FO_SIZE = 7
+
+
+def io_size(n_blades: int) -> int:
+    return IO_OOP + 2 * n_blades
+
+
+def rv_size(n_blades: int) -> int:
+    return RV_ROOTS + 5 * n_blades
+
+
+# ------------------------------------------------------------------------------------------------ helpers
+def _locate(alpha, grid, bucket, b0, bscale):
+    """Interval i of the union grid holding the wrapped angle a and the weight w (airfoils.AirfoilTable)."""
+    a = alpha + math.pi
+    a = a % _TWO_PI - math.pi                        # np.mod semantics (the sign of the divisor)
+    n = grid.shape[0]
+    k = int((a - b0) * bscale)
+    if k < 0:
+        k = 0
+    if k > bucket.shape[0] - 1:
+        k = bucket.shape[0] - 1
+    i = bucket[k]
+    # searchsorted(side="right") - 1, clipped to [0, n - 2]
+    while i < n - 1 and grid[i + 1] <= a:
+        i += 1
+    while i > 0 and grid[i] > a:
+        i -= 1
+    if i > n - 2:
+        i = n - 2
+    return i, (a - grid[i]) / (grid[i + 1] - grid[i])
+
+
+def _prandtl(f):
+    if f < 0.0:
+        f = 0.0
+    e = math.exp(-f)
+    if e > 1.0:
+        e = 1.0
+    return 2.0 / math.pi * math.acos(e)
+
+
+def _interp(x, xp, fp):
+    """np.interp(x, xp, fp) for one x (xp increasing; constant extrapolation)."""
+    n = xp.shape[0]
+    if x <= xp[0]:
+        return fp[0]
+    if x >= xp[n - 1]:
+        return fp[n - 1]
+    lo, hi = 0, n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) >> 1
+        if xp[mid] <= x:
+            lo = mid
+        else:
+            hi = mid
+    slope = (fp[lo + 1] - fp[lo]) / (xp[lo + 1] - xp[lo])
+    return slope * (x - xp[lo]) + fp[lo]
+
+
+# --------------------------------------------------------------------------------------------- kinematics
+def rotor_kinematics(kc, sc, drag_s, n_nacelle, pose, vel, azimuth, omega, yaw_n, yaw_rate, pitch, pitch_rate,
+                     flap, edge, torsion, flap_rate, edge_rate, torsion_rate, pts, bv, bs, rv):
+    """Point kinematics of :meth:`fowt.alm.line.ActuatorLine.kinematics` into the workspaces.
+
+    pts (4, N, 3): positions, velocities, velocity positions, body axis; bv (3, Nb, 3): e_n, e_t, e_b;
+    bs (4, Nb): pitch, torsion, feather rate, (unused); rv: rotor vectors (RV_* rows). The deflections
+    (B, n) count only when one of flap, edge, torsion is non-zero (else the rigid blade of the numpy path).
+    Returns 0, or 1 when an input is not finite."""
+    B = pitch.shape[0]
+    n = sc.shape[1]
+    nb = B * n
+    N = pts.shape[1]
+    for k in range(6):
+        if not (math.isfinite(pose[k]) and math.isfinite(vel[k])):
+            return 1
+    if not (math.isfinite(azimuth) and math.isfinite(omega) and math.isfinite(yaw_n) and math.isfinite(yaw_rate)):
+        return 1
+    elastic = False
+    for b in range(B):
+        if not (math.isfinite(pitch[b]) and math.isfinite(pitch_rate[b])):
+            return 1
+        for i in range(n):
+            if flap[b, i] != 0.0 or edge[b, i] != 0.0 or torsion[b, i] != 0.0:
+                elastic = True
+    if elastic:
+        for b in range(B):
+            for i in range(n):
+                if not (math.isfinite(flap[b, i]) and math.isfinite(edge[b, i]) and math.isfinite(torsion[b, i])
+                        and math.isfinite(flap_rate[b, i]) and math.isfinite(edge_rate[b, i])
+                        and math.isfinite(torsion_rate[b, i])):
+                    return 1
+    deflected = elastic or kc[KC_DEFLECTED_ALWAYS] != 0.0
+
+    # platform and nacelle frames: R_p = Rz Ry Rx (fowt.geometry.rotation_matrix), R_n = R_p Rz(yaw_n)
+    cr, sr = math.cos(pose[3]), math.sin(pose[3])
+    cp, sp = math.cos(pose[4]), math.sin(pose[4])
+    cy, sy = math.cos(pose[5]), math.sin(pose[5])
+    Rp = np.empty((3, 3))
+    Rp[0, 0] = cy * cp
+    Rp[0, 1] = cy * sp * sr - sy * cr
+    Rp[0, 2] = cy * sp * cr + sy * sr
+    Rp[1, 0] = sy * cp
+    Rp[1, 1] = sy * sp * sr + cy * cr
+    Rp[1, 2] = sy * sp * cr - cy * sr
+    Rp[2, 0] = -sp
+    Rp[2, 1] = cp * sr
+    Rp[2, 2] = cp * cr
+    cn, sn = math.cos(yaw_n), math.sin(yaw_n)
+    Rn = np.empty((3, 3))
+    for i in range(3):
+        Rn[i, 0] = Rp[i, 0] * cn + Rp[i, 1] * sn
+        Rn[i, 1] = Rp[i, 0] * (-sn) + Rp[i, 1] * cn
+        Rn[i, 2] = Rp[i, 2]
+    ref = rv[RV_REF]
+    top = rv[RV_TOWER_TOP]
+    tax = rv[RV_TOWER_AXIS]
+    es = rv[RV_SHAFT]
+    apex = rv[RV_APEX]
+    ct, st = math.cos(kc[KC_TILT]), math.sin(kc[KC_TILT])
+    eup = np.empty(3)
+    ey = np.empty(3)
+    for i in range(3):
+        ref[i] = pose[i]
+        top[i] = ref[i] + Rp[i, 2] * kc[KC_TOWER_TOP]
+        tax[i] = Rp[i, 2]
+        es[i] = Rn[i, 0] * ct + Rn[i, 2] * st
+        eup[i] = Rn[i, 0] * (-st) + Rn[i, 2] * ct
+        ey[i] = Rn[i, 1]
+        rv[RV_RN + i, 0] = Rn[i, 0]
+        rv[RV_RN + i, 1] = Rn[i, 1]
+        rv[RV_RN + i, 2] = Rn[i, 2]
+    for i in range(3):
+        apex[i] = top[i] + (Rn[i, 0] * kc[KC_HUB_X] + Rn[i, 1] * kc[KC_HUB_Y] + Rn[i, 2] * kc[KC_HUB_Z])
+        rv[RV_MONITOR, i] = apex[i] - kc[KC_MON_X + i]
+        rv[RV_TOWER_BASE, i] = ref[i] + tax[i] * kc[KC_TOWER_BASE]
+    cpc, spc = math.cos(kc[KC_PRECONE]), math.sin(kc[KC_PRECONE])
+    positions = pts[0]
+    velocities = pts[1]
+    vpos = pts[2]
+    axis = pts[3]
+    en_all = bv[0]
+    et_all = bv[1]
+    eb_all = bv[2]
+    voff = kc[KC_VOFFSET]
+    hv0 = 0.0
+    hv1 = 0.0
+    hv2 = 0.0
+    ox = np.empty(n)
+    oy = np.empty(n)
+    dox = np.empty(n)
+    doy = np.empty(n)
+    for b in range(B):
+        psi = azimuth + _TWO_PI * b / B
+        c_, s_ = math.cos(psi), math.sin(psi)
+        er0 = c_ * eup[0] - s_ * ey[0]
+        er1 = c_ * eup[1] - s_ * ey[1]
+        er2 = c_ * eup[2] - s_ * ey[2]
+        zc0, zc1, zc2 = cpc * er0 + spc * es[0], cpc * er1 + spc * es[1], cpc * er2 + spc * es[2]
+        xc0, xc1, xc2 = -spc * er0 + cpc * es[0], -spc * er1 + cpc * es[1], -spc * er2 + cpc * es[2]
+        yc0 = zc1 * xc2 - zc2 * xc1
+        yc1 = zc2 * xc0 - zc0 * xc2
+        yc2 = zc0 * xc1 - zc1 * xc0
+        rr = RV_ROOTS + b
+        rv[rr, 0] = apex[0] + kc[KC_HUB_RADIUS] * zc0
+        rv[rr, 1] = apex[1] + kc[KC_HUB_RADIUS] * zc1
+        rv[rr, 2] = apex[2] + kc[KC_HUB_RADIUS] * zc2
+        fr = RV_ROOTS + B + 3 * b
+        rv[fr, 0], rv[fr, 1], rv[fr, 2] = xc0, xc1, xc2
+        rv[fr + 1, 0], rv[fr + 1, 1], rv[fr + 1, 2] = yc0, yc1, yc2
+        rv[fr + 2, 0], rv[fr + 2, 1], rv[fr + 2, 2] = zc0, zc1, zc2
+        gr = RV_ROOTS + 4 * B + b
+        rv[gr, 0] = xc2 * -9.80665
+        rv[gr, 1] = yc2 * -9.80665
+        rv[gr, 2] = zc2 * -9.80665
+        th = pitch[b]
+        cth, sth = math.cos(th), math.sin(th)
+        prate = pitch_rate[b]
+        for i in range(n):
+            pb = sc[SC_PREBEND, i]
+            sw = sc[SC_SWEEP, i]
+            fl = flap[b, i] if elastic else 0.0
+            ed = edge[b, i] if elastic else 0.0
+            ox[i] = (pb * cth + sw * sth) + fl
+            oy[i] = (sw * cth - pb * sth) + ed
+            dox[i] = prate * (sw * cth - pb * sth)
+            doy[i] = -prate * (sw * sth + pb * cth)
+        for i in range(n):
+            j = b * n + i
+            d = sc[SC_DIST, i]
+            p0 = apex[0] + d * zc0 + ox[i] * xc0 + oy[i] * yc0
+            p1 = apex[1] + d * zc1 + ox[i] * xc1 + oy[i] * yc1
+            p2 = apex[2] + d * zc2 + ox[i] * xc2 + oy[i] * yc2
+            positions[j, 0], positions[j, 1], positions[j, 2] = p0, p1, p2
+            if deflected:
+                # np.gradient(ox, span): second order inside, first order at the ends
+                if i == 0:
+                    gx = (ox[1] - ox[0]) / (sc[SC_SPAN, 1] - sc[SC_SPAN, 0])
+                    gy = (oy[1] - oy[0]) / (sc[SC_SPAN, 1] - sc[SC_SPAN, 0])
+                elif i == n - 1:
+                    gx = (ox[n - 1] - ox[n - 2]) / (sc[SC_SPAN, n - 1] - sc[SC_SPAN, n - 2])
+                    gy = (oy[n - 1] - oy[n - 2]) / (sc[SC_SPAN, n - 1] - sc[SC_SPAN, n - 2])
+                else:
+                    gx = sc[SC_GA, i] * ox[i - 1] + sc[SC_GB, i] * ox[i] + sc[SC_GC, i] * ox[i + 1]
+                    gy = sc[SC_GA, i] * oy[i - 1] + sc[SC_GB, i] * oy[i] + sc[SC_GC, i] * oy[i + 1]
+                b0 = zc0 + gx * xc0 + gy * yc0
+                b1 = zc1 + gx * xc1 + gy * yc1
+                b2 = zc2 + gx * xc2 + gy * yc2
+                nrm = math.sqrt(b0 * b0 + b1 * b1 + b2 * b2)
+                b0, b1, b2 = b0 / nrm, b1 / nrm, b2 / nrm
+                dot = xc0 * b0 + xc1 * b1 + xc2 * b2
+                n0, n1, n2 = xc0 - dot * b0, xc1 - dot * b1, xc2 - dot * b2
+                nrm = math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
+                n0, n1, n2 = n0 / nrm, n1 / nrm, n2 / nrm
+            else:
+                b0, b1, b2 = zc0, zc1, zc2
+                n0, n1, n2 = xc0, xc1, xc2
+            eb_all[j, 0], eb_all[j, 1], eb_all[j, 2] = b0, b1, b2
+            en_all[j, 0], en_all[j, 1], en_all[j, 2] = n0, n1, n2
+            et_all[j, 0] = -(b1 * n2 - b2 * n1)
+            et_all[j, 1] = -(b2 * n0 - b0 * n2)
+            et_all[j, 2] = -(b0 * n1 - b1 * n0)
+            axis[j, 0], axis[j, 1], axis[j, 2] = b0, b1, b2
+            # rotation + deflection rates + platform rigid motion
+            w0, w1, w2 = omega * es[0], omega * es[1], omega * es[2]
+            r0, r1, r2 = p0 - apex[0], p1 - apex[1], p2 - apex[2]
+            fr_ = (flap_rate[b, i] if elastic else 0.0) + dox[i]
+            er_ = (edge_rate[b, i] if elastic else 0.0) + doy[i]
+            vb0 = (w1 * r2 - w2 * r1) + fr_ * xc0 + er_ * yc0
+            vb1 = (w2 * r0 - w0 * r2) + fr_ * xc1 + er_ * yc1
+            vb2 = (w0 * r1 - w1 * r0) + fr_ * xc2 + er_ * yc2
+            q0, q1, q2 = p0 - ref[0], p1 - ref[1], p2 - ref[2]
+            v0 = vel[0] + (vel[4] * q2 - vel[5] * q1) + vb0
+            v1 = vel[1] + (vel[5] * q0 - vel[3] * q2) + vb1
+            v2 = vel[2] + (vel[3] * q1 - vel[4] * q0) + vb2
+            if yaw_rate != 0.0:
+                y0, y1, y2 = yaw_rate * tax[0], yaw_rate * tax[1], yaw_rate * tax[2]
+                t0, t1, t2 = p0 - top[0], p1 - top[1], p2 - top[2]
+                v0 += y1 * t2 - y2 * t1
+                v1 += y2 * t0 - y0 * t2
+                v2 += y0 * t1 - y1 * t0
+            velocities[j, 0], velocities[j, 1], velocities[j, 2] = v0, v1, v2
+            vpos[j, 0] = p0 - voff * n0
+            vpos[j, 1] = p1 - voff * n1
+            vpos[j, 2] = p2 - voff * n2
+            # apex velocity of the coupling slot: the blade velocity less the rotation about the apex
+            hv0 += v0 - omega * (es[1] * r2 - es[2] * r1)
+            hv1 += v1 - omega * (es[2] * r0 - es[0] * r2)
+            hv2 += v2 - omega * (es[0] * r1 - es[1] * r0)
+            bs[0, j] = th
+            bs[1, j] = torsion[b, i] if elastic else 0.0
+            bs[2, j] = prate + (torsion_rate[b, i] if elastic else 0.0)
+    rv[RV_HUB_VEL, 0] = hv0 / nb
+    rv[RV_HUB_VEL, 1] = hv1 / nb
+    rv[RV_HUB_VEL, 2] = hv2 / nb
+    # mean elastic torsion per section (the BEM twist offset of the engineering inflow)
+    for i in range(n):
+        s = 0.0
+        for b in range(B):
+            s += bs[1, b * n + i]
+        bs[3, i] = s / B
+    # nacelle (along the shaft from the apex) and tower (along the tower axis from the reference point)
+    for k in range(N - nb):
+        j = nb + k
+        s = drag_s[k]
+        if k < n_nacelle:
+            p0, p1, p2 = apex[0] + s * es[0], apex[1] + s * es[1], apex[2] + s * es[2]
+            a0, a1, a2 = es[0], es[1], es[2]
+        else:
+            p0, p1, p2 = ref[0] + s * tax[0], ref[1] + s * tax[1], ref[2] + s * tax[2]
+            a0, a1, a2 = tax[0], tax[1], tax[2]
+        positions[j, 0], positions[j, 1], positions[j, 2] = p0, p1, p2
+        vpos[j, 0], vpos[j, 1], vpos[j, 2] = p0, p1, p2
+        axis[j, 0], axis[j, 1], axis[j, 2] = a0, a1, a2
+        q0, q1, q2 = p0 - ref[0], p1 - ref[1], p2 - ref[2]
+        v0 = vel[0] + (vel[4] * q2 - vel[5] * q1)
+        v1 = vel[1] + (vel[5] * q0 - vel[3] * q2)
+        v2 = vel[2] + (vel[3] * q1 - vel[4] * q0)
+        if yaw_rate != 0.0 and k < n_nacelle:
+            y0, y1, y2 = yaw_rate * tax[0], yaw_rate * tax[1], yaw_rate * tax[2]
+            t0, t1, t2 = p0 - top[0], p1 - top[1], p2 - top[2]
+            v0 += y1 * t2 - y2 * t1
+            v1 += y2 * t0 - y0 * t2
+            v2 += y0 * t1 - y1 * t0
+        velocities[j, 0], velocities[j, 1], velocities[j, 2] = v0, v1, v2
+    return 0
+
+
+# ------------------------------------------------------------------------------------------------- forces
+def rotor_forces(sc, airfoil, drag, fo, grid, bucket, bconst, polars, n_nacelle, omega, pts, bv, bs, rv, u,
+                 force, so, io):
+    """Forces of :meth:`fowt.alm.line.ActuatorLine.forces` with the pitch-axis moments and integrals.
+
+    drag (3, N - Nb): cd, axial area, cross area of the drag points; polars (3, n_airfoils, n_alpha): cl, cd,
+    cm on ``grid``; bucket/bconst: the O(1) locator; fo: options (FO_*; FO_WIND <= 0: the TSR from the mean
+    axial velocity). Writes force (N, 3), so (SO_SIZE, Nb) and io (IO_*). Returns -1, or the index of the
+    first point with a non-finite flow velocity."""
+    N = pts.shape[1]
+    n = sc.shape[1]
+    nb = bs.shape[1]
+    B = nb // n
+    for j in range(N):
+        if not (math.isfinite(u[j, 0]) and math.isfinite(u[j, 1]) and math.isfinite(u[j, 2])):
+            return j
+    positions = pts[0]
+    velocities = pts[1]
+    axis = pts[3]
+    en = bv[0]
+    et = bv[1]
+    rho = fo[FO_RHO]
+    tip_mode = int(fo[FO_TIP_MODE])
+    hub = fo[FO_HUB_LOSS] != 0.0
+    rate_effect = fo[FO_RATE_EFFECT] != 0.0
+    R = fo[FO_TIP_RADIUS]
+    Rh = fo[FO_HUB_RADIUS]
+    b0_, bscale = bconst[0], bconst[1]
+    # axial / tangential relative velocity and the TSR
+    s_ua = 0.0
+    for j in range(nb):
+        r0 = u[j, 0] - velocities[j, 0]
+        r1 = u[j, 1] - velocities[j, 1]
+        r2 = u[j, 2] - velocities[j, 2]
+        ua = r0 * en[j, 0] + r1 * en[j, 1] + r2 * en[j, 2]
+        ut = -(r0 * et[j, 0] + r1 * et[j, 1] + r2 * et[j, 2])
+        so[SO_UA, j] = ua
+        so[SO_UT, j] = ut
+        s_ua += ua
+    if fo[FO_WIND] > 0.0:
+        u_ref = fo[FO_WIND]
+    else:
+        u_ref = s_ua / nb
+        if u_ref < 1e-6:
+            u_ref = 1e-6
+    tsr = abs(omega) * R / u_ref
+    g_shen = math.exp(-0.125 * (B * tsr - 21.0)) + 0.1
+    for j in range(nb):
+        i = j % n
+        ua = so[SO_UA, j]
+        ut = so[SO_UT, j]
+        chord = sc[SC_CHORD, i]
+        twist = sc[SC_TWIST, i]
+        th = bs[0, j]
+        tors = bs[1, j]
+        frate = bs[2, j]
+        cth, sth = math.cos(th), math.sin(th)
+        pb = sc[SC_PREBEND, i]
+        sw = sc[SC_SWEEP, i]
+        ox = pb * cth + sw * sth
+        oy = sw * cth - pb * sth
+        w2 = ua * ua + ut * ut
+        arm = 0.0
+        tors_eff = tors
+        if rate_effect:
+            fb = twist + th + tors
+            lead = -(ox * math.sin(fb) + oy * math.cos(fb))
+            arm = 0.5 * chord - lead
+            w = math.sqrt(ua * ua + ut * ut)
+            tors_eff = tors + frate * arm / max(w, 1e-6)
+        phi = math.atan2(ua, ut)
+        alpha = phi - (th + twist + tors_eff)
+        k, wgt = _locate(alpha, grid, bucket, b0_, bscale)
+        af = airfoil[i]
+        cl = (1.0 - wgt) * polars[0, af, k] + wgt * polars[0, af, k + 1]
+        cd = (1.0 - wgt) * polars[1, af, k] + wgt * polars[1, af, k + 1]
+        cm = (1.0 - wgt) * polars[2, af, k] + wgt * polars[2, af, k + 1]
+        f = 1.0
+        d = sc[SC_DIST, i]
+        if tip_mode != 0:
+            sphi = max(abs(math.sin(phi)), _TINY)
+            if tip_mode == 2:
+                f = f * _prandtl(g_shen * B * (R - d) / (2.0 * max(d, _TINY) * sphi))
+            else:
+                f = f * _prandtl(B * (R - d) / (2.0 * max(d, _TINY) * sphi))
+        if hub and Rh > 0.0:
+            f = f * _prandtl(B * (d - Rh) / (2.0 * Rh * max(abs(math.sin(phi)), _TINY)))
+        c, s = math.cos(phi), math.sin(phi)
+        clf, cdf = cl * f, cd * f
+        cn = clf * c + cdf * s
+        ctn = clf * s - cdf * c
+        q = 0.5 * rho * w2 * chord
+        fn = q * cn
+        ft = q * ctn
+        m = -0.5 * rho * w2 * chord ** 2 * cm + ox * ft + oy * fn
+        if rate_effect:
+            m = m + (-0.25 * math.pi * rho * chord ** 2 * math.sqrt(w2) * arm * frate)
+        so[SO_PHI, j] = phi
+        so[SO_ALPHA, j] = alpha
+        so[SO_W2, j] = w2
+        so[SO_CL, j] = cl
+        so[SO_CD, j] = cd
+        so[SO_CM, j] = cm
+        so[SO_FN, j] = fn
+        so[SO_FT, j] = ft
+        so[SO_FACTOR, j] = f
+        so[SO_MOMENT, j] = m
+        dr = sc[SC_DR, i]
+        so[SO_FLAP, j] = fn * dr
+        so[SO_EDGE, j] = -ft * dr
+        so[SO_TORSION, j] = m * dr
+        for a in range(3):
+            force[j, a] = (fn * dr) * en[j, a] + (ft * dr) * et[j, a]
+    # drag points: f = 1/2 rho cd (A_axial |u_a| u_a e_axis + A_cross |u_perp| u_perp)
+    for k in range(N - nb):
+        j = nb + k
+        r0 = u[j, 0] - velocities[j, 0]
+        r1 = u[j, 1] - velocities[j, 1]
+        r2 = u[j, 2] - velocities[j, 2]
+        a0, a1, a2 = axis[j, 0], axis[j, 1], axis[j, 2]
+        uax = r0 * a0 + r1 * a1 + r2 * a2
+        p0, p1, p2 = r0 - uax * a0, r1 - uax * a1, r2 - uax * a2
+        q = 0.5 * rho * drag[0, k]
+        ca = q * drag[1, k] * abs(uax) * uax
+        cc = q * drag[2, k] * math.sqrt(p0 * p0 + p1 * p1 + p2 * p2)
+        force[j, 0] = ca * a0 + cc * p0
+        force[j, 1] = ca * a1 + cc * p1
+        force[j, 2] = ca * a2 + cc * p2
+    # integrals (fowt.alm.line.ActuatorLine.integrals and load_about(kin, loads, kin.ref, "all"))
+    apex = rv[RV_APEX]
+    es = rv[RV_SHAFT]
+    top = rv[RV_TOWER_TOP]
+    tax = rv[RV_TOWER_AXIS]
+    ref = rv[RV_REF]
+    for a in range(IO_LSS, IO_OOP + 2 * B):
+        io[a] = 0.0
+    my0 = 0.0
+    my1 = 0.0
+    my2 = 0.0
+    for b in range(B):
+        mr0 = 0.0
+        mr1 = 0.0
+        mr2 = 0.0
+        root = rv[RV_ROOTS + b]
+        for i in range(n):
+            j = b * n + i
+            f0, f1, f2 = force[j, 0], force[j, 1], force[j, 2]
+            x0, x1, x2 = positions[j, 0] - apex[0], positions[j, 1] - apex[1], positions[j, 2] - apex[2]
+            io[IO_LSS] += x1 * f2 - x2 * f1
+            io[IO_LSS + 1] += x2 * f0 - x0 * f2
+            io[IO_LSS + 2] += x0 * f1 - x1 * f0
+            io[IO_ROTOR_FORCE] += f0
+            io[IO_ROTOR_FORCE + 1] += f1
+            io[IO_ROTOR_FORCE + 2] += f2
+            x0, x1, x2 = positions[j, 0] - root[0], positions[j, 1] - root[1], positions[j, 2] - root[2]
+            mr0 += x1 * f2 - x2 * f1
+            mr1 += x2 * f0 - x0 * f2
+            mr2 += x0 * f1 - x1 * f0
+        xc = rv[RV_ROOTS + B + 3 * b]
+        yc = rv[RV_ROOTS + B + 3 * b + 1]
+        io[IO_OOP + b] = mr0 * yc[0] + mr1 * yc[1] + mr2 * yc[2]
+        io[IO_OOP + B + b] = mr0 * xc[0] + mr1 * xc[1] + mr2 * xc[2]
+    for j in range(N):
+        f0, f1, f2 = force[j, 0], force[j, 1], force[j, 2]
+        io[IO_TOTAL_FORCE] += f0
+        io[IO_TOTAL_FORCE + 1] += f1
+        io[IO_TOTAL_FORCE + 2] += f2
+        x0, x1, x2 = positions[j, 0] - ref[0], positions[j, 1] - ref[1], positions[j, 2] - ref[2]
+        io[IO_LOAD_M] += x1 * f2 - x2 * f1
+        io[IO_LOAD_M + 1] += x2 * f0 - x0 * f2
+        io[IO_LOAD_M + 2] += x0 * f1 - x1 * f0
+        if j < nb + n_nacelle:
+            x0, x1, x2 = positions[j, 0] - top[0], positions[j, 1] - top[1], positions[j, 2] - top[2]
+            my0 += x1 * f2 - x2 * f1
+            my1 += x2 * f0 - x0 * f2
+            my2 += x0 * f1 - x1 * f0
+    for a in range(3):
+        io[IO_LOAD_F + a] = io[IO_TOTAL_FORCE + a]
+    lss0, lss1, lss2 = io[IO_LSS], io[IO_LSS + 1], io[IO_LSS + 2]
+    torque = lss0 * es[0] + lss1 * es[1] + lss2 * es[2]
+    io[IO_TORQUE] = torque
+    io[IO_THRUST] = io[IO_ROTOR_FORCE] * es[0] + io[IO_ROTOR_FORCE + 1] * es[1] + io[IO_ROTOR_FORCE + 2] * es[2]
+    io[IO_THRUST_X] = io[IO_ROTOR_FORCE]
+    io[IO_POWER] = torque * omega
+    io[IO_YAW] = my0 * tax[0] + my1 * tax[1] + my2 * tax[2]
+    io[IO_TSR] = tsr
+    l0, l1, l2 = lss0 - torque * es[0], lss1 - torque * es[1], lss2 - torque * es[2]
+    io[IO_LSS_NORM] = math.sqrt(l0 * l0 + l1 * l1 + l2 * l2)
+    return -1
+
+
+# -------------------------------------------------------------------------------------------- BEM induction
+def _bem_eval(phi, d, chord, twist, af, vx, vy, B, R, Rh, tip_mode, hub, tsr, grid, bucket, b0_, bscale, polars,
+              out):
+    """Residual of Ning's phi equation with a, a', F (fowt.alm.bem._Rotor.evaluate for one section)."""
+    s, c = math.sin(phi), math.cos(phi)
+    F = 1.0
+    F1 = 1.0
+    sphi = max(abs(s), _TINY)
+    if tip_mode != 0:
+        F = F * _prandtl(B * (R - d) / (2.0 * max(d, _TINY) * sphi))
+        if tip_mode == 2:
+            g = math.exp(-0.125 * (B * tsr - 21.0)) + 0.1
+            F1 = _prandtl(g * B * (R - d) / (2.0 * max(d, _TINY) * sphi))
+    if hub and Rh > 0.0:
+        F = F * _prandtl(B * (d - Rh) / (2.0 * Rh * sphi))
+    F = max(F, 1e-12)
+    alpha = phi - (0.0 + twist)
+    k_, w = _locate(alpha, grid, bucket, b0_, bscale)
+    cl = (1.0 - w) * polars[0, af, k_] + w * polars[0, af, k_ + 1]
+    cd = (1.0 - w) * polars[1, af, k_] + w * polars[1, af, k_ + 1]
+    cn = cl * c + cd * s
+    ct = cl * s - cd * c
+    sigma = B * chord / (2.0 * math.pi * d)
+    lam = vy / vx
+    k = sigma * cn * F1 / (4.0 * F * s * s)
+    kp = sigma * ct * F1 / (4.0 * F * s * c)
+    if k <= 2.0 / 3.0:
+        a = k / (1.0 + k)
+    else:
+        g1 = 2.0 * F * k - (10.0 / 9.0 - F)
+        g2 = max(2.0 * F * k - F * (4.0 / 3.0 - F), 0.0)
+        g3 = 2.0 * F * k - (25.0 / 9.0 - 2.0 * F)
+        if abs(g3) < 1e-6:
+            a = 1.0 - 1.0 / (2.0 * math.sqrt(max(g2, 1e-300)))
+        else:
+            a = (g1 - math.sqrt(g2)) / g3
+    if not phi > 0:
+        a = k / (k - 1.0) if k > 1.0 else 0.0
+    ap = kp / (1.0 - kp)
+    if phi > 0:
+        res = s / (1.0 - a) - c / lam * (1.0 - kp)
+    else:
+        res = s * (1.0 - k) - c / lam * (1.0 - kp)
+    out[0] = a
+    out[1] = ap
+    out[2] = F
+    return res
+
+
+def _sign(x):
+    if x > 0.0:
+        return 1.0
+    if x < 0.0:
+        return -1.0
+    if x == 0.0:
+        return 0.0
+    return x  # nan
+
+
+def bem_induction(sc, twist_total, airfoil, vx, vy, B, R, Rh, tip_mode, hub, tsr, grid, bucket, bconst, polars,
+                  scan, best_scan, tol, max_iter, out):
+    """Steady BEM induction of :func:`fowt.alm.bem._solve_phi` section by section (same scan, brackets and
+    Illinois iteration). out (5, n): a, a', F, phi, converged (1/0); a, a' not finite -> 0."""
+    n = sc.shape[1]
+    b0_, bscale = bconst[0], bconst[1]
+    tmp = np.empty(3)
+    ns = scan.shape[0]
+    res = np.empty(ns)
+    eps_phi = scan[0]
+    for i in range(n):
+        d = sc[SC_DIST, i]
+        ch = sc[SC_CHORD, i]
+        tw = twist_total[i]
+        af = airfoil[i]
+        for m in range(ns):
+            res[m] = _bem_eval(scan[m], d, ch, tw, af, vx, vy[i], B, R, Rh, tip_mode, hub, tsr, grid, bucket, b0_,
+                               bscale, polars, tmp)
+        first = -1
+        for m in range(ns - 1):
+            if math.isfinite(res[m]) and math.isfinite(res[m + 1]) and res[m] * res[m + 1] <= 0:
+                first = m
+                break
+        ok = first >= 0
+        f0 = first if ok else 0
+        lo = scan[f0] if ok else eps_phi
+        hi = scan[min(f0 + 1, ns - 1)] if ok else math.pi / 2
+        f_lo = res[f0]
+        f_hi = res[min(f0 + 1, ns - 1)]
+        if not ok:
+            lo2, hi2 = -math.pi / 4, -eps_phi
+            g_lo = _bem_eval(lo2, d, ch, tw, af, vx, vy[i], B, R, Rh, tip_mode, hub, tsr, grid, bucket, b0_, bscale,
+                             polars, tmp)
+            g_hi = _bem_eval(hi2, d, ch, tw, af, vx, vy[i], B, R, Rh, tip_mode, hub, tsr, grid, bucket, b0_, bscale,
+                             polars, tmp)
+            if math.isfinite(g_lo) and math.isfinite(g_hi) and g_lo * g_hi <= 0:
+                lo, hi, f_lo, f_hi, ok = lo2, hi2, g_lo, g_hi, True
+        if not ok:
+            lo3, hi3 = math.pi / 2, math.pi - eps_phi
+            g_lo = _bem_eval(lo3, d, ch, tw, af, vx, vy[i], B, R, Rh, tip_mode, hub, tsr, grid, bucket, b0_, bscale,
+                             polars, tmp)
+            g_hi = _bem_eval(hi3, d, ch, tw, af, vx, vy[i], B, R, Rh, tip_mode, hub, tsr, grid, bucket, b0_, bscale,
+                             polars, tmp)
+            if math.isfinite(g_lo) and math.isfinite(g_hi) and g_lo * g_hi <= 0:
+                lo, hi, f_lo, f_hi, ok = lo3, hi3, g_lo, g_hi, True
+        side = 0
+        done = (not ok) or f_lo == 0 or f_hi == 0
+        x = lo if f_lo == 0 else hi
+        for _ in range(max_iter):
+            if done:
+                break
+            xn = (lo * f_hi - hi * f_lo) / (f_hi - f_lo)
+            if not (math.isfinite(xn) and xn > min(lo, hi) and xn < max(lo, hi)):
+                xn = 0.5 * (lo + hi)
+            x = xn
+            fx = _bem_eval(x, d, ch, tw, af, vx, vy[i], B, R, Rh, tip_mode, hub, tsr, grid, bucket, b0_, bscale,
+                           polars, tmp)
+            if not math.isfinite(fx):
+                fx = 0.0
+            if _sign(fx) == _sign(f_lo):
+                if side == -1:
+                    f_hi = 0.5 * f_hi
+                lo = x
+                f_lo = fx
+                side = -1
+            else:
+                if side == 1:
+                    f_lo = 0.5 * f_lo
+                hi = x
+                f_hi = fx
+                side = 1
+            done = abs(hi - lo) < tol or fx == 0
+        if ok:
+            phi = x
+        else:
+            phi = math.nan
+            best = math.inf
+            for m in range(best_scan.shape[0]):
+                p = best_scan[m]
+                r = abs(_bem_eval(p, d, ch, tw, af, vx, vy[i], B, R, Rh, tip_mode, hub, tsr, grid, bucket, b0_,
+                                  bscale, polars, tmp))
+                if not math.isfinite(r):
+                    r = math.inf
+                if r < best:
+                    phi = p
+                    best = r
+            if not math.isfinite(phi):
+                phi = math.pi / 2
+        _bem_eval(phi, d, ch, tw, af, vx, vy[i], B, R, Rh, tip_mode, hub, tsr, grid, bucket, b0_, bscale, polars, tmp)
+        out[0, i] = tmp[0] if math.isfinite(tmp[0]) else 0.0
+        out[1, i] = tmp[1] if math.isfinite(tmp[1]) else 0.0
+        out[2, i] = tmp[2] if math.isfinite(tmp[2]) else 1.0
+        out[3, i] = phi
+        out[4, i] = 1.0 if (ok and done) else 0.0
+
+
+# ----------------------------------------------------------------------------------------- engineering flow
+def engineering_sample(p, u, free_given, wind, shadow, base, top, tower_z, tower_d, induction, hub, shaft, un,
+                       omega, tip_radius, rotation_sign, r_sec, a, ap, F, w_sec, w_sum, blade_points):
+    """Velocity at points p (M, 3) of :class:`fowt.coupling.engineering.EngineeringFlow` into u (M, 3).
+
+    wind: (speed, reference height, shear exponent, dir x, dir y, dir z); free_given: u already holds the
+    free wind (a subclass's own profile). shadow / induction: 0 or 1. blade_points (Nb, 3): the actuator
+    velocity points that get the BEM velocity triangle when they lead p; r_sec, a, ap, F: the BEM sections'
+    radius and induction, w_sec = r dr their annulus weights (sum w_sum)."""
+    M = p.shape[0]
+    speed0, zref, alpha = wind[0], wind[1], wind[2]
+    if free_given == 0:
+        for j in range(M):
+            z = max(p[j, 2], 0.0)
+            s = speed0 * (z / zref) ** alpha if alpha != 0.0 else speed0
+            u[j, 0] = s * wind[3]
+            u[j, 1] = s * wind[4]
+            u[j, 2] = s * wind[5]
+    if shadow != 0:
+        ax0, ax1, ax2 = top[0] - base[0], top[1] - base[1], top[2] - base[2]
+        length = math.sqrt(ax0 * ax0 + ax1 * ax1 + ax2 * ax2)
+        ez0, ez1, ez2 = ax0 / length, ax1 / length, ax2 / length
+        scale = length / tower_z[tower_z.shape[0] - 1]
+        xp = tower_z * scale
+        for j in range(M):
+            d0, d1, d2 = p[j, 0] - base[0], p[j, 1] - base[1], p[j, 2] - base[2]
+            h = d0 * ez0 + d1 * ez1 + d2 * ez2
+            r0, r1, r2 = d0 - h * ez0, d1 - h * ez1, d2 - h * ez2
+            uz = u[j, 0] * ez0 + u[j, 1] * ez1 + u[j, 2] * ez2
+            n0, n1, n2 = u[j, 0] - uz * ez0, u[j, 1] - uz * ez1, u[j, 2] - uz * ez2
+            sp = math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
+            if sp > 1e-9:
+                m_ = max(sp, 1e-12)
+                ex0, ex1, ex2 = n0 / m_, n1 / m_, n2 / m_
+            else:
+                ex0, ex1, ex2 = 0.0, 0.0, 0.0
+            ey0 = ez1 * ex2 - ez2 * ex1
+            ey1 = ez2 * ex0 - ez0 * ex2
+            ey2 = ez0 * ex1 - ez1 * ex0
+            x = r0 * ex0 + r1 * ex1 + r2 * ex2
+            y = r0 * ey0 + r1 * ey1 + r2 * ey2
+            radius = 0.5 * _interp(h, xp, tower_d)
+            rho2 = x * x + y * y
+            if h >= 0.0 and h <= length and rho2 > radius ** 2:
+                k = radius ** 2 / rho2 ** 2
+                du = -sp * k * (x * x - y * y)
+                dv = -sp * k * 2.0 * x * y
+                u[j, 0] += du * ex0 + dv * ey0
+                u[j, 1] += du * ex1 + dv * ey1
+                u[j, 2] += du * ex2 + dv * ey2
+    if induction != 0:
+        s_ = 0.0
+        for i in range(a.shape[0]):
+            s_ += a[i] * F[i] * w_sec[i]
+        a_disc = s_ / w_sum                     # annulus average of a F
+        nbp = blade_points.shape[0]
+        lead = nbp > 0 and M >= nbp
+        if lead:
+            for j in range(nbp):
+                if p[j, 0] != blade_points[j, 0] or p[j, 1] != blade_points[j, 1] or p[j, 2] != blade_points[j, 2]:
+                    lead = False
+                    break
+        s0, s1, s2 = shaft[0], shaft[1], shaft[2]
+        R2 = tip_radius ** 2
+        for j in range(M):
+            d0, d1, d2 = p[j, 0] - hub[0], p[j, 1] - hub[1], p[j, 2] - hub[2]
+            x = d0 * s0 + d1 * s1 + d2 * s2
+            q0, q1, q2 = d0 - x * s0, d1 - x * s1, d2 - x * s2
+            r = math.sqrt(q0 * q0 + q1 * q1 + q2 * q2)
+            if not r <= tip_radius:
+                continue
+            blade = lead and j < nbp
+            if blade:
+                g = 1.0
+                aa = _interp(r, r_sec, a)
+                aap = _interp(r, r_sec, ap)
+            else:
+                g = 1.0 + x / math.sqrt(x * x + R2)
+                aa = a_disc
+                aap = _interp(r, r_sec, ap) if x > 0 else 0.0
+            m_ = max(r, 1e-12)
+            e0, e1, e2 = q0 / m_, q1 / m_, q2 / m_
+            t0 = (s1 * e2 - s2 * e1) * rotation_sign
+            t1 = (s2 * e0 - s0 * e2) * rotation_sign
+            t2 = (s0 * e1 - s1 * e0) * rotation_sign
+            ka = aa * un * g
+            kt = aap * omega * r * g
+            u[j, 0] += -ka * s0 - kt * t0
+            u[j, 1] += -ka * s1 - kt * t1
+            u[j, 2] += -ka * s2 - kt * t2
+
+
+if numba is not None:
+    _opts = dict(cache=True, fastmath=False, error_model="numpy")
+    _locate = numba.njit(inline="always", **_opts)(_locate)
+    _prandtl = numba.njit(inline="always", **_opts)(_prandtl)
+    _interp = numba.njit(**_opts)(_interp)
+    _sign = numba.njit(**_opts)(_sign)
+    _bem_eval = numba.njit(**_opts)(_bem_eval)
+    rotor_kinematics = numba.njit(**_opts)(rotor_kinematics)
+    rotor_forces = numba.njit(**_opts)(rotor_forces)
+    bem_induction = numba.njit(**_opts)(bem_induction)
+    engineering_sample = numba.njit(**_opts)(engineering_sample)
+    AVAILABLE = True
+else:  # pragma: no cover
+    AVAILABLE = False
+
+
+def polar_locator(grid: np.ndarray, n_buckets: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """O(1) locator of the union angle grid: bucket k of a uniform partition of [grid[0], grid[-1]] holds the
+    index of the grid interval its left edge lies in; the kernel then steps at most a few intervals."""
+    grid = np.asarray(grid, dtype=float)
+    n_buckets = int(n_buckets or max(256, 4 * grid.size))
+    b0 = float(grid[0])
+    width = (float(grid[-1]) - b0) / n_buckets
+    edges = b0 + width * np.arange(n_buckets)
+    idx = np.clip(np.searchsorted(grid, edges, side="right") - 1, 0, grid.size - 2).astype(np.int64)
+    return idx, np.array([b0, 1.0 / width])

@@ -1,0 +1,242 @@
+"""Thin wrappers around the compiled kernels of :mod:`fowt.alm._kernel`: constants packed once, workspaces
+preallocated once, one kernel call per stage and step.
+
+:class:`CompiledLine` serves one :class:`fowt.alm.line.ActuatorLine`: :meth:`CompiledLine.kinematics` fills a
+:class:`~fowt.alm.line.Kinematics` whose arrays are views of its workspace, :meth:`CompiledLine.loads` the point
+forces, section quantities, pitch-axis moments and integrated loads. The workspaces are overwritten by the next
+call: copy what must outlive the step. :class:`PolarTable` packs an :class:`~fowt.alm.airfoils.AirfoilTable`
+for the kernels (with the O(1) angle locator); :func:`bem_induction` is the compiled steady-BEM induction of
+:func:`fowt.alm.bem.bem_rotor` (a, a', Prandtl's F per section).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from fowt.alm import _kernel as K
+from fowt.alm.line import BLADE, ActuatorLine, Kinematics
+from fowt.errors import InputError
+
+AVAILABLE = K.AVAILABLE
+
+#: inflow angles of the first bracket scan and of the best-effort scan (fowt.alm.bem._SCAN, _solve_phi)
+_EPS_PHI = 1e-6
+_SCAN = np.concatenate([[_EPS_PHI], np.geomspace(0.005, np.pi / 2, 21)])
+_BEST_SCAN = np.linspace(-np.pi / 4, np.pi - _EPS_PHI, 181)
+
+
+class PolarTable:
+    """The polars of an AirfoilTable as kernel arrays: grid (n_alpha,), polars (3, n_airfoils, n_alpha) of cl,
+    cd, cm, and the bucket locator (:func:`fowt.alm._kernel.polar_locator`)."""
+
+    def __init__(self, table):
+        self.grid = np.ascontiguousarray(table.alpha, dtype=float)
+        self.polars = np.ascontiguousarray(np.stack([table.cl, table.cd, table.cm]), dtype=float)
+        self.bucket, self.bconst = K.polar_locator(self.grid)
+
+    @classmethod
+    def of(cls, table) -> "PolarTable":
+        cached = getattr(table, "_fowt_compiled", None)
+        if cached is None:
+            cached = cls(table)
+            table._fowt_compiled = cached
+        return cached
+
+
+def section_constants(sections, blade_aero) -> np.ndarray:
+    """(SC_SIZE, n) per-section constants: dist, span, prebend, sweep (at the sections), np.gradient's
+    second-order weights on the span, chord, twist, dr, radius."""
+    span = np.asarray(sections.span, dtype=float)
+    n = span.size
+    sc = np.zeros((K.SC_SIZE, n))
+    sc[K.SC_DIST] = sections.dist
+    sc[K.SC_SPAN] = span
+    sc[K.SC_PREBEND] = np.interp(span, blade_aero.span, blade_aero.prebend)
+    sc[K.SC_SWEEP] = np.interp(span, blade_aero.span, blade_aero.sweep)
+    if n > 2:
+        d1 = span[1:-1] - span[:-2]
+        d2 = span[2:] - span[1:-1]
+        sc[K.SC_GA, 1:-1] = -d2 / (d1 * (d1 + d2))
+        sc[K.SC_GB, 1:-1] = (d2 - d1) / (d1 * d2)
+        sc[K.SC_GC, 1:-1] = d1 / (d2 * (d1 + d2))
+    sc[K.SC_CHORD] = sections.chord
+    sc[K.SC_TWIST] = sections.twist
+    sc[K.SC_DR] = sections.dr
+    sc[K.SC_RADIUS] = sections.radius
+    return sc
+
+
+class CompiledLine:
+    """Compiled kinematics and loads of one :class:`ActuatorLine` (see the module docstring).
+
+    monitor_offset (3,): the inflow monitor point is ``apex - monitor_offset``.
+    """
+
+    def __init__(self, line: ActuatorLine, monitor_offset=(0.0, 0.0, 0.0)):
+        if not AVAILABLE:  # pragma: no cover
+            raise InputError("compiled", True, "numba installed (or the numpy path, compiled=False)")
+        if line.n_per_blade < 2:
+            raise InputError("n_per_blade", line.n_per_blade, ">= 2 blade points for the compiled path")
+        self.line = line
+        t, g = line.turbine, line.geometry
+        B, n, N = line.n_blades, line.n_per_blade, line.n_points
+        nb = B * n
+        self.n_blades, self.n_per_blade, self.n_points, self.n_blade_points = B, n, N, nb
+        aero = t.blade_aero
+        kc = np.zeros(K.KC_SIZE)
+        kc[K.KC_TOWER_TOP] = g.tower_top_elevation
+        kc[K.KC_TILT] = g.shaft_tilt
+        kc[K.KC_PRECONE] = g.precone
+        kc[K.KC_HUB_RADIUS] = g.hub_radius
+        kc[K.KC_HUB_X:K.KC_HUB_Z + 1] = np.asarray(g.hub_centre, dtype=float)
+        kc[K.KC_VOFFSET] = line.velocity_offset
+        kc[K.KC_TOWER_BASE] = t.tower.base_elevation
+        kc[K.KC_MON_X:K.KC_MON_Z + 1] = np.asarray(monitor_offset, dtype=float)
+        kc[K.KC_DEFLECTED_ALWAYS] = float(bool(np.any(aero.prebend) or np.any(aero.sweep)))
+        self.kc = kc
+        self.sc = section_constants(line.sections, aero)
+        self.airfoil = np.ascontiguousarray(line.sections.airfoil, dtype=np.int64)
+        self.drag_s = np.ascontiguousarray(np.concatenate([line.nacelle_s, line.tower_z]), dtype=float)
+        self.n_nacelle = int(line.nacelle_s.size)
+        d = slice(nb, N)
+        self.drag = np.ascontiguousarray(np.stack([line._cd[d], line._area_axial[d], line._area_cross[d]]))
+        self.table = PolarTable.of(line.table)
+        self.fo = np.zeros(K.FO_SIZE)
+        self.fo[K.FO_TIP_MODE] = {None: 0, "prandtl": 1, "shen": 2}[line.tip_loss]
+        self.fo[K.FO_HUB_LOSS] = float(line.hub_loss)
+        self.fo[K.FO_RATE_EFFECT] = float(line.pitch_rate_effect)
+        self.fo[K.FO_TIP_RADIUS] = g.tip_radius
+        self.fo[K.FO_HUB_RADIUS] = g.hub_radius
+        self.zero = np.zeros((B, n))
+        self.pitch = np.zeros(B)
+        self.pitch_rate = np.zeros(B)
+        # workspaces
+        self.pts = np.zeros((4, N, 3))
+        self.bv = np.zeros((3, nb, 3))
+        self.bs = np.zeros((4, nb))
+        self.rv = np.zeros((K.rv_size(B), 3))
+        self.force = np.zeros((N, 3))
+        self.so = np.zeros((K.SO_SIZE, nb))
+        self.io = np.zeros(K.io_size(B))
+        rv = self.rv
+        r0 = K.RV_ROOTS
+        #: the Kinematics whose arrays are views of the workspace (rotor_speed set per call)
+        self.kin = Kinematics(
+            positions=self.pts[0], velocities=self.pts[1], velocity_positions=self.pts[2], axis=self.pts[3],
+            e_n=self.bv[0], e_t=self.bv[1], e_b=self.bv[2], pitch=self.bs[0], torsion=self.bs[1],
+            feather_rate=self.bs[2], apex=rv[K.RV_APEX], shaft=rv[K.RV_SHAFT], rotor_speed=0.0,
+            roots=rv[r0:r0 + B], root_frames=rv[r0 + B:r0 + 4 * B].reshape(B, 3, 3),
+            tower_top=rv[K.RV_TOWER_TOP], tower_axis=rv[K.RV_TOWER_AXIS],
+            nacelle_rotation=rv[K.RV_RN:K.RV_RN + 3], ref=rv[K.RV_REF])
+        self.gravity = rv[r0 + 4 * B:r0 + 5 * B]
+        self.monitor = rv[K.RV_MONITOR]
+        self.hub_velocity = rv[K.RV_HUB_VEL]
+        self.tower_base = rv[K.RV_TOWER_BASE]
+        self.mean_torsion = self.bs[3, :n]
+        so = self.so
+        self.flap = so[K.SO_FLAP].reshape(B, n)
+        self.edge = so[K.SO_EDGE].reshape(B, n)
+        self.torsion_load = so[K.SO_TORSION].reshape(B, n)
+        self.aoa = so[K.SO_ALPHA].reshape(B, n)
+        self.platform_load = self.io[K.IO_LOAD_F:K.IO_LOAD_F + 6]
+
+    # ------------------------------------------------------------------------------------------------ stages
+    def kinematics(self, pose, vel, azimuth, rotor_speed, pitch, deform=None, *, pitch_rate=0.0,
+                   nacelle_yaw=0.0, nacelle_yaw_rate=0.0) -> Kinematics:
+        """Fill the workspace; deform: dict of (B, n) flap, edge, torsion and their rates (or None).
+        Returns the (shared) Kinematics; InputError on non-finite or malformed input."""
+        self.pitch[:] = pitch
+        self.pitch_rate[:] = pitch_rate
+        z = self.zero
+        if deform is None:
+            f = e = t = fr = er = tr = z
+        else:
+            f, e, t = deform["flap"], deform["edge"], deform["torsion"]
+            fr, er, tr = deform["flap_rate"], deform["edge_rate"], deform["torsion_rate"]
+            for a in (f, e, t, fr, er, tr):
+                if a.shape != z.shape:
+                    raise InputError("deform", f"array of shape {a.shape}", f"shape {z.shape} (blades x points)")
+        pose = np.asarray(pose, dtype=float)
+        vel = np.asarray(vel, dtype=float)
+        if pose.shape != (6,) or vel.shape != (6,):
+            raise InputError("platform_pose / platform_velocity", f"shapes {pose.shape}, {vel.shape}", "(6,) each")
+        rc = K.rotor_kinematics(self.kc, self.sc, self.drag_s, self.n_nacelle, pose, vel, float(azimuth),
+                                float(rotor_speed), float(nacelle_yaw), float(nacelle_yaw_rate), self.pitch,
+                                self.pitch_rate, f, e, t, fr, er, tr, self.pts, self.bv, self.bs, self.rv)
+        if rc:
+            self._raise_kinematics(pose, vel, azimuth, rotor_speed, pitch, deform, pitch_rate, nacelle_yaw,
+                                   nacelle_yaw_rate)
+        object.__setattr__(self.kin, "rotor_speed", float(rotor_speed))
+        return self.kin
+
+    def _raise_kinematics(self, pose, vel, azimuth, rotor_speed, pitch, deform, pitch_rate, yaw, yaw_rate):
+        """The numpy path names the bad input (InputError)."""
+        from fowt.alm.line import RotorState
+
+        d = deform or {}
+        self.line.kinematics(RotorState(azimuth=azimuth, rotor_speed=rotor_speed, pitch=pitch,
+                                        pitch_rate=pitch_rate, platform_pose=pose, platform_velocity=vel,
+                                        nacelle_yaw=yaw, nacelle_yaw_rate=yaw_rate, **d))
+        raise InputError("rotor state", "non-finite values", "finite pose, velocity, speeds and deflections")
+
+    def loads(self, u, *, rho: float, wind_speed: float | None = None) -> None:
+        """Forces, section quantities, pitch-axis moments and integrals at the flow velocities ``u`` (N, 3)
+        for the kinematics of the last :meth:`kinematics` call (results in the workspace)."""
+        u = np.asarray(u, dtype=float)
+        if u.shape != (self.n_points, 3):
+            raise InputError("u", f"array of shape {u.shape}", f"({self.n_points}, 3) flow velocities")
+        fo = self.fo
+        if wind_speed is None:
+            if self.line.tip_loss == "shen":
+                raise InputError("wind_speed", None, "the free-stream reference speed (m/s) for Shen's tip-speed "
+                                 "ratio (tip_loss='shen')")
+            fo[K.FO_WIND] = -1.0
+        else:
+            w = float(wind_speed)
+            if not math.isfinite(w) or w <= 0:
+                raise InputError("wind_speed", wind_speed, "a wind speed > 0 m/s")
+            fo[K.FO_WIND] = w
+        fo[K.FO_RHO] = rho
+        t = self.table
+        rc = K.rotor_forces(self.sc, self.airfoil, self.drag, fo, t.grid, t.bucket, t.bconst, t.polars,
+                            self.n_nacelle, self.kin.rotor_speed, self.pts, self.bv, self.bs, self.rv, u,
+                            self.force, self.so, self.io)
+        if rc >= 0:
+            raise InputError(f"u[{rc}]", u[rc].tolist(), "a finite flow velocity (m/s)")
+
+
+def bem_induction(sections, table, n_blades: int, tip_radius: float, hub_radius: float, wind_speed: float,
+                  rotor_speed: float, pitch: float, *, shaft_tilt: float = 0.0, precone: float = 0.0,
+                  yaw: float = 0.0, twist_offset=None, tip_loss=True, hub_loss: bool = True,
+                  sc: np.ndarray | None = None, out: np.ndarray | None = None) -> np.ndarray:
+    """Compiled steady-BEM induction of :func:`fowt.alm.bem.bem_rotor` (same residual, scan, brackets and
+    Illinois iteration): returns out (5, n) = a, a', F (Prandtl tip x hub), phi, converged (1/0)."""
+    n = len(sections)
+    if sc is None:
+        sc = np.zeros((K.SC_SIZE, n))
+        sc[K.SC_DIST] = sections.dist
+        sc[K.SC_CHORD] = sections.chord
+    twist = np.asarray(sections.twist, dtype=float)
+    if twist_offset is not None:
+        off = np.asarray(twist_offset, dtype=float)
+        if off.shape != twist.shape or not np.isfinite(off).all():
+            raise InputError("twist_offset", f"array of shape {off.shape}", f"{twist.size} finite section twists (rad)")
+        twist = twist + off
+    twist = twist + float(pitch)
+    V, W = float(wind_speed), float(rotor_speed)
+    vx = float(np.float64(V) * np.cos(yaw) * np.cos(shaft_tilt) * np.cos(precone))
+    vy = np.maximum(W * np.asarray(sections.radius, dtype=float), 1e-9 * max(vx, 1.0))
+    tsr = W * tip_radius / V
+    mode = 2 if tip_loss == "shen" else (1 if tip_loss else 0)
+    t = PolarTable.of(table)
+    if out is None:
+        out = np.zeros((5, n))
+    K.bem_induction(sc, twist, np.ascontiguousarray(sections.airfoil, dtype=np.int64), vx, vy, int(n_blades),
+                    float(tip_radius), float(hub_radius), mode, bool(hub_loss), tsr, t.grid, t.bucket, t.bconst,
+                    t.polars, _SCAN, _BEST_SCAN, 1e-10, 100, out)
+    return out
+
+
+__all__ = ["AVAILABLE", "BLADE", "CompiledLine", "PolarTable", "bem_induction", "section_constants"]

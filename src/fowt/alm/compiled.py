@@ -74,6 +74,8 @@ class CompiledLine:
     monitor_offset (3,): the inflow monitor point is ``apex - monitor_offset``.
     """
 
+    K = K  # the kernel module (its layout constants name the workspace rows)
+
     def __init__(self, line: ActuatorLine, monitor_offset=(0.0, 0.0, 0.0)):
         if not AVAILABLE:  # pragma: no cover
             raise InputError("compiled", True, "numba installed (or the numpy path, compiled=False)")

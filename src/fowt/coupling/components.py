@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fowt.cases.case import Case
-from fowt.cases.foam import monitor_point
+from fowt.cases.foam import MONITOR_UPSTREAM, monitor_point
 from fowt.errors import InputError
 
 GRAVITY = 9.80665
@@ -74,8 +74,12 @@ class ActuatorRotor:
     the rotation.
     """
 
+    #: use the compiled kernels (:mod:`fowt.alm.compiled`) when numba is installed; False: the numpy path
+    compiled: bool = True
+
     def __init__(self, turbine, *, n_points: int = 50, rho: float | None = None, tip_loss: str | None = None,
-                 hub_loss: bool = False, nacelle: bool = True, tower: bool = True, wind_direction: float = 0.0):
+                 hub_loss: bool = False, nacelle: bool = True, tower: bool = True, wind_direction: float = 0.0,
+                 compiled: bool | None = None):
         from fowt.alm.line import ActuatorLine
 
         self.turbine = turbine
@@ -101,6 +105,21 @@ class ActuatorRotor:
         # the width on drag points; CFD flow models may widen them to their grid (eps >= 2 dx)
         w = self.line.width
         self.eps = np.where(self.line.kind == 0, 0.25 * w, 0.5 * w)
+        self._fast = None
+        if self.compiled if compiled is None else compiled:
+            from fowt.alm import compiled as fast
+
+            if fast.AVAILABLE:
+                w = np.asarray(self._wind_dir, dtype=float)
+                self._fast = fast.CompiledLine(self.line, monitor_offset=MONITOR_UPSTREAM * w / np.linalg.norm(w))
+                f = self._fast
+                self._rk = RotorKinematics(alm=f.kin, velocity_points=f.kin.velocity_positions,
+                                           force_points=f.kin.positions, monitor=f.monitor, eps=self.eps)
+                self._loads = RotorLoads(forces=f.force, flap=f.flap, edge=f.edge, torsion=f.torsion_load,
+                                         aoa=f.aoa, thrust=0.0, torque=0.0, power=0.0, root_oop=None, root_ip=None,
+                                         lss_moment=0.0, yaw_moment=0.0, platform_load=f.platform_load,
+                                         hub=f.kin.apex, shaft=f.kin.shaft)
+                self._obs = None
 
     # -- deformation ------------------------------------------------------------------------------------------
     def zero_deformation(self) -> dict[str, np.ndarray]:
@@ -115,6 +134,15 @@ class ActuatorRotor:
 
     # -- kinematics -------------------------------------------------------------------------------------------
     def kinematics(self, pose, vel, azimuth, rotor_speed, pitch, deform):
+        """Point kinematics (:meth:`fowt.alm.line.ActuatorLine.kinematics`). On the compiled path the arrays of
+        the result are views of the slot's workspace, overwritten by the next call (the monitor point is a
+        copy): copy what must outlive the step."""
+        f = self._fast
+        if f is not None:
+            f.kinematics(pose, vel, azimuth, rotor_speed, pitch, deform)
+            rk = self._rk
+            rk.monitor = f.monitor.copy()
+            return rk
         from fowt.alm.line import RotorState
 
         elastic = bool(np.any(deform["flap"]) or np.any(deform["edge"]) or np.any(deform["torsion"]))
@@ -134,6 +162,17 @@ class ActuatorRotor:
         from fowt.coupling.engineering import RotorObservation
 
         kin = rk.alm
+        f = self._fast
+        if f is not None and kin is f.kin:
+            obs = self._obs
+            if obs is None:
+                obs = self._obs = RotorObservation(
+                    hub=kin.apex, shaft=kin.shaft, hub_velocity=f.hub_velocity, rotor_speed=0.0, pitch=0.0,
+                    tower_base=f.tower_base, tower_top=kin.tower_top, torsion=f.mean_torsion,
+                    blade_points=kin.velocity_positions[self.line.blade])
+            object.__setattr__(obs, "rotor_speed", float(rotor_speed))
+            object.__setattr__(obs, "pitch", float(pitch))
+            return obs
         return RotorObservation(hub=kin.apex, shaft=kin.shaft, hub_velocity=self._apex_velocity(kin),
                                 rotor_speed=float(rotor_speed), pitch=float(pitch),
                                 tower_base=kin.ref + kin.tower_axis * self.turbine.tower.base_elevation,
@@ -142,6 +181,9 @@ class ActuatorRotor:
 
     def hub_velocity(self, rk: RotorKinematics) -> np.ndarray:
         """Velocity (3,) of the rotor apex from the platform motion."""
+        f = self._fast
+        if f is not None and rk.alm is f.kin:
+            return f.hub_velocity
         return self._apex_velocity(rk.alm)
 
     def _apex_velocity(self, kin) -> np.ndarray:
@@ -153,8 +195,28 @@ class ActuatorRotor:
     # -- forces -----------------------------------------------------------------------------------------------
     def loads(self, rk: RotorKinematics, u: np.ndarray, rotor_speed, pitch, deform, wind_speed=None) -> RotorLoads:
         """wind_speed: the rotor-relative free-stream speed (m/s) of Shen's tip-speed ratio (needed with
-        tip_loss="shen"; the loop passes :meth:`fowt.coupling.loop.Simulation.reference_speed`)."""
+        tip_loss="shen"; the loop passes :meth:`fowt.coupling.loop.Simulation.reference_speed`).
+
+        On the compiled path (unless ``line.forces`` was replaced on the instance, e.g. by a correction stage)
+        one kernel computes the forces, section loads, pitch-axis moments and integrals; the arrays of the
+        result are views of the slot's workspace (root moments are copies), valid until the next call."""
         kin = rk.alm
+        f = self._fast
+        if f is not None and kin is f.kin and "forces" not in vars(self.line):
+            f.loads(u, rho=self.rho, wind_speed=wind_speed)
+            io = f.io
+            K_IO = f.K
+            vals = io.tolist()
+            out = self._loads
+            B = self.n_blades
+            out.thrust = vals[K_IO.IO_THRUST]
+            out.torque = vals[K_IO.IO_TORQUE]
+            out.power = vals[K_IO.IO_POWER]
+            out.lss_moment = vals[K_IO.IO_LSS_NORM]
+            out.yaw_moment = vals[K_IO.IO_YAW]
+            out.root_oop = io[K_IO.IO_OOP:K_IO.IO_OOP + B].copy()
+            out.root_ip = io[K_IO.IO_OOP + B:K_IO.IO_OOP + 2 * B].copy()
+            return out
         nb, n = self.n_blades, self.n_points
         pl = self.line.forces(kin, u, rho=self.rho, wind_speed=wind_speed)
         it = self.line.integrals(kin, pl)
@@ -178,6 +240,9 @@ class ActuatorRotor:
     def gravity_in_blade_frames(self, rk: RotorKinematics) -> np.ndarray:
         """(n_blades, 3) gravitational acceleration in each blade's coned frame (flap x_c, edge y_c against
         the rotation, axial z_c outward), for the beams' weight and axial-tension terms."""
+        f = self._fast
+        if f is not None and rk.alm is f.kin:
+            return f.gravity
         gvec = np.array([0.0, 0.0, -GRAVITY])
         fr = rk.alm.root_frames                                # (B, 3, 3) rows x_c, y_c, z_c
         return np.stack([fr[:, 0] @ gvec, fr[:, 1] @ gvec, fr[:, 2] @ gvec], axis=1)

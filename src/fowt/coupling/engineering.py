@@ -66,10 +66,19 @@ class RotorObservation:
 
 
 class EngineeringFlow:
-    """Engineering inflow (see the module docstring); implements :class:`fowt.coupling.flowmodel.FlowModel`."""
+    """Engineering inflow (see the module docstring); implements :class:`fowt.coupling.flowmodel.FlowModel`.
+
+    compiled: sample, induction lag and BEM re-solve through the numba kernels of :mod:`fowt.alm._kernel`
+    (default when numba is installed; the same formulas as the numpy methods below, which stay the reference).
+    A subclass that overrides :meth:`free_wind` keeps its profile: the kernels then add shadow and induction
+    to it. ``last_bem`` (the last :class:`fowt.alm.bem.BEMResult`) is only kept on the numpy path.
+    """
+
+    #: default of the ``compiled`` argument
+    compiled: bool = True
 
     def __init__(self, wind: WindSpec, turbine: Turbine, *, n_points: int = 50, rho: float | None = None,
-                 shadow: bool | None = None, induction: str | None = None):
+                 shadow: bool | None = None, induction: str | None = None, compiled: bool | None = None):
         self.wind = wind
         self.turbine = turbine
         self.n_points = int(n_points)
@@ -102,6 +111,28 @@ class EngineeringFlow:
         tower = turbine.tower
         self._tower_z = np.asarray(tower.elevation, dtype=float) - tower.elevation[0]
         self._tower_d = np.asarray(tower.diameter, dtype=float)
+        self._un = 0.0
+        self._fast = False
+        if self.compiled if compiled is None else compiled:
+            from fowt.alm import compiled as fast
+
+            self._fast = fast.AVAILABLE
+        if self._fast:
+            from fowt.alm import compiled as fast
+            from fowt.alm.airfoils import airfoil_table
+            from fowt.alm.blade import blade_sections
+
+            self._kernels = fast
+            self._own_wind = type(self).free_wind is EngineeringFlow.free_wind
+            self._wind_vec = np.array([wind.speed, wind.reference_height, wind.shear_exponent, *self.direction])
+            self._w_sec = self._r * self._dr
+            self._w_sum = float(self._w_sec.sum())
+            self._no_points = np.zeros((0, 3))
+            if self.induction == "bem":
+                self._sections = blade_sections(turbine, self.n_points)
+                self._table = airfoil_table(turbine)
+                self._bem_sc = fast.section_constants(self._sections, turbine.blade_aero)
+                self._bem_out = np.zeros((5, self._r.size))
 
     # -- the free wind ---------------------------------------------------------------------------------------
     def free_wind(self, points: np.ndarray) -> np.ndarray:
@@ -114,7 +145,15 @@ class EngineeringFlow:
 
     def reference_wind(self, point: np.ndarray) -> np.ndarray:
         """Undisturbed wind (3,) at ``point`` (the hub): what Cp and Ct refer to, less the hub's own velocity."""
+        if self._fast and self._own_wind:
+            return self._free_speed(float(point[2])) * self.direction
         return self.free_wind(np.asarray(point, dtype=float)[None, :])[0]
+
+    def _free_speed(self, z: float) -> float:
+        """The power-law speed at height z (scalar form of :meth:`free_wind`)."""
+        w = self.wind
+        z = max(z, 0.0)
+        return w.speed * (z / w.reference_height) ** w.shear_exponent if w.shear_exponent else float(w.speed)
 
     # -- rotor coupling --------------------------------------------------------------------------------------
     def observe(self, obs: RotorObservation) -> None:
@@ -122,6 +161,8 @@ class EngineeringFlow:
         self._obs = obs
         if self.induction == "none":
             return
+        if self._fast:
+            self._un = self._normal_wind(obs)
         # at t = 0 (the static start-up passes and the first step) every observation re-solves without lag
         start = self.time == 0.0
         if not self._initialised or start or self.time >= self._next_solve - 1e-9:
@@ -133,6 +174,10 @@ class EngineeringFlow:
             self._next_solve = self.time + self.wind.induction_update
 
     def _normal_wind(self, obs: RotorObservation) -> float:
+        if self._fast and self._own_wind:
+            s = self._free_speed(float(obs.hub[2]))
+            d, v, e = self.direction, obs.hub_velocity, obs.shaft
+            return float((s * d[0] - v[0]) * e[0] + (s * d[1] - v[1]) * e[1] + (s * d[2] - v[2]) * e[2])
         u = self.free_wind(obs.hub[None, :])[0] - obs.hub_velocity
         return float(u @ obs.shaft)
 
@@ -143,6 +188,17 @@ class EngineeringFlow:
         if un <= 0.1 or obs.rotor_speed <= 1e-3:
             self._a_target[:] = 0.0
             self._ap_target[:] = 0.0
+            return
+        if self._fast:
+            g = self.turbine.geometry
+            out = self._kernels.bem_induction(
+                self._sections, self._table, g.n_blades, g.tip_radius, g.hub_radius,
+                un / np.cos(g.shaft_tilt), obs.rotor_speed, float(np.clip(obs.pitch, -1.5, 1.5)),
+                shaft_tilt=g.shaft_tilt, precone=g.precone, twist_offset=obs.torsion, sc=self._bem_sc,
+                out=self._bem_out)
+            self._a_target[:] = out[0]
+            self._ap_target[:] = out[1]
+            self._F[:] = out[2]
             return
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", BEMConvergenceWarning)
@@ -158,6 +214,8 @@ class EngineeringFlow:
 
     # -- FlowModel -------------------------------------------------------------------------------------------
     def sample(self, points: np.ndarray) -> np.ndarray:
+        if self._fast:
+            return self._sample_compiled(points)
         p = np.asarray(points, dtype=float)
         u = self.free_wind(p)
         obs = self._obs
@@ -167,6 +225,35 @@ class EngineeringFlow:
             u = u + self._tower_shadow(p, u, obs)
         if self.induction == "bem" and self._initialised:
             u = u + self._induced(p, obs)
+        return u
+
+    def _sample_compiled(self, points) -> np.ndarray:
+        p = np.asarray(points, dtype=float)
+        if p.ndim != 2 or p.shape[1] != 3:
+            raise InputError("points", f"array of shape {p.shape}", "(M, 3) points (m)")
+        if self._own_wind:
+            u = np.empty(p.shape)
+            given = 0
+        else:
+            u = np.array(self.free_wind(p), dtype=float)
+            given = 1
+        obs = self._obs
+        if obs is None:
+            if given == 0:
+                self._kernels.K.engineering_sample(p, u, 0, self._wind_vec, 0, self._w_sec, self._w_sec,
+                                                   self._tower_z, self._tower_d, 0, self._w_sec, self._w_sec, 0.0,
+                                                   0.0, 1.0, 1.0, self._r, self.a, self.ap, self._F, self._w_sec,
+                                                   1.0, self._no_points)
+            return u
+        induction = self.induction == "bem" and self._initialised
+        if induction and not self._own_wind:
+            self._un = self._normal_wind(obs)
+        bp = obs.blade_points
+        self._kernels.K.engineering_sample(
+            p, u, given, self._wind_vec, int(self.shadow), obs.tower_base, obs.tower_top, self._tower_z,
+            self._tower_d, int(induction), obs.hub, obs.shaft, self._un, float(obs.rotor_speed),
+            float(self.tip_radius), float(self.rotation_sign), self._r, self.a, self.ap, self._F, self._w_sec,
+            self._w_sum, self._no_points if bp is None else bp)
         return u
 
     def _induced(self, p: np.ndarray, obs: RotorObservation) -> np.ndarray:

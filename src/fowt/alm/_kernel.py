@@ -75,7 +75,9 @@ def rv_size(n_blades: int) -> int:
 def _locate(alpha, grid, bucket, b0, bscale):
     """Interval i of the union grid holding the wrapped angle a and the weight w (airfoils.AirfoilTable)."""
     a = alpha + math.pi
-    a = a % _TWO_PI - math.pi                        # np.mod semantics (the sign of the divisor)
+    if a < 0.0 or a >= _TWO_PI:
+        a = a % _TWO_PI                              # np.mod semantics (the sign of the divisor)
+    a = a - math.pi
     n = grid.shape[0]
     k = int((a - b0) * bscale)
     if k < 0:
@@ -395,6 +397,8 @@ def rotor_forces(sc, airfoil, drag, fo, grid, bucket, bconst, polars, n_nacelle,
             u_ref = 1e-6
     tsr = abs(omega) * R / u_ref
     g_shen = math.exp(-0.125 * (B * tsr - 21.0)) + 0.1
+    cth = 1.0
+    sth = 0.0
     for j in range(nb):
         i = j % n
         ua = so[SO_UA, j]
@@ -404,19 +408,23 @@ def rotor_forces(sc, airfoil, drag, fo, grid, bucket, bconst, polars, n_nacelle,
         th = bs[0, j]
         tors = bs[1, j]
         frate = bs[2, j]
-        cth, sth = math.cos(th), math.sin(th)
+        if i == 0:                                   # the pitch is per blade
+            cth, sth = math.cos(th), math.sin(th)
         pb = sc[SC_PREBEND, i]
         sw = sc[SC_SWEEP, i]
         ox = pb * cth + sw * sth
         oy = sw * cth - pb * sth
         w2 = ua * ua + ut * ut
+        w = math.sqrt(w2)
         arm = 0.0
         tors_eff = tors
         if rate_effect:
-            fb = twist + th + tors
-            lead = -(ox * math.sin(fb) + oy * math.cos(fb))
+            if ox != 0.0 or oy != 0.0:
+                fb = twist + th + tors
+                lead = -(ox * math.sin(fb) + oy * math.cos(fb))
+            else:
+                lead = -0.0
             arm = 0.5 * chord - lead
-            w = math.sqrt(ua * ua + ut * ut)
             tors_eff = tors + frate * arm / max(w, 1e-6)
         phi = math.atan2(ua, ut)
         alpha = phi - (th + twist + tors_eff)
@@ -425,17 +433,21 @@ def rotor_forces(sc, airfoil, drag, fo, grid, bucket, bconst, polars, n_nacelle,
         cl = (1.0 - wgt) * polars[0, af, k] + wgt * polars[0, af, k + 1]
         cd = (1.0 - wgt) * polars[1, af, k] + wgt * polars[1, af, k + 1]
         cm = (1.0 - wgt) * polars[2, af, k] + wgt * polars[2, af, k + 1]
+        # sin and cos of phi = atan2(ua, ut) from the triangle (round-off apart; phi = 0 at W = 0)
+        if w > 0.0:
+            s, c = ua / w, ut / w
+        else:
+            s, c = 0.0, 1.0
         f = 1.0
         d = sc[SC_DIST, i]
         if tip_mode != 0:
-            sphi = max(abs(math.sin(phi)), _TINY)
+            sphi = max(abs(s), _TINY)
             if tip_mode == 2:
                 f = f * _prandtl(g_shen * B * (R - d) / (2.0 * max(d, _TINY) * sphi))
             else:
                 f = f * _prandtl(B * (R - d) / (2.0 * max(d, _TINY) * sphi))
         if hub and Rh > 0.0:
-            f = f * _prandtl(B * (d - Rh) / (2.0 * Rh * max(abs(math.sin(phi)), _TINY)))
-        c, s = math.cos(phi), math.sin(phi)
+            f = f * _prandtl(B * (d - Rh) / (2.0 * Rh * max(abs(s), _TINY)))
         clf, cdf = cl * f, cd * f
         cn = clf * c + cdf * s
         ctn = clf * s - cdf * c
@@ -444,7 +456,7 @@ def rotor_forces(sc, airfoil, drag, fo, grid, bucket, bconst, polars, n_nacelle,
         ft = q * ctn
         m = -0.5 * rho * w2 * chord ** 2 * cm + ox * ft + oy * fn
         if rate_effect:
-            m = m + (-0.25 * math.pi * rho * chord ** 2 * math.sqrt(w2) * arm * frate)
+            m = m + (-0.25 * math.pi * rho * chord ** 2 * w * arm * frate)
         so[SO_PHI, j] = phi
         so[SO_ALPHA, j] = alpha
         so[SO_W2, j] = w2
@@ -721,6 +733,8 @@ def engineering_sample(p, u, free_given, wind, shadow, base, top, tower_z, tower
         for j in range(M):
             d0, d1, d2 = p[j, 0] - base[0], p[j, 1] - base[1], p[j, 2] - base[2]
             h = d0 * ez0 + d1 * ez1 + d2 * ez2
+            if not (h >= 0.0 and h <= length):
+                continue
             r0, r1, r2 = d0 - h * ez0, d1 - h * ez1, d2 - h * ez2
             uz = u[j, 0] * ez0 + u[j, 1] * ez1 + u[j, 2] * ez2
             n0, n1, n2 = u[j, 0] - uz * ez0, u[j, 1] - uz * ez1, u[j, 2] - uz * ez2

@@ -6,6 +6,11 @@ real_time_factor_cpu the same against the process's CPU time (robust on a shared
 per-component costs are wall milliseconds per coupling step from the loop's own timers (the slots that are
 part of the run: rotor kinematics and forces, flow sampling incl. the BEM induction update, controllers and
 drivetrain, blade beams, platform). Peak memory from tracemalloc. The target of issue 6 is >= 100.
+
+``aero``: the aero slots measured twice in the same process, on the compiled kernels (numba; chosen because the
+numpy path spent ~2.7 ms per step in call overhead on 3 x 50-point arrays) and on the numpy path, with the
+ratios; ``aero_first_run_compile_s`` is the first-run time of those kernels with an empty numba cache (each
+later process loads them from the cache: ``aero_first_run_cached_s``). FOWT_BENCH_COMPILE=0 skips that probe.
 """
 
 from __future__ import annotations
@@ -25,6 +30,81 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("MKL_NUM_THREADS", "1")
+
+
+AERO_SLOTS = ("rotor_kinematics", "flow_sample", "control", "rotor_forces", "flow_spread", "flow_advance")
+
+
+def _timed_run(case, d: Path, compiled: bool) -> tuple[float, dict]:
+    """Wall time and per-slot totals of one run with the aero slots on the compiled or the numpy path."""
+    from fowt.coupling.components import ActuatorRotor, build_simulation
+    from fowt.coupling.engineering import EngineeringFlow
+    from fowt.coupling.loop import run_simulation
+
+    old = ActuatorRotor.compiled, EngineeringFlow.compiled
+    ActuatorRotor.compiled = EngineeringFlow.compiled = compiled
+    try:
+        sim = build_simulation(case, timing=True)
+    finally:
+        ActuatorRotor.compiled, EngineeringFlow.compiled = old
+    t0 = time.perf_counter()
+    run_simulation(sim, d / f"aero_{compiled}.h5", progress=False)
+    return time.perf_counter() - t0, dict(sim.timing.totals)
+
+
+_COMPILE_PROBE = """
+import sys, time
+t0 = time.perf_counter()
+import numpy as np
+from fowt.cases.case import WindSpec
+from fowt.cases.presets import nrel5mw_oc3
+from fowt.coupling.components import ActuatorRotor
+from fowt.coupling.engineering import EngineeringFlow
+t = nrel5mw_oc3()
+rotor, flow = ActuatorRotor(t), EngineeringFlow(WindSpec(tower_shadow=True), t)
+d = rotor.zero_deformation()
+kin = rotor.kinematics(np.zeros(6), np.zeros(6), 0.0, 1.2, 0.0, d)
+flow.observe(rotor.observation(kin, 1.2, 0.0, d))
+u = flow.sample(np.concatenate([kin.velocity_points, kin.monitor[None, :]]))
+rotor.loads(kin, u[:-1], 1.2, 0.0, d, wind_speed=11.4)
+flow.advance(0.01)
+print(time.perf_counter() - t0)
+"""
+
+
+def compile_times() -> dict:
+    """First-run time (s) of the aero kernels (import, build, one step) with an empty numba cache, and the same
+    with the cache just written (what every later process pays), each in a fresh process."""
+    import subprocess
+
+    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1] / "src"))
+    out = {}
+    with tempfile.TemporaryDirectory() as cache:
+        env["NUMBA_CACHE_DIR"] = cache
+        for key in ("aero_first_run_compile_s", "aero_first_run_cached_s"):
+            r = subprocess.run([sys.executable, "-c", _COMPILE_PROBE], env=env, capture_output=True, text=True,
+                               check=True)
+            out[key] = float(r.stdout.strip().splitlines()[-1])
+    return out
+
+
+def aero_comparison(case, steps: int) -> dict:
+    """The aero slots (rotor kinematics and forces, flow sampling incl. BEM induction, control, spreading, flow
+    advance) on the compiled kernels and on the numpy path, in the same process one after the other: ms per
+    step and the ratio numpy / compiled."""
+    with tempfile.TemporaryDirectory() as d:
+        wall_c, tot_c = _timed_run(case, Path(d), True)
+        wall_n, tot_n = _timed_run(case, Path(d), False)
+    per_c = {k: 1e3 * tot_c.get(k, 0.0) / steps for k in AERO_SLOTS}
+    per_n = {k: 1e3 * tot_n.get(k, 0.0) / steps for k in AERO_SLOTS}
+    sum_c, sum_n = sum(per_c.values()), sum(per_n.values())
+    return {
+        "compiled_ms_per_step": per_c, "numpy_ms_per_step": per_n,
+        "speedup": {k: per_n[k] / per_c[k] if per_c[k] > 0 else None for k in AERO_SLOTS},
+        "aero_total_ms_compiled": sum_c, "aero_total_ms_numpy": sum_n, "aero_total_speedup": sum_n / sum_c,
+        "aero_budget_ms": 0.04,
+        "whole_step_ms_compiled": 1e3 * wall_c / steps, "whole_step_ms_numpy": 1e3 * wall_n / steps,
+    }
 
 
 def main(duration: float = 10.0) -> dict:
@@ -49,6 +129,9 @@ def main(duration: float = 10.0) -> dict:
         _, peak = tracemalloc.get_traced_memory()
         tracemalloc.stop()
     steps = case.n_steps
+    aero = aero_comparison(case, steps)
+    if os.environ.get("FOWT_BENCH_COMPILE", "1") != "0":
+        aero.update(compile_times())
     per = {k: 1e3 * v / steps for k, v in sorted(sim.timing.totals.items())}
     per["loop_output_guard"] = 1e3 * wall / steps - sum(per.values())
     return {
@@ -62,6 +145,8 @@ def main(duration: float = 10.0) -> dict:
         "induction_update_s": case.wind.induction_update,
         "peak_traced_memory_MB": peak / 2**20,
         "max_rss_MB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+        # the aero slots on the compiled kernels (fowt.alm._kernel, numba) and on the numpy path, side by side
+        "aero": aero,
     }
 
 

@@ -130,11 +130,14 @@ def rotor_kinematics(kc, sc, drag_s, n_nacelle, pose, vel, azimuth, omega, yaw_n
     pts (4, N, 3): positions, velocities, velocity positions, body axis; bv (3, Nb, 3): e_n, e_t, e_b;
     bs (4, Nb): pitch, torsion, feather rate, (unused); rv: rotor vectors (RV_* rows). The deflections
     (B, n) count only when one of flap, edge, torsion is non-zero (else the rigid blade of the numpy path).
-    Returns 0, or 1 when an input is not finite."""
+    Returns 0, 1 when an input is not finite, 2 when a deflection array is not (B, n)."""
     B = pitch.shape[0]
     n = sc.shape[1]
     nb = B * n
     N = pts.shape[1]
+    for a_ in (flap, edge, torsion, flap_rate, edge_rate, torsion_rate):
+        if a_.shape[0] != B or a_.shape[1] != n:
+            return 2
     for k in range(6):
         if not (math.isfinite(pose[k]) and math.isfinite(vel[k])):
             return 1
@@ -625,13 +628,13 @@ def bem_induction(sc, twist_total, airfoil, vx, vy, B, R, Rh, tip_mode, hub, tsr
         ch = sc[SC_CHORD, i]
         tw = twist_total[i]
         af = airfoil[i]
+        # the scan stops at the first sign change (the numpy path evaluates all angles, then takes the first)
+        first = -1
         for m in range(ns):
             res[m] = _bem_eval(scan[m], d, ch, tw, af, vx, vy[i], B, R, Rh, tip_mode, hub, tsr, grid, bucket, b0_,
                                bscale, polars, tmp)
-        first = -1
-        for m in range(ns - 1):
-            if math.isfinite(res[m]) and math.isfinite(res[m + 1]) and res[m] * res[m + 1] <= 0:
-                first = m
+            if m > 0 and math.isfinite(res[m - 1]) and math.isfinite(res[m]) and res[m - 1] * res[m] <= 0:
+                first = m - 1
                 break
         ok = first >= 0
         f0 = first if ok else 0
@@ -800,6 +803,13 @@ def engineering_sample(p, u, free_given, wind, shadow, base, top, tower_z, tower
             u[j, 2] += -ka * s2 - kt * t2
 
 
+def induction_lag(a, ap, a_target, ap_target, k):
+    """First-order lag of the induction towards its target, a += k (a_target - a) (backward Euler)."""
+    for i in range(a.shape[0]):
+        a[i] += k * (a_target[i] - a[i])
+        ap[i] += k * (ap_target[i] - ap[i])
+
+
 if numba is not None:
     _opts = dict(cache=True, fastmath=False, error_model="numpy")
     _locate = numba.njit(inline="always", **_opts)(_locate)
@@ -811,6 +821,7 @@ if numba is not None:
     rotor_forces = numba.njit(**_opts)(rotor_forces)
     bem_induction = numba.njit(**_opts)(bem_induction)
     engineering_sample = numba.njit(**_opts)(engineering_sample)
+    induction_lag = numba.njit(**_opts)(induction_lag)
     AVAILABLE = True
 else:  # pragma: no cover
     AVAILABLE = False

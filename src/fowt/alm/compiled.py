@@ -20,6 +20,7 @@ from fowt.alm.line import BLADE, ActuatorLine, Kinematics
 from fowt.errors import InputError
 
 AVAILABLE = K.AVAILABLE
+_SIX = (6,)
 
 #: inflow angles of the first bracket scan and of the best-effort scan (fowt.alm.bem._SCAN, _solve_phi)
 _EPS_PHI = 1e-6
@@ -114,6 +115,7 @@ class CompiledLine:
         self.zero = np.zeros((B, n))
         self.pitch = np.zeros(B)
         self.pitch_rate = np.zeros(B)
+        self._pitch_rate_set = False
         # workspaces
         self.pts = np.zeros((4, N, 3))
         self.bv = np.zeros((3, nb, 3))
@@ -150,23 +152,26 @@ class CompiledLine:
         """Fill the workspace; deform: dict of (B, n) flap, edge, torsion and their rates (or None).
         Returns the (shared) Kinematics; InputError on non-finite or malformed input."""
         self.pitch[:] = pitch
-        self.pitch_rate[:] = pitch_rate
-        z = self.zero
+        if pitch_rate.__class__ is not float or pitch_rate != 0.0 or self._pitch_rate_set:
+            self.pitch_rate[:] = pitch_rate
+            self._pitch_rate_set = pitch_rate.__class__ is not float or pitch_rate != 0.0
         if deform is None:
-            f = e = t = fr = er = tr = z
+            f = e = t = fr = er = tr = self.zero
         else:
             f, e, t = deform["flap"], deform["edge"], deform["torsion"]
             fr, er, tr = deform["flap_rate"], deform["edge_rate"], deform["torsion_rate"]
-            for a in (f, e, t, fr, er, tr):
-                if a.shape != z.shape:
-                    raise InputError("deform", f"array of shape {a.shape}", f"shape {z.shape} (blades x points)")
         pose = np.asarray(pose, dtype=float)
         vel = np.asarray(vel, dtype=float)
-        if pose.shape != (6,) or vel.shape != (6,):
+        if pose.shape != _SIX or vel.shape != _SIX:
             raise InputError("platform_pose / platform_velocity", f"shapes {pose.shape}, {vel.shape}", "(6,) each")
+        if f.ndim != 2 or e.ndim != 2 or t.ndim != 2 or fr.ndim != 2 or er.ndim != 2 or tr.ndim != 2:
+            raise InputError("deform", "arrays of other dimension", f"shape {self.zero.shape} (blades x points)")
         rc = K.rotor_kinematics(self.kc, self.sc, self.drag_s, self.n_nacelle, pose, vel, float(azimuth),
                                 float(rotor_speed), float(nacelle_yaw), float(nacelle_yaw_rate), self.pitch,
                                 self.pitch_rate, f, e, t, fr, er, tr, self.pts, self.bv, self.bs, self.rv)
+        if rc == 2:
+            raise InputError("deform", f"arrays of shapes {[a.shape for a in (f, e, t, fr, er, tr)]}",
+                             f"shape {self.zero.shape} (blades x points)")
         if rc:
             self._raise_kinematics(pose, vel, azimuth, rotor_speed, pitch, deform, pitch_rate, nacelle_yaw,
                                    nacelle_yaw_rate)

@@ -91,6 +91,11 @@ class Drivetrain:
         """Advance by ``dt`` with ``aero_torque`` (N m, LSS) and ``generator_torque`` (N m, HSS) held over
         the step; returns :meth:`outputs` at the end of the step. ``generator_torque`` may be None only when
         the drivetrain is locked."""
+        self.step(dt, aero_torque, generator_torque)
+        return self.outputs()
+
+    def step(self, dt: float, aero_torque: float, generator_torque: float | None = None) -> None:
+        """:meth:`advance` without building the outputs (the coupled loop's per-step call)."""
         if not dt > 0:
             raise InputError("dt", dt, "a positive time step (s)")
         p = self.params
@@ -110,7 +115,6 @@ class Drivetrain:
         self.time += dt
         self.aero_torque = float(aero_torque)
         self.generator_torque = float(generator_torque)
-        return self.outputs()
 
     def outputs(self) -> dict:
         """Rotor/generator speed (rad/s), rotor/generator torque (N m) and power (W) at the current state."""

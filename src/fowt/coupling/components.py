@@ -264,7 +264,7 @@ class BaselineControl:
         return float(cmd.generator_torque), float(cmd.pitch)
 
     def drivetrain(self, dt, aero_torque, gen_torque):
-        self.drive.advance(dt, aero_torque, gen_torque)
+        self.drive.step(dt, aero_torque, gen_torque)
         return self.drive.rotor_speed, self.drive.azimuth
 
     def state(self):

@@ -319,6 +319,10 @@ class EngineeringFlow:
             tau = self.wind.induction_time_constant
             if tau > 0.0:
                 k = dt / (tau + dt)                          # backward-Euler first-order lag
+                if self._fast:
+                    self._kernels.K.induction_lag(self.a, self.ap, self._a_target, self._ap_target, k)
+                    self.time += dt
+                    return
                 self.a += k * (self._a_target - self.a)
                 self.ap += k * (self._ap_target - self.ap)
             else:

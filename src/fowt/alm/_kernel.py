@@ -104,6 +104,32 @@ def _prandtl(f):
     return 2.0 / math.pi * math.acos(e)
 
 
+def _bracket(x, xp, hint):
+    """Interval index for np.interp: -1 left of xp[0] (or at it), n - 1 at or right of xp[-1], else lo with
+    xp[lo] <= x < xp[lo + 1]; the search walks from ``hint`` (O(1) when the hint is close)."""
+    n = xp.shape[0]
+    if x <= xp[0]:
+        return -1
+    if x >= xp[n - 1]:
+        return n - 1
+    lo = min(max(hint, 0), n - 2)
+    while xp[lo] > x:
+        lo -= 1
+    while xp[lo + 1] <= x:
+        lo += 1
+    return lo
+
+
+def _interp_at(x, xp, fp, lo):
+    """np.interp(x, xp, fp) in the interval of :func:`_bracket`."""
+    if lo < 0:
+        return fp[0]
+    if lo >= xp.shape[0] - 1:
+        return fp[xp.shape[0] - 1]
+    slope = (fp[lo + 1] - fp[lo]) / (xp[lo + 1] - xp[lo])
+    return slope * (x - xp[lo]) + fp[lo]
+
+
 def _interp(x, xp, fp):
     """np.interp(x, xp, fp) for one x (xp increasing; constant extrapolation)."""
     n = xp.shape[0]
@@ -710,14 +736,15 @@ def bem_induction(sc, twist_total, airfoil, vx, vy, B, R, Rh, tip_mode, hub, tsr
 
 
 # ----------------------------------------------------------------------------------------- engineering flow
-def engineering_sample(p, u, free_given, wind, shadow, base, top, tower_z, tower_d, induction, hub, shaft, un,
-                       omega, tip_radius, rotation_sign, r_sec, a, ap, F, w_sec, w_sum, blade_points):
+def engineering_sample(p, u, free_given, wind, shadow, base, top, tower_z, tower_d, induction, hub, shaft,
+                       hub_velocity, un, omega, tip_radius, rotation_sign, r_sec, a, ap, F, w_sec, w_sum, blade_points):
     """Velocity at points p (M, 3) of :class:`fowt.coupling.engineering.EngineeringFlow` into u (M, 3).
 
     wind: (speed, reference height, shear exponent, dir x, dir y, dir z); free_given: u already holds the
     free wind (a subclass's own profile). shadow / induction: 0 or 1. blade_points (Nb, 3): the actuator
     velocity points that get the BEM velocity triangle when they lead p; r_sec, a, ap, F: the BEM sections'
-    radius and induction, w_sec = r dr their annulus weights (sum w_sum)."""
+    radius and induction, w_sec = r dr their annulus weights (sum w_sum). un: the rotor-normal wind of the
+    induction, or nan: the free wind at the hub less the hub velocity, along the shaft."""
     M = p.shape[0]
     speed0, zref, alpha = wind[0], wind[1], wind[2]
     if free_given == 0:
@@ -774,6 +801,11 @@ def engineering_sample(p, u, free_given, wind, shadow, base, top, tower_z, tower
                     lead = False
                     break
         s0, s1, s2 = shaft[0], shaft[1], shaft[2]
+        if not math.isfinite(un):
+            z = max(hub[2], 0.0)
+            sh = speed0 * (z / zref) ** alpha if alpha != 0.0 else speed0
+            un = ((sh * wind[3] - hub_velocity[0]) * s0 + (sh * wind[4] - hub_velocity[1]) * s1
+                  + (sh * wind[5] - hub_velocity[2]) * s2)
         R2 = tip_radius ** 2
         for j in range(M):
             d0, d1, d2 = p[j, 0] - hub[0], p[j, 1] - hub[1], p[j, 2] - hub[2]
@@ -785,8 +817,9 @@ def engineering_sample(p, u, free_given, wind, shadow, base, top, tower_z, tower
             blade = lead and j < nbp
             if blade:
                 g = 1.0
-                aa = _interp(r, r_sec, a)
-                aap = _interp(r, r_sec, ap)
+                lo = _bracket(r, r_sec, j % r_sec.shape[0])   # blade point j sits at (about) section j % n
+                aa = _interp_at(r, r_sec, a, lo)
+                aap = _interp_at(r, r_sec, ap, lo)
             else:
                 g = 1.0 + x / math.sqrt(x * x + R2)
                 aa = a_disc
@@ -815,6 +848,8 @@ if numba is not None:
     _locate = numba.njit(inline="always", **_opts)(_locate)
     _prandtl = numba.njit(inline="always", **_opts)(_prandtl)
     _interp = numba.njit(**_opts)(_interp)
+    _bracket = numba.njit(**_opts)(_bracket)
+    _interp_at = numba.njit(**_opts)(_interp_at)
     _sign = numba.njit(**_opts)(_sign)
     _bem_eval = numba.njit(**_opts)(_bem_eval)
     rotor_kinematics = numba.njit(**_opts)(rotor_kinematics)

@@ -31,6 +31,7 @@ clock and the induction filter on.
 
 from __future__ import annotations
 
+import math
 import warnings
 from dataclasses import dataclass
 
@@ -128,6 +129,9 @@ class EngineeringFlow:
             self._w_sec = self._r * self._dr
             self._w_sum = float(self._w_sec.sum())
             self._no_points = np.zeros((0, 3))
+            self._shadow_i = int(self.shadow)
+            self._tip_f = float(self.tip_radius)
+            self._bem = self.induction == "bem"
             if self.induction == "bem":
                 self._sections = blade_sections(turbine, self.n_points)
                 self._table = airfoil_table(turbine)
@@ -161,8 +165,6 @@ class EngineeringFlow:
         self._obs = obs
         if self.induction == "none":
             return
-        if self._fast:
-            self._un = self._normal_wind(obs)
         # at t = 0 (the static start-up passes and the first step) every observation re-solves without lag
         start = self.time == 0.0
         if not self._initialised or start or self.time >= self._next_solve - 1e-9:
@@ -238,22 +240,22 @@ class EngineeringFlow:
             u = np.array(self.free_wind(p), dtype=float)
             given = 1
         obs = self._obs
+        w = self._w_sec
         if obs is None:
             if given == 0:
-                self._kernels.K.engineering_sample(p, u, 0, self._wind_vec, 0, self._w_sec, self._w_sec,
-                                                   self._tower_z, self._tower_d, 0, self._w_sec, self._w_sec, 0.0,
-                                                   0.0, 1.0, 1.0, self._r, self.a, self.ap, self._F, self._w_sec,
-                                                   1.0, self._no_points)
+                self._kernels.K.engineering_sample(p, u, 0, self._wind_vec, 0, w, w, self._tower_z, self._tower_d,
+                                                   False, w, w, w, 0.0, 0.0, 1.0, 1.0, self._r, self.a, self.ap,
+                                                   self._F, w, 1.0, self._no_points)
             return u
-        induction = self.induction == "bem" and self._initialised
-        if induction and not self._own_wind:
-            self._un = self._normal_wind(obs)
+        induction = self._bem and self._initialised
+        # the rotor-normal wind: in the kernel from the power law, else from the subclass's free wind
+        un = self._normal_wind(obs) if induction and given else math.nan
         bp = obs.blade_points
         self._kernels.K.engineering_sample(
-            p, u, given, self._wind_vec, int(self.shadow), obs.tower_base, obs.tower_top, self._tower_z,
-            self._tower_d, int(induction), obs.hub, obs.shaft, self._un, float(obs.rotor_speed),
-            float(self.tip_radius), float(self.rotation_sign), self._r, self.a, self.ap, self._F, self._w_sec,
-            self._w_sum, self._no_points if bp is None else bp)
+            p, u, given, self._wind_vec, self._shadow_i, obs.tower_base, obs.tower_top, self._tower_z,
+            self._tower_d, induction, obs.hub, obs.shaft, obs.hub_velocity, un, obs.rotor_speed, self._tip_f,
+            float(self.rotation_sign), self._r, self.a, self.ap, self._F, w, self._w_sum,
+            self._no_points if bp is None else bp)
         return u
 
     def _induced(self, p: np.ndarray, obs: RotorObservation) -> np.ndarray:

@@ -7,7 +7,8 @@ per-component costs are wall milliseconds per coupling step from the loop's own 
 part of the run: rotor kinematics and forces, flow sampling incl. the BEM induction update, controllers and
 drivetrain, blade beams, platform). Peak memory from tracemalloc. The target of issue 6 is >= 100.
 
-``aero``: the aero slots measured twice in the same process, on the compiled kernels (numba; chosen because the
+``aero``: the aero slots measured twice in the same process (wall ms from the loop's timers, and CPU us per step
+from a replay of one step's aero calls on the thread clock, which a loaded machine disturbs much less), on the compiled kernels (numba; chosen because the
 numpy path spent ~2.7 ms per step in call overhead on 3 x 50-point arrays) and on the numpy path, with the
 ratios; ``aero_first_run_compile_s`` is the first-run time of those kernels with an empty numba cache (each
 later process loads them from the cache: ``aero_first_run_cached_s``). FOWT_BENCH_COMPILE=0 skips that probe.
@@ -24,6 +25,8 @@ import tempfile
 import time
 import tracemalloc
 from pathlib import Path
+
+import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
@@ -88,6 +91,62 @@ def compile_times() -> dict:
     return out
 
 
+def aero_slot_cpu(case, compiled: bool, warm_steps: int = 30, reps: int = 1500) -> dict:
+    """CPU time (us, thread clock: robust on a shared, loaded machine where the loop's wall-clock slot timers
+    catch preemptions) of the aero slots, replaying the calls of one Simulation.step in its order
+    (kinematics; observation, observe, sample and the loop's finiteness check; controller; hub velocity,
+    reference speed and forces; spread; drivetrain; flow advance) on a live state after ``warm_steps`` steps.
+    The controller, drivetrain and flow clocks move on with every replay, as in a run."""
+    from fowt.coupling.components import ActuatorRotor, build_simulation
+    from fowt.coupling.engineering import EngineeringFlow
+
+    old = ActuatorRotor.compiled, EngineeringFlow.compiled
+    ActuatorRotor.compiled = EngineeringFlow.compiled = compiled
+    try:
+        sim = build_simulation(dataclasses.replace(case, duration=1.0))
+    finally:
+        ActuatorRotor.compiled, EngineeringFlow.compiled = old
+    sim.initialise()
+    for _ in range(warm_steps):
+        sim.step()
+    rotor, flow, ctrl, dt = sim.rotor, sim.flow, sim.control, sim.dt
+    pose, vel = sim.platform.pose(), sim.platform.velocity()
+    clock = time.thread_time
+    tot = dict.fromkeys(AERO_SLOTS, 0.0)
+    overhead = 0.0
+    for _ in range(200):
+        a = clock()
+        overhead += clock() - a
+    overhead /= 200
+    t = sim.time
+    for _ in range(reps):
+        c0 = clock()
+        kin = rotor.kinematics(pose, vel, sim.azimuth, sim.rotor_speed, sim.pitch, sim.deform)
+        c1 = clock()
+        flow.observe(rotor.observation(kin, sim.rotor_speed, sim.pitch, sim.deform))
+        u_all = flow.sample(np.concatenate([kin.velocity_points, kin.monitor[None, :]]))
+        u, monitor = u_all[:-1], u_all[-1]
+        np.isfinite(u).all()
+        c2 = clock()
+        gen_torque, pitch = ctrl.command(t, dt, sim.rotor_speed * rotor.gearbox_ratio, sim.pitch)
+        c3 = clock()
+        hub_velocity = rotor.hub_velocity(kin)
+        loads = rotor.loads(kin, u, sim.rotor_speed, pitch, sim.deform,
+                            wind_speed=sim.reference_speed(kin.alm.apex, hub_velocity, monitor))
+        c4 = clock()
+        flow.spread(kin.force_points, -loads.forces, kin.eps)
+        c5 = clock()
+        ctrl.drivetrain(dt, loads.torque, gen_torque)
+        c6 = clock()
+        flow.advance(dt)
+        c7 = clock()
+        t += dt
+        for k, (x, y) in zip(AERO_SLOTS, ((c0, c1), (c1, c2), (c2, c3), (c3, c4), (c4, c5), (c6, c7))):
+            tot[k] += y - x - overhead
+        tot["control"] += c6 - c5 - overhead
+    return {k: 1e6 * v / reps for k, v in tot.items()}
+
+
 def aero_comparison(case, steps: int) -> dict:
     """The aero slots (rotor kinematics and forces, flow sampling incl. BEM induction, control, spreading, flow
     advance) on the compiled kernels and on the numpy path, in the same process one after the other: ms per
@@ -95,6 +154,7 @@ def aero_comparison(case, steps: int) -> dict:
     with tempfile.TemporaryDirectory() as d:
         wall_c, tot_c = _timed_run(case, Path(d), True)
         wall_n, tot_n = _timed_run(case, Path(d), False)
+    cpu_c, cpu_n = aero_slot_cpu(case, True), aero_slot_cpu(case, False)
     per_c = {k: 1e3 * tot_c.get(k, 0.0) / steps for k in AERO_SLOTS}
     per_n = {k: 1e3 * tot_n.get(k, 0.0) / steps for k in AERO_SLOTS}
     sum_c, sum_n = sum(per_c.values()), sum(per_n.values())
@@ -104,6 +164,10 @@ def aero_comparison(case, steps: int) -> dict:
         "aero_total_ms_compiled": sum_c, "aero_total_ms_numpy": sum_n, "aero_total_speedup": sum_n / sum_c,
         "aero_budget_ms": 0.04,
         "whole_step_ms_compiled": 1e3 * wall_c / steps, "whole_step_ms_numpy": 1e3 * wall_n / steps,
+        "cpu_us_per_step_compiled": cpu_c, "cpu_us_per_step_numpy": cpu_n,
+        "cpu_speedup": {k: cpu_n[k] / cpu_c[k] if cpu_c[k] > 0 else None for k in AERO_SLOTS},
+        "cpu_aero_total_us_compiled": sum(cpu_c.values()), "cpu_aero_total_us_numpy": sum(cpu_n.values()),
+        "cpu_aero_total_speedup": sum(cpu_n.values()) / sum(cpu_c.values()),
     }
 
 

@@ -116,6 +116,7 @@ class CompiledLine:
         self.pitch = np.zeros(B)
         self.pitch_rate = np.zeros(B)
         self._pitch_rate_set = False
+        self._deform_buf = np.zeros((6, B, n))
         # workspaces
         self.pts = np.zeros((4, N, 3))
         self.bv = np.zeros((3, nb, 3))
@@ -158,8 +159,10 @@ class CompiledLine:
         if deform is None:
             f = e = t = fr = er = tr = self.zero
         else:
-            f, e, t = deform["flap"], deform["edge"], deform["torsion"]
-            fr, er, tr = deform["flap_rate"], deform["edge_rate"], deform["torsion_rate"]
+            # one kernel specialisation: C-contiguous float arrays (beam outputs are strided views: copied)
+            c = self._c_layout
+            f, e, t = c(deform["flap"], 0), c(deform["edge"], 1), c(deform["torsion"], 2)
+            fr, er, tr = c(deform["flap_rate"], 3), c(deform["edge_rate"], 4), c(deform["torsion_rate"], 5)
         pose = np.asarray(pose, dtype=float)
         vel = np.asarray(vel, dtype=float)
         if pose.shape != _SIX or vel.shape != _SIX:
@@ -177,6 +180,16 @@ class CompiledLine:
                                    nacelle_yaw_rate)
         object.__setattr__(self.kin, "rotor_speed", float(rotor_speed))
         return self.kin
+
+    def _c_layout(self, a, k):
+        if a.__class__ is np.ndarray and a.dtype == np.float64 and a.flags.c_contiguous:
+            return a
+        a = np.asarray(a, dtype=float)
+        if a.shape != self.zero.shape:
+            return np.ascontiguousarray(a)      # the kernel rejects the shape
+        buf = self._deform_buf[k]
+        buf[...] = a
+        return buf
 
     def _raise_kinematics(self, pose, vel, azimuth, rotor_speed, pitch, deform, pitch_rate, yaw, yaw_rate):
         """The numpy path names the bad input (InputError)."""

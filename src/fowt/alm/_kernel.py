@@ -37,6 +37,7 @@ except ImportError:  # pragma: no cover - numba missing: the numpy path is used
 
 _TINY = 1e-12
 _TWO_PI = 2.0 * math.pi
+_PRANDTL_ONE = 2.0 / math.pi * math.acos(0.0)
 
 # ------------------------------------------------------------------------------------------- layout constants
 # kinematics workspace ``rv`` rows (each a 3-vector); roots, frames (x_c, y_c, z_c per blade) and gravity follow
@@ -96,6 +97,9 @@ def _locate(alpha, grid, bucket, b0, bscale):
 
 
 def _prandtl(f):
+    if f > 40.0:
+        # exp(-f) < 1e-17 is below half an ulp of acos's pi/2: the same value as acos(0), without exp and acos
+        return _PRANDTL_ONE
     if f < 0.0:
         f = 0.0
     e = math.exp(-f)

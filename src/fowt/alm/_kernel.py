@@ -856,7 +856,14 @@ if numba is not None:
     _interp_at = numba.njit(**_opts)(_interp_at)
     _sign = numba.njit(**_opts)(_sign)
     _bem_eval = numba.njit(**_opts)(_bem_eval)
-    rotor_kinematics = numba.njit(**_opts)(rotor_kinematics)
+    _t = numba.types
+    _A1, _A2 = _t.Array(_t.float64, 1, "A"), _t.Array(_t.float64, 2, "A")
+    _C1, _C2, _C3 = (_t.Array(_t.float64, d, "C") for d in (1, 2, 3))
+    # one explicit signature: the deflections arrive C-ordered (zeros), F-ordered (static start) or strided
+    # (beam response views); any layout converts to "A" without a copy or another compilation
+    rotor_kinematics = numba.njit(_t.int64(_C1, _C2, _C1, _t.int64, _A1, _A1, _t.float64, _t.float64, _t.float64,
+                                           _t.float64, _C1, _C1, _A2, _A2, _A2, _A2, _A2, _A2, _C3, _C3, _C2, _C2),
+                                  **_opts)(rotor_kinematics)
     rotor_forces = numba.njit(**_opts)(rotor_forces)
     bem_induction = numba.njit(**_opts)(bem_induction)
     engineering_sample = numba.njit(**_opts)(engineering_sample)

@@ -116,7 +116,6 @@ class CompiledLine:
         self.pitch = np.zeros(B)
         self.pitch_rate = np.zeros(B)
         self._pitch_rate_set = False
-        self._deform_buf = np.zeros((6, B, n))
         # workspaces
         self.pts = np.zeros((4, N, 3))
         self.bv = np.zeros((3, nb, 3))
@@ -159,19 +158,21 @@ class CompiledLine:
         if deform is None:
             f = e = t = fr = er = tr = self.zero
         else:
-            # one kernel specialisation: C-contiguous float arrays (beam outputs are strided views: copied)
-            c = self._c_layout
-            f, e, t = c(deform["flap"], 0), c(deform["edge"], 1), c(deform["torsion"], 2)
-            fr, er, tr = c(deform["flap_rate"], 3), c(deform["edge_rate"], 4), c(deform["torsion_rate"], 5)
+            f, e, t = deform["flap"], deform["edge"], deform["torsion"]
+            fr, er, tr = deform["flap_rate"], deform["edge_rate"], deform["torsion_rate"]
         pose = np.asarray(pose, dtype=float)
         vel = np.asarray(vel, dtype=float)
         if pose.shape != _SIX or vel.shape != _SIX:
             raise InputError("platform_pose / platform_velocity", f"shapes {pose.shape}, {vel.shape}", "(6,) each")
         if f.ndim != 2 or e.ndim != 2 or t.ndim != 2 or fr.ndim != 2 or er.ndim != 2 or tr.ndim != 2:
             raise InputError("deform", "arrays of other dimension", f"shape {self.zero.shape} (blades x points)")
-        rc = K.rotor_kinematics(self.kc, self.sc, self.drag_s, self.n_nacelle, pose, vel, float(azimuth),
-                                float(rotor_speed), float(nacelle_yaw), float(nacelle_yaw_rate), self.pitch,
-                                self.pitch_rate, f, e, t, fr, er, tr, self.pts, self.bv, self.bs, self.rv)
+        try:
+            rc = K.rotor_kinematics(self.kc, self.sc, self.drag_s, self.n_nacelle, pose, vel, float(azimuth),
+                                    float(rotor_speed), float(nacelle_yaw), float(nacelle_yaw_rate), self.pitch,
+                                    self.pitch_rate, f, e, t, fr, er, tr, self.pts, self.bv, self.bs, self.rv)
+        except TypeError:
+            raise InputError("deform", f"arrays of dtypes {[a.dtype for a in (f, e, t, fr, er, tr)]}",
+                             "float arrays (blades x points)") from None
         if rc == 2:
             raise InputError("deform", f"arrays of shapes {[a.shape for a in (f, e, t, fr, er, tr)]}",
                              f"shape {self.zero.shape} (blades x points)")
@@ -180,16 +181,6 @@ class CompiledLine:
                                    nacelle_yaw_rate)
         object.__setattr__(self.kin, "rotor_speed", float(rotor_speed))
         return self.kin
-
-    def _c_layout(self, a, k):
-        if a.__class__ is np.ndarray and a.dtype == np.float64 and a.flags.c_contiguous:
-            return a
-        a = np.asarray(a, dtype=float)
-        if a.shape != self.zero.shape:
-            return np.ascontiguousarray(a)      # the kernel rejects the shape
-        buf = self._deform_buf[k]
-        buf[...] = a
-        return buf
 
     def _raise_kinematics(self, pose, vel, azimuth, rotor_speed, pitch, deform, pitch_rate, yaw, yaw_rate):
         """The numpy path names the bad input (InputError)."""

@@ -463,9 +463,9 @@ def rotor_forces(sc, airfoil, drag, fo, grid, bucket, bconst, polars, n_nacelle,
         alpha = phi - (th + twist + tors_eff)
         k, wgt = _locate(alpha, grid, bucket, b0_, bscale)
         af = airfoil[i]
-        cl = (1.0 - wgt) * polars[0, af, k] + wgt * polars[0, af, k + 1]
-        cd = (1.0 - wgt) * polars[1, af, k] + wgt * polars[1, af, k + 1]
-        cm = (1.0 - wgt) * polars[2, af, k] + wgt * polars[2, af, k + 1]
+        cl = (1.0 - wgt) * polars[af, k, 0] + wgt * polars[af, k + 1, 0]
+        cd = (1.0 - wgt) * polars[af, k, 1] + wgt * polars[af, k + 1, 1]
+        cm = (1.0 - wgt) * polars[af, k, 2] + wgt * polars[af, k + 1, 2]
         # sin and cos of phi = atan2(ua, ut) from the triangle (round-off apart; phi = 0 at W = 0)
         if w > 0.0:
             s, c = ua / w, ut / w
@@ -602,8 +602,8 @@ def _bem_eval(phi, d, chord, twist, af, vx, vy, B, R, Rh, tip_mode, hub, tsr, gr
     F = max(F, 1e-12)
     alpha = phi - (0.0 + twist)
     k_, w = _locate(alpha, grid, bucket, b0_, bscale)
-    cl = (1.0 - w) * polars[0, af, k_] + w * polars[0, af, k_ + 1]
-    cd = (1.0 - w) * polars[1, af, k_] + w * polars[1, af, k_ + 1]
+    cl = (1.0 - w) * polars[af, k_, 0] + w * polars[af, k_ + 1, 0]
+    cd = (1.0 - w) * polars[af, k_, 1] + w * polars[af, k_ + 1, 1]
     cn = cl * c + cd * s
     ct = cl * s - cd * c
     sigma = B * chord / (2.0 * math.pi * d)
@@ -877,9 +877,9 @@ def polar_locator(grid: np.ndarray, n_buckets: int | None = None) -> tuple[np.nd
     """O(1) locator of the union angle grid: bucket k of a uniform partition of [grid[0], grid[-1]] holds the
     index of the grid interval its left edge lies in; the kernel then steps at most a few intervals."""
     grid = np.asarray(grid, dtype=float)
-    n_buckets = int(n_buckets or max(256, 4 * grid.size))
+    n_buckets = int(n_buckets or max(4096, 16 * grid.size))   # ~one grid interval per bucket: no search
     b0 = float(grid[0])
     width = (float(grid[-1]) - b0) / n_buckets
     edges = b0 + width * np.arange(n_buckets)
-    idx = np.clip(np.searchsorted(grid, edges, side="right") - 1, 0, grid.size - 2).astype(np.int64)
+    idx = np.clip(np.searchsorted(grid, edges, side="right") - 1, 0, grid.size - 2).astype(np.int32)
     return idx, np.array([b0, 1.0 / width])

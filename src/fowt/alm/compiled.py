@@ -29,12 +29,12 @@ _BEST_SCAN = np.linspace(-np.pi / 4, np.pi - _EPS_PHI, 181)
 
 
 class PolarTable:
-    """The polars of an AirfoilTable as kernel arrays: grid (n_alpha,), polars (3, n_airfoils, n_alpha) of cl,
+    """The polars of an AirfoilTable as kernel arrays: grid (n_alpha,), polars (n_airfoils, n_alpha, 3) of cl,
     cd, cm, and the bucket locator (:func:`fowt.alm._kernel.polar_locator`)."""
 
     def __init__(self, table):
         self.grid = np.ascontiguousarray(table.alpha, dtype=float)
-        self.polars = np.ascontiguousarray(np.stack([table.cl, table.cd, table.cm]), dtype=float)
+        self.polars = np.ascontiguousarray(np.stack([table.cl, table.cd, table.cm], axis=-1), dtype=float)
         self.bucket, self.bconst = K.polar_locator(self.grid)
 
     @classmethod

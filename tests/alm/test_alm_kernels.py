@@ -51,11 +51,28 @@ def turbine():
     return nrel5mw_oc3()
 
 
+def curved(turbine):
+    """The turbine with AeroDyn prebend and sweep of the aerodynamic centre (the NREL 5-MW has none): the
+    pitched AC offsets, the deflected frame and the rate arm's trigonometry all come into play."""
+    aero = turbine.blade_aero
+    x = np.asarray(aero.span, dtype=float) / float(np.max(aero.span))
+    return dataclasses.replace(turbine, blade_aero=dataclasses.replace(aero, prebend=-3.0 * x ** 2,
+                                                                        sweep=0.4 * x ** 3))
+
+
 @pytest.mark.parametrize("elastic", [False, True])
-@pytest.mark.parametrize("tip_loss, hub_loss", [(None, False), ("shen", True), ("prandtl", False)])
-def test_compiled_kinematics_and_loads_match_numpy(turbine, elastic, tip_loss, hub_loss):
+@pytest.mark.parametrize("tip_loss, hub_loss, variant", [(None, False, "plain"), ("shen", True, "plain"),
+                                                         ("prandtl", False, "plain"), ("shen", True, "curved"),
+                                                         (None, False, "no_rate_offset")])
+def test_compiled_kinematics_and_loads_match_numpy(turbine, elastic, tip_loss, hub_loss, variant):
     rng = np.random.default_rng(7 + 3 * elastic)
-    line = ActuatorLine(turbine, N_PER, tip_loss=tip_loss, hub_loss=hub_loss)
+    if variant == "curved":
+        line = ActuatorLine(curved(turbine), N_PER, tip_loss=tip_loss, hub_loss=hub_loss)
+    elif variant == "no_rate_offset":
+        line = ActuatorLine(turbine, N_PER, tip_loss=tip_loss, hub_loss=hub_loss, pitch_rate_effect=False,
+                            velocity_offset=0.7)
+    else:
+        line = ActuatorLine(turbine, N_PER, tip_loss=tip_loss, hub_loss=hub_loss)
     fast = CompiledLine(line)
     for _ in range(3):
         s = random_state(rng, elastic)

@@ -849,8 +849,8 @@ def induction_lag(a, ap, a_target, ap_target, k):
 
 if numba is not None:
     _opts = dict(cache=True, fastmath=False, error_model="numpy")
-    _locate = numba.njit(inline="always", **_opts)(_locate)
-    _prandtl = numba.njit(inline="always", **_opts)(_prandtl)
+    _locate = numba.njit(**_opts)(_locate)
+    _prandtl = numba.njit(**_opts)(_prandtl)
     _interp = numba.njit(**_opts)(_interp)
     _bracket = numba.njit(**_opts)(_bracket)
     _interp_at = numba.njit(**_opts)(_interp_at)

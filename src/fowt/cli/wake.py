@@ -10,14 +10,16 @@ def register(sub) -> None:
                     "extract the hub-height horizontal ('hub') or the vertical ('vertical') plane and print the "
                     "velocity deficit u_d = (u_in - u_w)/u_in and the turbulence intensity on the rotor axis at "
                     "x/D = 1..8 downstream of the hub. Rotor diameter and hub position come from the run "
-                    "metadata unless given.")
+                    "metadata unless given. A station beyond the flow field is listed with deficit and TI null "
+                    "and a note saying where the field ends (never extrapolated); a station inside an outlet "
+                    "relaxation layer named in the metadata (sponge_start_m) keeps its values with a note.")
     p.add_argument("run", help="run directory, VTK field file or OpenFOAM case directory")
     p.add_argument("--plane", choices=("hub", "vertical"), default="hub", help="plane through the hub (default: hub)")
     p.add_argument("--diameter", type=float, default=None, help="rotor diameter D (m); default from metadata")
     p.add_argument("--hub", default=None, help="hub position x,y,z (m), e.g. --hub=-5,0,90; default from metadata")
     p.add_argument("--u-in", type=float, default=None,
-                   help="inflow speed u_in (m/s); default metadata u_inf_mps, else the upstream profile at "
-                        "x_hub - 2D")
+                   help="inflow speed u_in (m/s); default the run's inflow: metadata u_inf_mps with the case's "
+                        "power-law shear, else the upstream profile at x_hub - 2D")
     p.add_argument("--ti", choices=("streamwise", "three_component"), default="streamwise",
                    help="TI definition: sqrt(u'u')/u_in (streamwise, default) or "
                         "sqrt((u'u'+v'v'+w'w')/3)/u_in (three_component)")
@@ -43,26 +45,31 @@ def run(args) -> int:
         raise InputError("run", args.run, "a time-averaged flow field (VTK with UMean/U and UPrime2Mean, "
                                           "or an OpenFOAM case)")
     runs = [read_run(p) for p in src.runs[:1]]
-    frame = rotor_frame(_meta_for_frame(src, runs, mean), args.diameter, hub)
-    wp = wake_plane(mean, frame, args.plane, args.u_in, args.ti)
-    rows = centreline(wp, stations)
+    meta = _meta_for_frame(src, runs, mean)
+    frame = rotor_frame(meta, args.diameter, hub)
+    wp = wake_plane(mean, frame, args.plane, args.u_in, args.ti, meta=meta)
+    rows = centreline(wp, stations, outside="null")
     if args.json:
         width = wake_centre_width(wp, stations)
 
         def num(v):  # JSON has no NaN: no value is null
             return None if v is None or not np.isfinite(v) else float(v)
 
-        rows = [{k: (num(v) if k != "x_over_D" else v) for k, v in r.items()} for r in rows]
+        rows = [{k: (num(v) if k in ("deficit", "ti") else v) for k, v in r.items()} for r in rows]
         width = [{k: num(v) for k, v in w.items()} for w in width]
-        print_json({"centreline": rows, "plane": args.plane, "ti_kind": args.ti,
+        by_x = {round(w["x_over_D"], 9): w for w in width}     # stations beyond the field: null
+        print_json({"centreline": rows, "plane": args.plane, "ti_kind": args.ti, "u_in": wp.meta["u_in"],
                     "diameter_m": frame.diameter, "hub_m": list(frame.hub),
-                    "wake": [{"x_over_D": w["x_over_D"], "centre_m": w["centre"], "sigma_m": w["sigma"],
-                              "half_width_m": w["half_width"]} for w in width]})
+                    "wake": [{"x_over_D": r["x_over_D"], "centre_m": w.get("centre"), "sigma_m": w.get("sigma"),
+                              "half_width_m": w.get("half_width")}
+                             for r in rows for w in [by_x.get(round(r["x_over_D"], 9), {})]]})
         return 0
     print(f"wake of {src.path} on the {args.plane} plane: D = {frame.diameter:g} m, hub = {frame.hub} m, "
-          f"TI {args.ti}")
+          f"TI {args.ti}; {wp.meta['u_in']}")
     print(f"{'x/D':>6} {'deficit':>10} {'TI':>10}")
     for r in rows:
         ti = "-" if r["ti"] is None else f"{r['ti']:.4f}"
-        print(f"{r['x_over_D']:6.2f} {r['deficit']:10.4f} {ti:>10}")
+        d = "-" if r["deficit"] is None else f"{r['deficit']:.4f}"
+        note = f"  ({r['note']})" if r.get("note") else ""
+        print(f"{r['x_over_D']:6.2f} {d:>10} {ti:>10}{note}")
     return 0

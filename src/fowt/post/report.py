@@ -490,14 +490,15 @@ def build_report(path: str | Path, out: str | Path, vs: str | Path | None = None
             if a.mean_is_snapshot:
                 warnings.append("wake: no time-averaged field (UMean / UPrime2Mean) found; the wake figures show "
                                 "the instantaneous U of " + str(mean_a.source))
+            from fowt.post.wake import inflow_profile
+
             sec.text(f"Rotor diameter D = {frame.diameter:g} m, hub at ({', '.join(f'{v:g}' for v in frame.hub)}) m. "
-                     f"Deficit u_d = (u_in - u_w)/u_in; {TI_KINDS[ti_kind]}; u_in = "
-                     + (f"{u_in:g} m/s (given)" if u_in is not None else
-                        "the metadata inflow speed, else the upstream profile at x_hub - 2D") + ".")
+                     f"Deficit u_d = (u_in - u_w)/u_in with u_w the time-averaged streamwise velocity; "
+                     f"{TI_KINDS[ti_kind]}; {inflow_profile(mean_a, frame, u_in, meta=meta_a)[1]}.")
             meta_b = _meta_for_frame(b, runs_b, mean_b) if mean_b is not None else None
             for plane in ("hub", "vertical"):
                 try:
-                    wa = wake_plane(mean_a, frame, plane, u_in, ti_kind)
+                    wa = wake_plane(mean_a, frame, plane, u_in, ti_kind, meta=meta_a)
                 except InputError as exc:
                     warnings.append(f"wake {plane}: {exc}")
                     continue
@@ -506,7 +507,7 @@ def build_report(path: str | Path, out: str | Path, vs: str | Path | None = None
                 if mean_b is not None:
                     try:
                         fb = rotor_frame(meta_b, diameter, hub)
-                        wb = wake_plane(mean_b, fb, plane, u_in, ti_kind)
+                        wb = wake_plane(mean_b, fb, plane, u_in, ti_kind, meta=meta_b)
                         planes.append((lb, wb))
                     except InputError as exc:
                         warnings.append(f"wake {plane} (--vs): {exc}")

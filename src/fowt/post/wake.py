@@ -98,12 +98,14 @@ def rotor_frame(meta: dict[str, Any], diameter: float | None = None,
 
 
 def velocity_deficit(u_w: np.ndarray, u_in: np.ndarray | float) -> np.ndarray:
-    """u_d = (u_in - u_w) / u_in (dimensionless); NaN where a reference profile is zero (walls)."""
+    """u_d = (u_in - u_w) / u_in (dimensionless); NaN where a reference profile is zero or NaN (walls, below
+    the still water)."""
     u_in = np.asarray(u_in, dtype=float)
-    if not np.any(u_in != 0) or not np.all(np.isfinite(u_in)):
+    ok = np.isfinite(u_in) & (u_in != 0)
+    if not np.any(ok):
         raise InputError("u_in", "zero or non-finite", "a non-zero finite inflow velocity")
     with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(u_in != 0, (u_in - np.asarray(u_w, dtype=float)) / u_in, np.nan)
+        return np.where(ok, (u_in - np.asarray(u_w, dtype=float)) / u_in, np.nan)
 
 
 def turbulence_intensity(stress: np.ndarray, u_in: np.ndarray | float, kind: str = "streamwise") -> np.ndarray:
@@ -140,22 +142,50 @@ def _slice_axis(arr: np.ndarray, axis_values: np.ndarray, axis: int, value: floa
     return (1.0 - t) * np.take(arr, i, axis=axis) + t * np.take(arr, i + 1, axis=axis)
 
 
-def inflow_reference(fld: RectField, frame: RotorFrame, u_in: float | None = None,
-                     x_ref_over_D: float = -2.0) -> np.ndarray | float:
-    """The inflow velocity used to normalise deficit and TI.
+_SHEAR_KEYS = ("shear_exponent",)
+_ZREF_KEYS = ("reference_height_m", "reference_height")
 
-    Priority: the explicit ``u_in``; a metadata value (``u_inf_mps`` ...); otherwise the mean streamwise
-    velocity at x = x_hub + x_ref_over_D * D (clamped to the first grid station) at every (y, z), returned as an
-    (ny, nz) profile, which keeps sheared inflow from showing up as a deficit.
+
+def inflow_profile(fld: RectField, frame: RotorFrame, u_in: float | None = None, x_ref_over_D: float = -2.0,
+                   meta: dict[str, Any] | None = None) -> tuple[np.ndarray | float, str]:
+    """The inflow velocity u_in used to normalise deficit and TI, and a sentence saying which it is.
+
+    Priority: the explicit ``u_in`` (a number); the metadata inflow speed (``u_inf_mps`` ...) with, when the
+    metadata also give a power-law ``shear_exponent`` alpha > 0 and its ``reference_height_m`` z_ref (the case's
+    wind), the profile u_in(z) = u_inf (z / z_ref)^alpha on every (y, z) (NaN at and below z = 0, the still
+    water), so that sheared inflow does not show up as a deficit; the metadata speed alone (uniform inflow);
+    otherwise the mean streamwise velocity at x = x_hub + x_ref_over_D * D (clamped to the first grid station)
+    at every (y, z), returned as an (ny, nz) profile. ``meta`` adds to the field's metadata (run settings).
     """
     if u_in is not None:
-        return float(u_in)
-    val = _lookup(fld.meta, _UIN_KEYS)
+        return float(u_in), f"u_in = {float(u_in):g} m/s (given)"
+    m = dict(fld.meta)
+    m.update(meta or {})
+    val = _lookup(m, _UIN_KEYS)
     if val is not None:
-        return float(np.asarray(val).ravel()[0])
+        u0 = float(np.asarray(val).ravel()[0])
+        alpha = _lookup(m, _SHEAR_KEYS)
+        zref = _lookup(m, _ZREF_KEYS)
+        alpha = float(np.asarray(alpha).ravel()[0]) if alpha is not None else 0.0
+        if alpha > 0 and zref is not None:
+            zr = float(np.asarray(zref).ravel()[0])
+            z = fld.z
+            with np.errstate(invalid="ignore"):
+                line = np.where(z > 0, u0 * (np.maximum(z, 0.0) / zr) ** alpha, np.nan)
+            return (np.broadcast_to(line[None, :], (fld.y.size, fld.z.size)).copy(),
+                    f"u_in(z) = {u0:g} m/s (z / {zr:g} m)^{alpha:g}, the power-law inflow of the case")
+        return u0, f"u_in = {u0:g} m/s (the inflow speed of the run)"
     mean = fld.get(*MEAN_NAMES)[..., 0]
     x_ref = max(frame.hub[0] + x_ref_over_D * frame.diameter, fld.x[0])
-    return _slice_axis(mean, fld.x, 0, x_ref)
+    return (_slice_axis(mean, fld.x, 0, x_ref),
+            f"u_in(y, z) = the time-averaged u at x = {x_ref:.4g} m "
+            f"(x/D = {(x_ref - frame.hub[0]) / frame.diameter:.3g} from the hub), upstream of the rotor")
+
+
+def inflow_reference(fld: RectField, frame: RotorFrame, u_in: float | None = None,
+                     x_ref_over_D: float = -2.0, meta: dict[str, Any] | None = None) -> np.ndarray | float:
+    """The inflow velocity used to normalise deficit and TI (:func:`inflow_profile` without the sentence)."""
+    return inflow_profile(fld, frame, u_in, x_ref_over_D, meta)[0]
 
 
 @dataclass(eq=False)
@@ -203,8 +233,11 @@ class WakePlane:
 
 
 def wake_plane(fld: RectField, frame: RotorFrame, plane: str = "hub", u_in: float | None = None,
-               ti_kind: str = "streamwise") -> WakePlane:
-    """Extract the deficit and TI on the hub-height horizontal plane or the vertical plane through the axis."""
+               ti_kind: str = "streamwise", meta: dict[str, Any] | None = None) -> WakePlane:
+    """Extract the deficit and TI on the hub-height horizontal plane or the vertical plane through the axis.
+
+    ``meta`` (run settings, added to the field's metadata) may give the inflow (:func:`inflow_profile`); the
+    plane's ``meta["u_in"]`` says which inflow reference was used."""
     if plane not in PLANES:
         raise InputError("plane", plane, f"one of {sorted(PLANES)}")
     if ti_kind not in TI_KINDS:
@@ -215,7 +248,7 @@ def wake_plane(fld: RectField, frame: RotorFrame, plane: str = "hub", u_in: floa
     if mean.ndim != 4 or mean.shape[3] != 3:
         raise InputError("UMean/U", f"shape {mean.shape}", "a 3-component velocity")
     u_plane = _slice_axis(mean[..., 0], axes[normal], normal, frame.hub[normal])
-    ref = inflow_reference(fld, frame, u_in)
+    ref, ref_text = inflow_profile(fld, frame, u_in, meta=meta)
     if np.ndim(ref) == 2:  # (ny, nz) upstream profile -> the cross line on this plane
         ref_line = _slice_axis(ref, axes[normal], normal - 1, frame.hub[normal])
         ref_plane = np.broadcast_to(ref_line[None, :], u_plane.shape).copy()
@@ -227,23 +260,59 @@ def wake_plane(fld: RectField, frame: RotorFrame, plane: str = "hub", u_in: floa
         stress = fld.get(*STRESS_NAMES)
         s_plane = _slice_axis(stress, axes[normal], normal, frame.hub[normal])
         ti = turbulence_intensity(s_plane, ref_plane, ti_kind)
+    wmeta = dict(fld.meta)
+    wmeta.update(meta or {})
+    wmeta["u_in"] = ref_text
     return WakePlane(plane=plane, s1=fld.x.copy(), s2=axes[cross].copy(), u=u_plane, u_in=ref_plane,
-                     deficit=deficit, ti=ti, ti_kind=ti_kind, frame=frame, meta=dict(fld.meta))
+                     deficit=deficit, ti=ti, ti_kind=ti_kind, frame=frame, meta=wmeta)
 
 
-def centreline(wp: WakePlane, x_over_D: Sequence[float] = DEFAULT_STATIONS) -> list[dict[str, float]]:
+#: metadata keys giving the start (m) of an outlet relaxation layer (sponge), where the flow is forced back
+#: towards the inflow: wake values there are not physical recovery
+_SPONGE_KEYS = ("sponge_start_m", "outlet_relaxation_start_m")
+
+
+def station_note(wp: WakePlane, x: float) -> str | None:
+    """Why a station x (m) has no physical wake value, or None: beyond the field, or inside an outlet
+    relaxation layer named in the field metadata (``sponge_start_m``)."""
+    D, xh = wp.frame.diameter, wp.frame.hub[0]
+    lo, hi = wp.s1[0], wp.s1[-1]
+    if x < lo - 1e-9 * D or x > hi + 1e-9 * D:
+        return (f"outside the flow field: x = {x:.4g} m, the field spans x = {lo:.4g} .. {hi:.4g} m "
+                f"(x/D = {(lo - xh) / D:.3g} .. {(hi - xh) / D:.3g})")
+    sponge = _lookup(wp.meta, _SPONGE_KEYS)
+    if sponge is not None:
+        xs = float(np.asarray(sponge).ravel()[0])
+        if x >= xs:
+            return (f"inside the outlet relaxation layer (x >= {xs:.4g} m, x/D >= {(xs - xh) / D:.3g}): the flow "
+                    "there is forced towards the inflow")
+    return None
+
+
+def centreline(wp: WakePlane, x_over_D: Sequence[float] = DEFAULT_STATIONS, outside: str = "skip"
+               ) -> list[dict[str, Any]]:
     """Deficit and TI on the rotor axis at x = x_hub + (x/D) D: ``[{"x_over_D", "deficit", "ti"}, ...]``.
 
-    Stations outside the field are skipped (not extrapolated). ``ti`` is None without Reynolds stresses.
+    Stations outside the field are never extrapolated: ``outside="skip"`` leaves them out, ``"null"`` keeps
+    them with ``deficit`` and ``ti`` None and a ``note`` saying where the field ends (``fowt wake --json``
+    lists every station asked for). A station inside an outlet relaxation layer named in the metadata keeps
+    its values and gets a ``note``. ``ti`` is None without Reynolds stresses.
     """
+    if outside not in ("skip", "null"):
+        raise InputError("outside", outside, "'skip' or 'null'")
     out = []
     D, xh = wp.frame.diameter, wp.frame.hub[0]
     for k in x_over_D:
         x = xh + float(k) * D
+        note = station_note(wp, x)
         if x < wp.s1[0] - 1e-9 * D or x > wp.s1[-1] + 1e-9 * D:
+            if outside == "null":
+                out.append({"x_over_D": float(k), "deficit": None, "ti": None, "note": note})
             continue
-        row = {"x_over_D": float(k), "deficit": wp.value("deficit", x, wp.hub_cross)}
+        row: dict[str, Any] = {"x_over_D": float(k), "deficit": wp.value("deficit", x, wp.hub_cross)}
         row["ti"] = wp.value("ti", x, wp.hub_cross) if wp.ti is not None else None
+        if note is not None:
+            row["note"] = note
         out.append(row)
     return out
 

@@ -92,6 +92,7 @@ class FoamCaseSpec:
     rotor_speed: float = 12.1 * math.pi / 30   # rad/s
     pitch: float = 0.0                 # rad
     scale: float = 1.0                 # multiplies the reference domain
+    domain_length: float = 0.0         # m, along the wind; 0: scale x the reference 784 m (a quarter upstream)
     cell_size: float = 16.0            # m, background (blockMesh) cell size
     rotor_refinement: int = 1          # refineMesh levels in the rotor/wake box
     surface_refinement: int = 1        # refineMesh levels around the free surface (VOF)
@@ -99,6 +100,7 @@ class FoamCaseSpec:
     dt: float = 0.05                   # s, fixed CFD step
     n_steps: int = 20
     write_interval: int = 10           # steps between written fields = fowt's checkpoint interval
+    average_start: float = 0.0         # s, start of the fieldAverage means (UMean, UPrime2Mean); 0: from t = 0
     keep_writes: int = 3               # time directories OpenFOAM keeps (purgeWrite); restart needs the last
     eps: float = 0.0                   # m, Gaussian width; 0: twice the finest cell size
     cutoff: float = 3.0                # kernel truncation in eps
@@ -140,6 +142,11 @@ class FoamCaseSpec:
             raise InputError("transport", self.transport, "'file' or 'socket'")
         if self.dialect not in DIALECTS:
             raise InputError("dialect", self.dialect, f"one of {sorted(DIALECTS)}")
+        if not float(self.domain_length) >= 0:
+            raise InputError("domain_length", self.domain_length, "a domain length >= 0 m (0: scale x 784 m)")
+        if not 0.0 <= float(self.average_start) < self.n_steps * self.dt:
+            raise InputError("average_start", self.average_start,
+                             f"a start time of the time averages in [0, {self.n_steps * self.dt:g}) s (the run's end)")
         if not float(self.wave_ramp) >= 0:
             raise InputError("wave_ramp", self.wave_ramp, "a ramp time >= 0 s (0: one wave period)")
         if not 0.0 <= self.shear_exponent <= 1.0:
@@ -160,9 +167,12 @@ class FoamCaseSpec:
     # -- geometry
     @property
     def domain(self) -> tuple[np.ndarray, np.ndarray]:
-        """(lower, upper) corners: a quarter of the length upstream of the rotor, centred in y; single
+        """(lower, upper) corners: a quarter of the length (``domain_length``, else ``scale`` x 784 m) upstream
+        of the rotor, centred in y; single
         phase from the sea surface up, VOF with ``water_fraction`` of the height below still water."""
         lx, ly, lz = (self.scale * d for d in REFERENCE_DOMAIN)
+        if self.domain_length > 0:       # a longer (or shorter) box for the far wake, same cross-section
+            lx = float(self.domain_length)
         z0 = -self.water_fraction * lz if self.variant == "vof" else 0.0
         return np.array([-0.25 * lx, -0.5 * ly, z0]), np.array([0.75 * lx, 0.5 * ly, z0 + lz])
 
@@ -456,6 +466,7 @@ def write_foam_case(spec: FoamCaseSpec, out: str | os.PathLike, overwrite: bool 
                    "writeInterval": 1, "probeLocations": [_vec(p) for p in spec.probe_points], "fields": fields},
         "fieldAverage1": {"type": "fieldAverage", "libs": [d.function_libs["fieldAverage"]],
                           "writeControl": "writeTime", "restartOnRestart": False,
+                          **({"timeStart": spec.average_start} if spec.average_start > 0 else {}),
                           "fields": [("U", {"mean": True, "prime2Mean": True, "base": "time"}),
                                      (fields[1], {"mean": True, "prime2Mean": True, "base": "time"})]},
         "Q1": {"type": "Q", "libs": [d.function_libs["Q"]], "writeControl": "writeTime"},

@@ -219,15 +219,40 @@ def _tensor_product(coords: np.ndarray):
     return axes, order
 
 
+#: most nodes of a resampled grid (keeps a deeply refined mesh from asking for a huge uniform grid)
+MAX_RESAMPLE_POINTS = 4_000_000
+
+
+def _finest_spacing(ds, span: np.ndarray) -> float:
+    """Default resampling spacing: the finest cell's size (cube root of the smallest cell volume), so refined
+    regions (the rotor and wake box of a `fowt foam` mesh) keep their resolution; coarsened to stay within
+    :data:`MAX_RESAMPLE_POINTS` nodes. Falls back to the mean spacing when cell volumes are not available."""
+    dims = max(int(np.sum(span > 0)), 1)
+    n = ds.n_cells if ds.n_cells > 0 else ds.n_points
+    mean = float(np.prod(span[span > 0]) / max(n, 1)) ** (1.0 / dims)
+    fine = mean
+    if ds.n_cells > 0 and dims == 3:
+        try:
+            vol = np.abs(np.asarray(ds.compute_cell_sizes(length=False, area=False, volume=True)
+                                    .cell_data["Volume"], dtype=float))
+            vol = vol[vol > 0]
+            if vol.size:
+                fine = min(mean, float(vol.min()) ** (1.0 / 3.0))
+        except Exception:  # noqa: BLE001 - a dataset without cell sizes keeps the mean spacing
+            fine = mean
+    cap = (float(np.prod(span[span > 0])) / MAX_RESAMPLE_POINTS) ** (1.0 / dims)
+    return max(fine, cap)
+
+
 def _resample(ds, names, use_cells, spacing, meta, source) -> RectField:
-    """Probe a non-rectilinear dataset onto a uniform grid covering its bounds."""
+    """Probe a non-rectilinear dataset onto a uniform grid covering its bounds (default spacing: the finest
+    cell, see :func:`_finest_spacing`)."""
     import pyvista as pv
 
     b = np.asarray(ds.bounds, dtype=float).reshape(3, 2)
     span = b[:, 1] - b[:, 0]
     if spacing is None:
-        n = ds.n_cells if ds.n_cells > 0 else ds.n_points
-        spacing = float(np.prod(span[span > 0]) / max(n, 1)) ** (1.0 / max(int(np.sum(span > 0)), 1))
+        spacing = _finest_spacing(ds, span)
     if not np.isfinite(spacing) or spacing <= 0:
         raise InputError("spacing", spacing, "a positive resampling spacing in m", file=source or None)
     dims = np.maximum((np.floor(span / spacing + 1e-9)).astype(int) + 1, 1)

@@ -256,7 +256,9 @@ def plot_wake_plane(wp: WakePlane, path: str | Path, title: str = "") -> Path:
         ax.set_title(lab, fontsize=9, loc="left")
         ax.legend(fontsize=8, loc="upper right")
     plane = "hub-height horizontal plane" if wp.plane == "hub" else "vertical plane through the rotor axis"
-    fig.suptitle(f"{title or 'Time-averaged wake'} -- {plane} (D = {D:g} m)", fontsize=11)
+    ref = wp.meta.get("u_in")
+    fig.suptitle(f"{title or 'Time-averaged wake'} -- {plane} (D = {D:g} m)" + (f"\n{ref}" if ref else ""),
+                 fontsize=11)
     return _save(fig, path)
 
 
@@ -300,7 +302,9 @@ def plot_profiles(planes: Sequence[tuple[str, WakePlane]], path: str | Path,
     axes[0, -1].legend(fontsize=7, loc="lower right")
     plane = "hub-height plane" if wp0.plane == "hub" else "vertical plane"
     ti_note = f"; TI: {TI_KINDS[wp0.ti_kind]}" if has_ti else ""
-    fig.suptitle(f"{title or 'Wake profiles'} -- {plane}, shaded: rotor disc{ti_note}", fontsize=10)
+    ref = wp0.meta.get("u_in")
+    fig.suptitle(f"{title or 'Wake profiles'} -- {plane}, shaded: rotor disc{ti_note}" + (f"\n{ref}" if ref else ""),
+                 fontsize=10)
     fig.subplots_adjust(left=0.07, right=0.99, bottom=0.08, top=0.9, wspace=0.12, hspace=0.3)
     return _save(fig, path)
 
@@ -326,40 +330,62 @@ def plot_centreline(planes: Sequence[tuple[str, WakePlane]], path: str | Path, t
         ax.axvline(0.0, color="black", lw=1.5, label="rotor")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-    fig.suptitle(title or "Wake recovery along the rotor axis", fontsize=11)
+    refs = "; ".join(dict.fromkeys(f"{lab}: {wp.meta['u_in']}" if len(planes) > 1 else wp.meta["u_in"]
+                                   for lab, wp in planes if wp.meta.get("u_in")))
+    fig.suptitle((title or "Wake recovery along the rotor axis") + (f"\n{refs}" if refs else ""), fontsize=10)
     fig.tight_layout()
     return _save(fig, path)
 
 
 def plot_ratio_map(rm: RatioMap, path: str | Path, title: str = "") -> Path:
-    """Ratio map with a diverging colour scale centred on 1 and the R = 1 contour drawn."""
+    """Ratio map with a diverging colour scale symmetric about 1 (to the 1st/99th percentiles of |R - 1|, so
+    single outliers do not wash it out), the R = 1 contour drawn and labelled, the rotor, and grey where there is no
+    ratio (outside run B's field, or R_TI where both runs have no turbulence)."""
+    from matplotlib.patches import Patch
+
     D = rm.frame.diameter
     xs = (rm.s1 - rm.frame.hub[0]) / D
     hub_cross = rm.frame.hub[1] if rm.plane == "hub" else rm.frame.hub[2]
     ss = (rm.s2 - hub_cross) / D
     r = rm.ratio
     finite = r[np.isfinite(r)]
-    dev = float(np.max(np.abs(finite - 1.0))) if finite.size else 0.1
+    # symmetric about 1 (equal colour for equal |R - 1| on both sides), to the 1st/99th percentiles
+    dev = float(np.max(np.abs(np.percentile(finite, [1.0, 99.0]) - 1.0))) if finite.size else 0.1
     dev = max(dev, 1e-3)
+    lo, hi = max(1.0 - dev, 0.0), 1.0 + dev
+    clipped_lo = finite.size and float(finite.min()) < lo
+    clipped_hi = finite.size and float(finite.max()) > hi
+    extend = {(True, True): "both", (True, False): "min", (False, True): "max"}.get(
+        (bool(clipped_lo), bool(clipped_hi)), "neither")
     aspect = (ss[-1] - ss[0]) / max(xs[-1] - xs[0], 1e-12)
     fig, ax = plt.subplots(figsize=(11, max(2.6, 9.0 * aspect + 1.4)), layout="constrained")
-    m = ax.pcolormesh(xs, ss, r.T, cmap="RdBu_r", norm=TwoSlopeNorm(1.0, 1.0 - dev, 1.0 + dev), shading="auto")
+    ax.set_facecolor("0.82")
+    m = ax.pcolormesh(xs, ss, r.T, cmap="RdBu_r", norm=TwoSlopeNorm(1.0, lo, hi), shading="auto")
     name = "R_Uw = u_w / u_w'" if rm.quantity == "u" else "R_TI = TI / TI'"
-    cb = fig.colorbar(m, ax=ax, pad=0.01, shrink=0.9)
+    cb = fig.colorbar(m, ax=ax, pad=0.01, shrink=0.9, extend=extend)
     cb.set_label(f"{name} (-)", fontsize=8)
     handles = []
     if finite.size and np.nanmin(r) < 1.0 < np.nanmax(r):
-        ax.contour(xs, ss, r.T, levels=[1.0], colors="black", linewidths=1.2)
+        cs = ax.contour(xs, ss, r.T, levels=[1.0], colors="black", linewidths=1.2)
+        ax.clabel(cs, fmt={1.0: "R = 1"}, fontsize=7, inline=True)
         handles.append(Line2D([], [], color="black", lw=1.2, label="R = 1"))
     else:
         handles.append(Line2D([], [], color="black", lw=1.2, label="R = 1 (not reached)"))
     _rotor_line(ax, None)
     handles.append(Line2D([], [], color="black", lw=2.5, label="rotor"))
-    ax.legend(handles=handles, fontsize=8, loc="upper right")
+    if not np.all(np.isfinite(r)):
+        why = "outside B's field"
+        if rm.quantity == "ti" and rm.ti_floor is not None:
+            why = (f"TI < {rm.ti_floor:.2g} ({100 * (rm.ti_floor_fraction or 0):g} % of the largest) in both runs, "
+                   "or " + why)
+        handles.append(Patch(facecolor="0.82", edgecolor="0.6", label=f"no ratio: {why}"))
+    ax.legend(handles=handles, fontsize=8, loc="upper right", framealpha=0.9)
     ax.set_aspect("equal")
     c = "y" if rm.plane == "hub" else "z"
     ax.set_xlabel("(x - x_hub) / D (-)")
     ax.set_ylabel(f"({c} - {c}_hub) / D (-)")
-    plane = "hub-height plane" if rm.plane == "hub" else "vertical plane"
-    ax.set_title(f"{title or name}: {rm.label_a} / {rm.label_b}, {plane}", fontsize=10)
+    plane = "hub-height plane" if rm.plane == "hub" else "vertical plane through the rotor axis"
+    what = ("time-averaged streamwise velocity u_w" if rm.quantity == "u"
+            else TI_KINDS.get(rm.ti_kind, "TI"))
+    ax.set_title(f"{title or name}: unprimed {rm.label_a}, primed {rm.label_b}; {plane}\n{what}", fontsize=10)
     return _save(fig, path)

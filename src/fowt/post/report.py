@@ -372,13 +372,24 @@ def build_report(path: str | Path, out: str | Path, vs: str | Path | None = None
         compare = [run] + runs_b[:1]
         sec = Section("Time histories")
         groups = ts.group_channels(list(run.channels))
+        constant = []
         for key, title, names in groups:
             names = [n for n in names if run.channels[n].ndim == 1 or run.channels[n].shape[1] <= 8]
             if not names:
                 continue
+            # a group that is constant in every run (a fixed platform's motions, rigid blades' deflections) is
+            # a table row, not a figure of flat lines
+            flat = [n for n in names if all(_is_constant(r.channels[n]) for r in compare if n in r.channels)]
+            if len(flat) == len(names):
+                constant.append([title, ", ".join(f"{n} = {_fmt(float(np.ravel(run.channels[n])[0]))}"
+                                                  for n in names)])
+                continue
             p = plots.plot_time_histories(compare, names, title, fig(f"time_{key}.png"), t_start=t_start,
                                           labels=[la, lb][: len(compare)])
             sec.figure(p.relative_to(out).as_posix(), title)
+        if constant:
+            sec.table(["constant over the run (not plotted)", "value"], constant,
+                      "channel groups without any variation in " + (f"{la} and {lb}" if runs_b else la))
         sections.append(sec)
 
         sec = Section("Statistics")
@@ -404,7 +415,7 @@ def build_report(path: str | Path, out: str | Path, vs: str | Path | None = None
 
         spec_names = [n for n in run.channels if re.search(
             r"^platform_(surge|sway|heave|roll|pitch|yaw)_(m|deg)$|root_oop|mooring_tension|rotor_thrust|"
-            r"rotor_torque|tip_flap|wave_elev", n)]
+            r"rotor_torque|tip_flap|wave_elev", n) and not _is_constant(run.channels[n][run.window(t_start)])]
         if spec_names:
             sec = Section("Spectra")
             f1p = ts.rotor_frequency(run, t_start)
@@ -564,6 +575,15 @@ def build_report(path: str | Path, out: str | Path, vs: str | Path | None = None
     md_path = _write_atomic(out / "report.md", _render_markdown(title, sections, warnings))
     return {"html": str(html_path), "markdown": str(md_path), "figures": figures,
             "sections": [s.title for s in sections], "warnings": warnings}
+
+
+def _is_constant(arr: np.ndarray) -> bool:
+    """No variation over time in any column (exactly, or at round-off of its magnitude)."""
+    a = np.asarray(arr, dtype=float)
+    if a.size == 0 or not np.all(np.isfinite(a)):
+        return False
+    scale = max(float(np.max(np.abs(a))), 1e-300)
+    return bool(np.all(np.ptp(a, axis=0) <= 1e-12 * scale))
 
 
 def _plot_probes(probe, path: Path, label: str) -> Path:

@@ -174,11 +174,12 @@ def render_q(fld: RectField, png: str | Path, vtk: str | Path | None = None, lev
     outline = pv.RectilinearGrid(fld.x, fld.y, fld.z).outline()
     plotter.add_mesh(outline, color="grey")
     head = title or "Q-criterion iso-surfaces"
-    plotter.add_text(f"{head}\niso-surface Q = {level:.3g} 1/s^2, coloured by velocity magnitude", font_size=12,
-                     color="black")
+    plotter.add_text(f"{head}\niso-surface Q = {level:.3g} 1/s^2, coloured by velocity magnitude; "
+                     "x downwind (left to right), z up", font_size=12, color="black")
     plotter.show_bounds(xtitle="x (m)", ytitle="y (m)", ztitle="z (m)", color="black", font_size=10)
-    plotter.camera_position = "iso"
-    plotter.camera.zoom(1.1)
+    # seen from starboard (-y), a little upstream and above: x runs left to right, z up; the whole box in view
+    plotter.view_vector((-0.35, -1.0, 0.5), viewup=(0.0, 0.0, 1.0))
+    plotter.camera.zoom(1.05)
     from fowt.io import atomic_write
 
     try:

@@ -58,7 +58,9 @@ class RotorFrame:
 _DIAMETER_KEYS = ("rotor_diameter_m", "rotor_diameter", "diameter_m")
 _HUB_KEYS = ("hub_position_m", "hub_position", "hub_m")
 _HUB_HEIGHT_KEYS = ("hub_height_m", "hub_height")
-_UIN_KEYS = ("u_inf_mps", "u_in_mps", "u_ref_mps", "wind_speed_mps", "u_hub_mps")
+#: the inflow speed: field data of fowt's VTK output, then the case's wind (run settings 'wind.speed_mps';
+#: 'wind_speed' of a `fowt foam` case's fowt_case.json)
+_UIN_KEYS = ("u_inf_mps", "u_in_mps", "u_ref_mps", "wind_speed_mps", "u_hub_mps", "wind.speed_mps", "wind_speed")
 
 
 def _lookup(meta: dict[str, Any], keys: Sequence[str]):
@@ -395,13 +397,19 @@ class RatioMap:
     frame: RotorFrame
     label_a: str = "A"
     label_b: str = "B"
+    ti_floor: float | None = None     # R_TI: left out (NaN) where both TIs are below this (absolute TI)
+    ti_floor_fraction: float | None = None   # ... which is this fraction of the larger maximum TI
+    ti_kind: str = "streamwise"
 
 
-def ratio_map(a: WakePlane, b: WakePlane, quantity: str = "u", label_a: str = "A", label_b: str = "B"
-              ) -> RatioMap:
+def ratio_map(a: WakePlane, b: WakePlane, quantity: str = "u", label_a: str = "A", label_b: str = "B",
+              ti_floor: float = 0.02) -> RatioMap:
     """R_Uw = u_w^A / u_w^B (``quantity='u'``) or R_TI = TI^A / TI^B (``'ti'``) on A's grid.
 
     B is bilinearly interpolated onto A's nodes where the grids differ; points of A outside B are NaN.
+    R_TI is also NaN where both runs' TI are below ``ti_floor`` times the larger of their maxima on the plane
+    (default 2 %): a ratio of two round-off-level variances (laminar inflow, outside the wake) is noise, not a
+    controller effect.
     """
     if quantity not in ("u", "ti"):
         raise InputError("quantity", quantity, "'u' (velocity ratio) or 'ti' (TI ratio)")
@@ -421,5 +429,13 @@ def ratio_map(a: WakePlane, b: WakePlane, quantity: str = "u", label_a: str = "A
         qb_on_a = interp(np.stack([S1, S2], axis=-1))
     with np.errstate(divide="ignore", invalid="ignore"):
         r = np.where(qb_on_a != 0, qa / qb_on_a, np.nan)
+    floor = None
+    if quantity == "ti" and ti_floor > 0:
+        peak = max(float(np.nanmax(qa)) if np.any(np.isfinite(qa)) else 0.0,
+                   float(np.nanmax(qb)) if np.any(np.isfinite(qb)) else 0.0)
+        floor = ti_floor * peak
+        with np.errstate(invalid="ignore"):
+            r = np.where(np.fmax(qa, qb_on_a) < floor, np.nan, r)
     return RatioMap(quantity=quantity, plane=a.plane, s1=a.s1, s2=a.s2, ratio=r, frame=a.frame,
-                    label_a=label_a, label_b=label_b)
+                    label_a=label_a, label_b=label_b, ti_floor=floor,
+                    ti_floor_fraction=ti_floor if floor is not None else None, ti_kind=a.ti_kind)

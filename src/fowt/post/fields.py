@@ -246,7 +246,8 @@ def _finest_spacing(ds, span: np.ndarray) -> float:
 
 def _resample(ds, names, use_cells, spacing, meta, source) -> RectField:
     """Probe a non-rectilinear dataset onto a uniform grid covering its bounds (default spacing: the finest
-    cell, see :func:`_finest_spacing`)."""
+    cell, see :func:`_finest_spacing`). Point data are interpolated (trilinear within each cell); cell data are
+    taken as the value of the cell holding each node, the nodes at the centres of spacing-sized boxes."""
     import pyvista as pv
 
     b = np.asarray(ds.bounds, dtype=float).reshape(3, 2)
@@ -255,11 +256,18 @@ def _resample(ds, names, use_cells, spacing, meta, source) -> RectField:
         spacing = _finest_spacing(ds, span)
     if not np.isfinite(spacing) or spacing <= 0:
         raise InputError("spacing", spacing, "a positive resampling spacing in m", file=source or None)
-    dims = np.maximum((np.floor(span / spacing + 1e-9)).astype(int) + 1, 1)
-    axes = [np.linspace(b[i, 0], b[i, 1], dims[i]) if dims[i] > 1 else np.array([b[i, 0]]) for i in range(3)]
+    if use_cells:
+        # cell values: one node at the centre of every spacing-sized box, each taking the value of the cell that
+        # holds it (no cell-to-point averaging, which smooths a wake's peak by a cell either side); with the
+        # finest cell size as spacing the nodes of a refined blockMesh region are its cell centres
+        n = np.maximum(np.round(span / spacing).astype(int), 1)
+        axes = [b[i, 0] + (np.arange(n[i]) + 0.5) * span[i] / n[i] if span[i] > 0 else np.array([b[i, 0]])
+                for i in range(3)]
+    else:
+        dims = np.maximum((np.floor(span / spacing + 1e-9)).astype(int) + 1, 1)
+        axes = [np.linspace(b[i, 0], b[i, 1], dims[i]) if dims[i] > 1 else np.array([b[i, 0]]) for i in range(3)]
     grid = pv.RectilinearGrid(*axes)
-    src = ds.cell_data_to_point_data() if use_cells else ds
-    probed = grid.sample(src)
+    probed = grid.sample(ds)
     shape = tuple(a.size for a in axes)
     valid = np.asarray(probed.point_data["vtkValidPointMask"]).astype(bool) \
         if "vtkValidPointMask" in probed.point_data else np.ones(probed.n_points, dtype=bool)

@@ -223,9 +223,14 @@ def _meta_for_frame(src: Source, runs: list[ts.Run], fld: RectField | None) -> d
     if name is not None:
         from fowt.cases.presets import turbine
 
+        from fowt.post.wake import _HUB_HEIGHT_KEYS, _HUB_KEYS, _lookup
+
         t = turbine(name)
         meta.setdefault("rotor_diameter_m", 2.0 * t.rotor_radius)
         meta.setdefault("hub_height_m", t.geometry.hub_height)
+        if _lookup(meta, _HUB_KEYS) is None:   # the rotor apex sits the overhang upwind of the tower axis
+            zh = float(np.asarray(_lookup(meta, _HUB_HEIGHT_KEYS)).ravel()[0])
+            meta["hub_position_m"] = np.array([float(t.geometry.hub_centre[0]), 0.0, zh])
         # the chord at 75 % of the tip radius, for eps/c (the ALM resolution measure of e.g. Troldborg 2008)
         r = t.blade_aero.span + t.geometry.hub_radius
         meta.setdefault("_chord_075R_m", float(np.interp(0.75 * t.rotor_radius, r, t.blade_aero.chord)))

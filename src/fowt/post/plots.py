@@ -230,7 +230,7 @@ def plot_wake_plane(wp: WakePlane, path: str | Path, title: str = "") -> Path:
     ss = (wp.s2 - wp.hub_cross) / D
     panels = [("deficit", "velocity deficit u_d = (u_in - u_w)/u_in (-)", wp.deficit, "RdBu_r")]
     if wp.ti is not None:
-        panels.append(("ti", f"{TI_KINDS[wp.ti_kind]} (-)", wp.ti, "magma"))
+        panels.append(("ti", f"{TI_KINDS[wp.ti_kind]} (%)", 100.0 * wp.ti, "magma"))
     aspect = (ss[-1] - ss[0]) / max(xs[-1] - xs[0], 1e-12)
     fig, axes = plt.subplots(len(panels), 1, figsize=(11, len(panels) * max(2.4, 9.0 * aspect + 1.2) + 0.4),
                              squeeze=False, layout="constrained")
@@ -241,7 +241,8 @@ def plot_wake_plane(wp: WakePlane, path: str | Path, title: str = "") -> Path:
         else:
             m = ax.pcolormesh(xs, ss, data.T, cmap=cmap, shading="auto")
         cb = fig.colorbar(m, ax=ax, pad=0.01)
-        cb.set_label(lab.split(" = ")[0] if len(lab) > 40 else lab, fontsize=8)
+        unit = lab[lab.rindex(" ("):] if lab.endswith(")") and " (" in lab else ""
+        cb.set_label(lab.split(" = ")[0] + unit if len(lab) > 40 else lab, fontsize=8)
         _rotor_line(ax)
         for k in range(1, 9):
             if xs[0] <= k <= xs[-1]:
@@ -285,11 +286,11 @@ def plot_profiles(planes: Sequence[tuple[str, WakePlane]], path: str | Path,
             s = (p["s"] - wp.hub_cross) / wp.frame.diameter
             axes[0, j].plot(p["deficit"], s, _STYLES[i % len(_STYLES)], color=f"C{i}", label=lab)
             if has_ti:
-                axes[1, j].plot(p["ti"], s, _STYLES[i % len(_STYLES)], color=f"C{i}", label=lab)
+                axes[1, j].plot(100.0 * p["ti"], s, _STYLES[i % len(_STYLES)], color=f"C{i}", label=lab)
         axes[0, j].set_title(f"x/D = {k:g}", fontsize=9)
         axes[0, j].set_xlabel("u_d (-)", fontsize=8)
         if has_ti:
-            axes[1, j].set_xlabel("TI (-)", fontsize=8)
+            axes[1, j].set_xlabel("TI (%)", fontsize=8)
         for r in range(nrow):
             axes[r, j].grid(alpha=0.3)
             axes[r, j].xaxis.set_major_locator(MaxNLocator(3))
@@ -319,19 +320,20 @@ def plot_centreline(planes: Sequence[tuple[str, WakePlane]], path: str | Path, t
         keep = xd >= -1.0
         axes[0, 0].plot(xd[keep], wp.at_x_all("deficit")[keep], _STYLES[i % 4], color=f"C{i}", label=lab)
         if has_ti:
-            axes[0, 1].plot(xd[keep], wp.at_x_all("ti")[keep], _STYLES[i % 4], color=f"C{i}", label=lab)
+            axes[0, 1].plot(xd[keep], 100.0 * wp.at_x_all("ti")[keep], _STYLES[i % 4], color=f"C{i}", label=lab)
     axes[0, 0].set_ylabel("centreline deficit u_d (-)")
     axes[0, 0].set_title("velocity deficit on the rotor axis", fontsize=9, loc="left")
     if has_ti:
-        axes[0, 1].set_ylabel("centreline TI (-)")
+        axes[0, 1].set_ylabel("centreline TI (%)")
         axes[0, 1].set_title(TI_KINDS[planes[0][1].ti_kind], fontsize=9, loc="left")
     for ax in axes[0]:
         ax.set_xlabel("(x - x_hub) / D (-)")
         ax.axvline(0.0, color="black", lw=1.5, label="rotor")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-    refs = "; ".join(dict.fromkeys(f"{lab}: {wp.meta['u_in']}" if len(planes) > 1 else wp.meta["u_in"]
-                                   for lab, wp in planes if wp.meta.get("u_in")))
+    texts = {lab: wp.meta["u_in"] for lab, wp in planes if wp.meta.get("u_in")}
+    refs = (next(iter(texts.values())) if len(set(texts.values())) == 1
+            else "; ".join(f"{lab}: {t}" for lab, t in texts.items()))
     fig.suptitle((title or "Wake recovery along the rotor axis") + (f"\n{refs}" if refs else ""), fontsize=10)
     fig.tight_layout()
     return _save(fig, path)

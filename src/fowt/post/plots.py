@@ -376,12 +376,14 @@ def plot_ratio_map(rm: RatioMap, path: str | Path, title: str = "") -> Path:
     _rotor_line(ax, None)
     handles.append(Line2D([], [], color="black", lw=2.5, label="rotor"))
     if not np.all(np.isfinite(r)):
-        why = "outside B's field"
+        why = f"outside the field of {rm.label_b}"
         if rm.quantity == "ti" and rm.ti_floor is not None:
-            why = (f"TI < {rm.ti_floor:.2g} ({100 * (rm.ti_floor_fraction or 0):g} % of the largest) in both runs, "
-                   "or " + why)
+            why = (f"TI < {100 * rm.ti_floor:.2g} % ({100 * (rm.ti_floor_fraction or 0):g} % of the largest TI) in "
+                   "both runs, or " + why)
         handles.append(Patch(facecolor="0.82", edgecolor="0.6", label=f"no ratio: {why}"))
-    ax.legend(handles=handles, fontsize=8, loc="upper right", framealpha=0.9)
+    # below the map, not over it
+    ax.legend(handles=handles, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=len(handles),
+              frameon=False)
     ax.set_aspect("equal")
     c = "y" if rm.plane == "hub" else "z"
     ax.set_xlabel("(x - x_hub) / D (-)")

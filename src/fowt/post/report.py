@@ -215,6 +215,13 @@ def _meta_for_frame(src: Source, runs: list[ts.Run], fld: RectField | None) -> d
     for k, v in list(meta.items()):
         if "." in k:
             meta.setdefault(k.rsplit(".", 1)[1], v)
+    # fowt foam's fowt_case.json: eps = 0 means twice the finest cell, cell_size / 2^rotor_refinement
+    if all(k in meta for k in ("eps", "cell_size", "rotor_refinement")) and "eps_m" not in meta:
+        try:
+            e = float(meta["eps"])
+            meta["eps_m"] = e if e > 0 else 2.0 * float(meta["cell_size"]) / 2 ** int(meta["rotor_refinement"])
+        except (TypeError, ValueError):
+            pass
     for key in ("rotor_radius_m", "rotor_radius"):  # fowt foam's fowt_case.json states the radius
         if key in meta and "rotor_diameter_m" not in meta:
             meta["rotor_diameter_m"] = 2.0 * float(np.asarray(meta[key]).ravel()[0])
@@ -258,6 +265,8 @@ def resolution_rows(fld: RectField | None, meta: dict[str, Any]) -> list[list[st
         if key in meta:
             rows.append([key, _fmt(meta[key])])
     eps_keys = sorted(k for k in meta if re.search(r"(^|[._])eps", k) and "." not in k and not k.startswith("_"))
+    if "eps_m" in meta and "eps" in eps_keys and isinstance(meta["eps"], (int, float)) and meta["eps"] == 0:
+        eps_keys.remove("eps")        # fowt foam's "0: derived", replaced by the derived eps_m
     eps_m = next((float(np.asarray(meta[k]).ravel()[0]) for k in ("eps_m", "epsilon_m", "eps") if k in meta
                   and isinstance(meta[k], (int, float, np.ndarray, list))), None)
     if eps_m is not None and not eps_m > 0:  # 0: not fixed by the case (the actuator source derives it)

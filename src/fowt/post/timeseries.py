@@ -293,7 +293,14 @@ def rotor_frequency(run: Run, t_start: float | None = None) -> float | None:
 
 def wave_frequency(run: Run, t_start: float | None = None) -> float | None:
     """Wave peak frequency (Hz): 1/Tp from an attribute (``wave_peak_period_s``, ``tp_s``, ``Tp``...) or the
-    PSD peak of a wave-elevation channel; None if neither exists."""
+    PSD peak of a wave-elevation channel; None if neither exists, or if the run's wave-elevation channel is
+    constant (no waves reached the run: a bottom-fixed turbine, a still sea)."""
+    mask = run.window(t_start)
+    for name, arr in run.channels.items():
+        if re.search(r"wave_elev|^eta", name):
+            a = np.asarray(arr[mask], dtype=float)
+            if a.size and np.all(np.isfinite(a)) and np.ptp(a) <= 1e-12 * max(float(np.max(np.abs(a))), 1e-300):
+                return None
     for key in ("wave_peak_period_s", "wave_period_s", "tp_s", "Tp", "tp", "wave_tp_s"):
         if key in run.attrs:
             tp = float(np.asarray(run.attrs[key]).ravel()[0])
@@ -305,7 +312,6 @@ def wave_frequency(run: Run, t_start: float | None = None) -> float | None:
             for key in ("peak_period_s", "tp_s", "Tp", "period_s"):
                 if key in src and float(src[key]) > 0:
                     return 1.0 / float(src[key])
-    mask = run.window(t_start)
     for name, arr in run.channels.items():
         if re.search(r"wave_elev|^eta|wave_height", name):
             f, s = psd(run.time[mask], arr[mask].reshape(mask.sum(), -1)[:, 0])

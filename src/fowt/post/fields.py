@@ -219,22 +219,55 @@ def _tensor_product(coords: np.ndarray):
     return axes, order
 
 
+#: most nodes of a resampled grid (keeps a deeply refined mesh from asking for a huge uniform grid)
+MAX_RESAMPLE_POINTS = 4_000_000
+
+
+def _finest_spacing(ds, span: np.ndarray) -> float:
+    """Default resampling spacing: the finest cell's size (cube root of the smallest cell volume), so refined
+    regions (the rotor and wake box of a `fowt foam` mesh) keep their resolution; coarsened to stay within
+    :data:`MAX_RESAMPLE_POINTS` nodes. Falls back to the mean spacing when cell volumes are not available."""
+    dims = max(int(np.sum(span > 0)), 1)
+    n = ds.n_cells if ds.n_cells > 0 else ds.n_points
+    mean = float(np.prod(span[span > 0]) / max(n, 1)) ** (1.0 / dims)
+    fine = mean
+    if ds.n_cells > 0 and dims == 3:
+        try:
+            vol = np.abs(np.asarray(ds.compute_cell_sizes(length=False, area=False, volume=True)
+                                    .cell_data["Volume"], dtype=float))
+            vol = vol[vol > 0]
+            if vol.size:
+                fine = min(mean, float(vol.min()) ** (1.0 / 3.0))
+        except Exception:  # noqa: BLE001 - a dataset without cell sizes keeps the mean spacing
+            fine = mean
+    cap = (float(np.prod(span[span > 0])) / MAX_RESAMPLE_POINTS) ** (1.0 / dims)
+    return max(fine, cap)
+
+
 def _resample(ds, names, use_cells, spacing, meta, source) -> RectField:
-    """Probe a non-rectilinear dataset onto a uniform grid covering its bounds."""
+    """Probe a non-rectilinear dataset onto a uniform grid covering its bounds (default spacing: the finest
+    cell, see :func:`_finest_spacing`). Point data are interpolated (trilinear within each cell); cell data are
+    taken as the value of the cell holding each node, the nodes at the centres of spacing-sized boxes."""
     import pyvista as pv
 
     b = np.asarray(ds.bounds, dtype=float).reshape(3, 2)
     span = b[:, 1] - b[:, 0]
     if spacing is None:
-        n = ds.n_cells if ds.n_cells > 0 else ds.n_points
-        spacing = float(np.prod(span[span > 0]) / max(n, 1)) ** (1.0 / max(int(np.sum(span > 0)), 1))
+        spacing = _finest_spacing(ds, span)
     if not np.isfinite(spacing) or spacing <= 0:
         raise InputError("spacing", spacing, "a positive resampling spacing in m", file=source or None)
-    dims = np.maximum((np.floor(span / spacing + 1e-9)).astype(int) + 1, 1)
-    axes = [np.linspace(b[i, 0], b[i, 1], dims[i]) if dims[i] > 1 else np.array([b[i, 0]]) for i in range(3)]
+    if use_cells:
+        # cell values: one node at the centre of every spacing-sized box, each taking the value of the cell that
+        # holds it (no cell-to-point averaging, which smooths a wake's peak by a cell either side); with the
+        # finest cell size as spacing the nodes of a refined blockMesh region are its cell centres
+        n = np.maximum(np.round(span / spacing).astype(int), 1)
+        axes = [b[i, 0] + (np.arange(n[i]) + 0.5) * span[i] / n[i] if span[i] > 0 else np.array([b[i, 0]])
+                for i in range(3)]
+    else:
+        dims = np.maximum((np.floor(span / spacing + 1e-9)).astype(int) + 1, 1)
+        axes = [np.linspace(b[i, 0], b[i, 1], dims[i]) if dims[i] > 1 else np.array([b[i, 0]]) for i in range(3)]
     grid = pv.RectilinearGrid(*axes)
-    src = ds.cell_data_to_point_data() if use_cells else ds
-    probed = grid.sample(src)
+    probed = grid.sample(ds)
     shape = tuple(a.size for a in axes)
     valid = np.asarray(probed.point_data["vtkValidPointMask"]).astype(bool) \
         if "vtkValidPointMask" in probed.point_data else np.ones(probed.n_points, dtype=bool)

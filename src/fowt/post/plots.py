@@ -230,7 +230,7 @@ def plot_wake_plane(wp: WakePlane, path: str | Path, title: str = "") -> Path:
     ss = (wp.s2 - wp.hub_cross) / D
     panels = [("deficit", "velocity deficit u_d = (u_in - u_w)/u_in (-)", wp.deficit, "RdBu_r")]
     if wp.ti is not None:
-        panels.append(("ti", f"{TI_KINDS[wp.ti_kind]} (-)", wp.ti, "magma"))
+        panels.append(("ti", f"{TI_KINDS[wp.ti_kind]} (%)", 100.0 * wp.ti, "magma"))
     aspect = (ss[-1] - ss[0]) / max(xs[-1] - xs[0], 1e-12)
     fig, axes = plt.subplots(len(panels), 1, figsize=(11, len(panels) * max(2.4, 9.0 * aspect + 1.2) + 0.4),
                              squeeze=False, layout="constrained")
@@ -241,7 +241,8 @@ def plot_wake_plane(wp: WakePlane, path: str | Path, title: str = "") -> Path:
         else:
             m = ax.pcolormesh(xs, ss, data.T, cmap=cmap, shading="auto")
         cb = fig.colorbar(m, ax=ax, pad=0.01)
-        cb.set_label(lab.split(" = ")[0] if len(lab) > 40 else lab, fontsize=8)
+        unit = lab[lab.rindex(" ("):] if lab.endswith(")") and " (" in lab else ""
+        cb.set_label(lab.split(" = ")[0] + unit if len(lab) > 40 else lab, fontsize=8)
         _rotor_line(ax)
         for k in range(1, 9):
             if xs[0] <= k <= xs[-1]:
@@ -256,7 +257,9 @@ def plot_wake_plane(wp: WakePlane, path: str | Path, title: str = "") -> Path:
         ax.set_title(lab, fontsize=9, loc="left")
         ax.legend(fontsize=8, loc="upper right")
     plane = "hub-height horizontal plane" if wp.plane == "hub" else "vertical plane through the rotor axis"
-    fig.suptitle(f"{title or 'Time-averaged wake'} -- {plane} (D = {D:g} m)", fontsize=11)
+    ref = wp.meta.get("u_in")
+    fig.suptitle(f"{title or 'Time-averaged wake'} -- {plane} (D = {D:g} m)" + (f"\n{ref}" if ref else ""),
+                 fontsize=11)
     return _save(fig, path)
 
 
@@ -283,11 +286,11 @@ def plot_profiles(planes: Sequence[tuple[str, WakePlane]], path: str | Path,
             s = (p["s"] - wp.hub_cross) / wp.frame.diameter
             axes[0, j].plot(p["deficit"], s, _STYLES[i % len(_STYLES)], color=f"C{i}", label=lab)
             if has_ti:
-                axes[1, j].plot(p["ti"], s, _STYLES[i % len(_STYLES)], color=f"C{i}", label=lab)
+                axes[1, j].plot(100.0 * p["ti"], s, _STYLES[i % len(_STYLES)], color=f"C{i}", label=lab)
         axes[0, j].set_title(f"x/D = {k:g}", fontsize=9)
         axes[0, j].set_xlabel("u_d (-)", fontsize=8)
         if has_ti:
-            axes[1, j].set_xlabel("TI (-)", fontsize=8)
+            axes[1, j].set_xlabel("TI (%)", fontsize=8)
         for r in range(nrow):
             axes[r, j].grid(alpha=0.3)
             axes[r, j].xaxis.set_major_locator(MaxNLocator(3))
@@ -300,7 +303,9 @@ def plot_profiles(planes: Sequence[tuple[str, WakePlane]], path: str | Path,
     axes[0, -1].legend(fontsize=7, loc="lower right")
     plane = "hub-height plane" if wp0.plane == "hub" else "vertical plane"
     ti_note = f"; TI: {TI_KINDS[wp0.ti_kind]}" if has_ti else ""
-    fig.suptitle(f"{title or 'Wake profiles'} -- {plane}, shaded: rotor disc{ti_note}", fontsize=10)
+    ref = wp0.meta.get("u_in")
+    fig.suptitle(f"{title or 'Wake profiles'} -- {plane}, shaded: rotor disc{ti_note}" + (f"\n{ref}" if ref else ""),
+                 fontsize=10)
     fig.subplots_adjust(left=0.07, right=0.99, bottom=0.08, top=0.9, wspace=0.12, hspace=0.3)
     return _save(fig, path)
 
@@ -315,51 +320,76 @@ def plot_centreline(planes: Sequence[tuple[str, WakePlane]], path: str | Path, t
         keep = xd >= -1.0
         axes[0, 0].plot(xd[keep], wp.at_x_all("deficit")[keep], _STYLES[i % 4], color=f"C{i}", label=lab)
         if has_ti:
-            axes[0, 1].plot(xd[keep], wp.at_x_all("ti")[keep], _STYLES[i % 4], color=f"C{i}", label=lab)
+            axes[0, 1].plot(xd[keep], 100.0 * wp.at_x_all("ti")[keep], _STYLES[i % 4], color=f"C{i}", label=lab)
     axes[0, 0].set_ylabel("centreline deficit u_d (-)")
     axes[0, 0].set_title("velocity deficit on the rotor axis", fontsize=9, loc="left")
     if has_ti:
-        axes[0, 1].set_ylabel("centreline TI (-)")
+        axes[0, 1].set_ylabel("centreline TI (%)")
         axes[0, 1].set_title(TI_KINDS[planes[0][1].ti_kind], fontsize=9, loc="left")
     for ax in axes[0]:
         ax.set_xlabel("(x - x_hub) / D (-)")
         ax.axvline(0.0, color="black", lw=1.5, label="rotor")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-    fig.suptitle(title or "Wake recovery along the rotor axis", fontsize=11)
+    texts = {lab: wp.meta["u_in"] for lab, wp in planes if wp.meta.get("u_in")}
+    refs = (next(iter(texts.values())) if len(set(texts.values())) == 1
+            else "; ".join(f"{lab}: {t}" for lab, t in texts.items()))
+    fig.suptitle((title or "Wake recovery along the rotor axis") + (f"\n{refs}" if refs else ""), fontsize=10)
     fig.tight_layout()
     return _save(fig, path)
 
 
 def plot_ratio_map(rm: RatioMap, path: str | Path, title: str = "") -> Path:
-    """Ratio map with a diverging colour scale centred on 1 and the R = 1 contour drawn."""
+    """Ratio map with a diverging colour scale symmetric about 1 (to the 1st/99th percentiles of |R - 1|, so
+    single outliers do not wash it out), the R = 1 contour drawn and labelled, the rotor, and grey where there is no
+    ratio (outside run B's field, or R_TI where both runs have no turbulence)."""
+    from matplotlib.patches import Patch
+
     D = rm.frame.diameter
     xs = (rm.s1 - rm.frame.hub[0]) / D
     hub_cross = rm.frame.hub[1] if rm.plane == "hub" else rm.frame.hub[2]
     ss = (rm.s2 - hub_cross) / D
     r = rm.ratio
     finite = r[np.isfinite(r)]
-    dev = float(np.max(np.abs(finite - 1.0))) if finite.size else 0.1
+    # symmetric about 1 (equal colour for equal |R - 1| on both sides), to the 1st/99th percentiles
+    dev = float(np.max(np.abs(np.percentile(finite, [1.0, 99.0]) - 1.0))) if finite.size else 0.1
     dev = max(dev, 1e-3)
+    lo, hi = max(1.0 - dev, 0.0), 1.0 + dev
+    clipped_lo = finite.size and float(finite.min()) < lo
+    clipped_hi = finite.size and float(finite.max()) > hi
+    extend = {(True, True): "both", (True, False): "min", (False, True): "max"}.get(
+        (bool(clipped_lo), bool(clipped_hi)), "neither")
     aspect = (ss[-1] - ss[0]) / max(xs[-1] - xs[0], 1e-12)
     fig, ax = plt.subplots(figsize=(11, max(2.6, 9.0 * aspect + 1.4)), layout="constrained")
-    m = ax.pcolormesh(xs, ss, r.T, cmap="RdBu_r", norm=TwoSlopeNorm(1.0, 1.0 - dev, 1.0 + dev), shading="auto")
+    ax.set_facecolor("0.82")
+    m = ax.pcolormesh(xs, ss, r.T, cmap="RdBu_r", norm=TwoSlopeNorm(1.0, lo, hi), shading="auto")
     name = "R_Uw = u_w / u_w'" if rm.quantity == "u" else "R_TI = TI / TI'"
-    cb = fig.colorbar(m, ax=ax, pad=0.01, shrink=0.9)
+    cb = fig.colorbar(m, ax=ax, pad=0.01, shrink=0.9, extend=extend)
     cb.set_label(f"{name} (-)", fontsize=8)
     handles = []
     if finite.size and np.nanmin(r) < 1.0 < np.nanmax(r):
-        ax.contour(xs, ss, r.T, levels=[1.0], colors="black", linewidths=1.2)
+        cs = ax.contour(xs, ss, r.T, levels=[1.0], colors="black", linewidths=1.2)
+        ax.clabel(cs, fmt={1.0: "R = 1"}, fontsize=7, inline=True)
         handles.append(Line2D([], [], color="black", lw=1.2, label="R = 1"))
     else:
         handles.append(Line2D([], [], color="black", lw=1.2, label="R = 1 (not reached)"))
     _rotor_line(ax, None)
     handles.append(Line2D([], [], color="black", lw=2.5, label="rotor"))
-    ax.legend(handles=handles, fontsize=8, loc="upper right")
+    if not np.all(np.isfinite(r)):
+        why = f"outside the field of {rm.label_b}"
+        if rm.quantity == "ti" and rm.ti_floor is not None:
+            why = (f"TI < {100 * rm.ti_floor:.2g} % ({100 * (rm.ti_floor_fraction or 0):g} % of the largest TI) in "
+                   "both runs, or " + why)
+        handles.append(Patch(facecolor="0.82", edgecolor="0.6", label=f"no ratio: {why}"))
+    # below the map, not over it
+    ax.legend(handles=handles, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=len(handles),
+              frameon=False)
     ax.set_aspect("equal")
     c = "y" if rm.plane == "hub" else "z"
     ax.set_xlabel("(x - x_hub) / D (-)")
     ax.set_ylabel(f"({c} - {c}_hub) / D (-)")
-    plane = "hub-height plane" if rm.plane == "hub" else "vertical plane"
-    ax.set_title(f"{title or name}: {rm.label_a} / {rm.label_b}, {plane}", fontsize=10)
+    plane = "hub-height plane" if rm.plane == "hub" else "vertical plane through the rotor axis"
+    what = ("time-averaged streamwise velocity u_w" if rm.quantity == "u"
+            else TI_KINDS.get(rm.ti_kind, "TI"))
+    ax.set_title(f"{title or name}: unprimed {rm.label_a}, primed {rm.label_b}; {plane}\n{what}", fontsize=10)
     return _save(fig, path)

@@ -14,6 +14,11 @@ Assembled from the physics packages, which know nothing of each other:
 
 Explicit coupling: every load is evaluated once per coupling step at (t_n, pose_n, velocity_n) and held over
 the step, which the rigid body integrates with RK4 (``substeps`` sub-steps).
+
+``backend``: "numba" runs a whole step (loads, RK4 sub-steps, the mooring at the new pose) in one compiled
+call (:func:`fowt.coupling._platform_kernel.platform_step`, the packages' own kernels composed; same formulas,
+tested against this module's numpy path to round-off); "numpy" is that numpy path (the reference); "auto"
+(default) is numba when installed and the waves are :class:`fowt.hydro.waves.Waves`.
 """
 
 from __future__ import annotations
@@ -26,7 +31,7 @@ from fowt.cases.case import Case
 class FloatingPlatform:
     """Platform slot (see the module docstring)."""
 
-    def __init__(self, case: Case, turbine):
+    def __init__(self, case: Case, turbine, *, backend: str = "auto"):
         from fowt.cases.platform import platform as get_platform
         from fowt.cases.platform import rigid_components
         from fowt.hydro.hydrostatics import Hull, hydrostatics
@@ -54,7 +59,46 @@ class FloatingPlatform:
         self._tension = np.zeros(self.n_lines)
         self._mooring_force = np.zeros(6)
         self._solve_mooring()
+        self._vel = None
+        if backend not in ("auto", "numba", "numpy"):
+            from fowt.errors import InputError
 
+            raise InputError("backend", backend, "'auto', 'numba' or 'numpy'")
+        self._packed = self._pack() if backend != "numpy" else None
+        if backend == "numba" and self._packed is None:
+            from fowt.errors import InputError
+
+            raise InputError("backend", backend, "numba installed and Waves incident waves, or backend='numpy'")
+        self.backend = "numpy" if self._packed is None else "numba"
+
+    def _pack(self):
+        """Flat arrays of the compiled step, or None when it does not apply (no numba, other wave objects)."""
+        try:
+            from fowt.coupling import _platform_kernel  # noqa: F401 (imports numba)
+        except ImportError:
+            return None
+        hyd = self.morison.compiled_arrays()
+        if hyd is None:
+            return None
+        d = self.definition
+        b = self.body
+        mats = np.ascontiguousarray(np.stack([b.mass_matrix + b.added_mass_body, self.hs.restoring,
+                                              np.asarray(d.additional_stiffness, float),
+                                              np.asarray(d.additional_damping, float)]), dtype=float)
+        F0 = np.array([0.0, 0.0, self.hs.buoyancy, self.hs.buoyancy * self.hs.centre_of_buoyancy[1],
+                       -self.hs.buoyancy * self.hs.centre_of_buoyancy[0], 0.0])
+        vecs = np.ascontiguousarray(np.stack([F0, np.asarray(d.additional_force, float)]), dtype=float)
+        mo = self.mooring
+        if mo is not None and mo._compiled():
+            p = mo.props
+            moor = (mo.fairleads_body, mo.anchors, np.ascontiguousarray(p.L, dtype=float),
+                    np.ascontiguousarray(p.w, dtype=float), np.ascontiguousarray(p.EA, dtype=float),
+                    np.ascontiguousarray(p.cb, dtype=float), int(mo.n_segments), float(mo.tol),
+                    float(mo.max_strain))
+        else:
+            z = np.zeros(0)
+            moor = (np.zeros((0, 3)), np.zeros((0, 3)), z, z, z, z, 1, 1e-9, 1.0)
+        return hyd, mats, vecs, moor
     def _solve_mooring(self) -> None:
         if self.mooring is None:
             return
@@ -68,6 +112,8 @@ class FloatingPlatform:
 
     def velocity(self) -> np.ndarray:
         """(reference-point velocity, angular velocity), earth axes."""
+        if self._vel is not None:
+            return self._vel.copy()
         return self.body.velocity
 
     def tensions(self) -> np.ndarray:
@@ -77,7 +123,12 @@ class FloatingPlatform:
     def wave_elevation(self, t: float) -> float:
         if self.waves is None:
             return 0.0
-        q = self.body.pose
+        q = self.body.x
+        if self._packed is not None:
+            from fowt.hydro._kernel import wave_elevation
+
+            comp, ws = self._packed[0][:2]
+            return float(wave_elevation(comp, ws, float(q[0]), float(q[1]), float(t)))
         return float(np.asarray(self.waves.elevation(np.array([q[0]]), np.array([q[1]]), t)).ravel()[0])
 
     def hydro_load(self, t: float, pose: np.ndarray, velocity: np.ndarray):
@@ -123,18 +174,68 @@ class FloatingPlatform:
         """Put the body at ``pose`` at rest (start-up)."""
         self.body.x[:] = 0.0
         self.body.x[:6] = np.asarray(pose, dtype=float)
+        self._vel = None
         self._solve_mooring()
 
     # -- stepping ---------------------------------------------------------------------------------------------
     def advance(self, dt: float, t: float, aero_load: np.ndarray) -> None:
         """Advance t -> t + dt under the aerodynamic load (6-vector about the reference point, earth axes) and the
         hydro, gravity and mooring loads, all held over the step."""
+        if self._packed is not None:
+            self._advance_compiled(dt, t, aero_load)
+            return
         f, added = self.hydro_load(t, self.body.pose, self.body.velocity)
         load = f + np.asarray(aero_load, dtype=float)
         h = dt / self.substeps
         for _ in range(self.substeps):
             self.body.advance(h, load, added_mass=added)
         self._solve_mooring()
+
+    def _advance_compiled(self, dt: float, t: float, aero_load) -> None:
+        from fowt.coupling import _platform_kernel as pk
+        from fowt.errors import DivergenceError, InputError
+
+        if not dt > 0:
+            raise InputError("dt", dt, "> 0 (s)")
+        (comp, ws, strips, hp), mats, vecs, moor = self._packed
+        fair_b, anchors, L, w, EA, cb, n_seg, tol, max_strain = moor
+        b = self.body
+        aero = np.ascontiguousarray(aero_load, dtype=float)
+        x_new = np.empty(12)
+        vel = np.empty(6)
+        info = np.array([0.0, 0.0, b.time])
+        mo = self.mooring
+        if L.size:
+            if mo._guess is None:
+                mo.solve(b.pose)          # cold start in Python, then warm in the kernel
+            H, V = mo._guess
+        else:
+            H = V = np.zeros(0)
+        tension = np.empty(L.size)
+        moor_force = self._mooring_force.copy()
+        pk.platform_step(b.x, float(t), float(dt), self.substeps, aero, comp, ws, strips, hp, mats, vecs, b.mass,
+                         b.g, b.cm, b.inertia_o, b.spin_momentum, fair_b, anchors, L, w, EA, cb, n_seg, tol,
+                         max_strain, H, V, moor_force, tension, x_new, vel, info)
+        status = int(info[pk.I_STATUS])
+        if status == pk.SINGULAR:
+            raise DivergenceError(f"Euler-angle singularity at t = {info[pk.I_TIME]:.4f} s (pitch near 90 deg)")
+        if status == pk.DIVERGED:
+            raise DivergenceError(f"rigid body diverged at t = {info[pk.I_TIME] + dt / self.substeps:.4f} s "
+                                  f"(pose {x_new[:6]})")
+        b.x = x_new
+        b.time = float(info[pk.I_TIME])
+        self._vel = vel
+        if status == pk.OK:
+            if L.size:
+                self._tension = tension
+                self._mooring_force = moor_force
+            else:
+                self._solve_mooring()
+        elif status == pk.OVERSTRETCH:
+            mo.check_stretch(b.pose)      # raises ConvergenceError naming the line and the pose
+            self._solve_mooring()
+        else:                              # the compiled Newton failed: solve in Python (cold retry inside)
+            self._solve_mooring()
 
     def state(self) -> dict:
         s = {"body": self.body.state(), "tension": self._tension.copy(), "mooring_force": self._mooring_force.copy()}
@@ -144,6 +245,7 @@ class FloatingPlatform:
 
     def load_state(self, s: dict) -> None:
         self.body.load_state(s["body"])
+        self._vel = None
         self._tension = np.array(s["tension"], dtype=float)
         self._mooring_force = np.array(s["mooring_force"], dtype=float)
         if self.mooring is not None:

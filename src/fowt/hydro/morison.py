@@ -187,6 +187,40 @@ class MorisonHull:
         return MorisonLoads(force=np.concatenate([F, M]), added_mass=A, wetted_length=float(L.sum()))
 
 
+    # -- compiled path ----------------------------------------------------------------------------------------
+    def compiled_arrays(self):
+        """Packed arrays (comp, ws, strips, hp) of :mod:`fowt.hydro._kernel`, or None when the waves are not a
+        :class:`fowt.hydro.waves.Waves` (or numba is missing): then only the numpy :meth:`loads` applies."""
+        from fowt.hydro import _kernel
+        from fowt.hydro.waves import Waves
+
+        if not _kernel.HAVE_NUMBA or not (self.waves is None or isinstance(self.waves, Waves)):
+            return None
+        cached = getattr(self, "_packed", None)
+        if cached is None:
+            comp, ws = _kernel.pack_waves(self.waves)
+            strips, hp = _kernel.pack_hull(self)
+            cached = self._packed = (comp, ws, strips, hp)
+        return cached
+
+    def fast_loads(self, pose, velocity, t: float = 0.0, *, with_added_mass: bool = True) -> MorisonLoads:
+        """:meth:`loads` evaluated by the compiled kernel (:func:`fowt.hydro._kernel.morison_loads`; same formulas,
+        agreement to round-off is tested); falls back to :meth:`loads` when there is no compiled path."""
+        packed = self.compiled_arrays()
+        if packed is None:
+            return self.loads(pose, velocity, t, with_added_mass=with_added_mass)
+        from fowt.hydro import _kernel
+
+        q = np.ascontiguousarray(pose, dtype=float)
+        nu = np.ascontiguousarray(velocity, dtype=float)
+        if q.shape != (6,) or nu.shape != (6,):
+            raise InputError("pose/velocity", (q.shape, nu.shape), "two 6-vectors")
+        force = np.empty(6)
+        A = np.empty((6, 6))
+        wl = _kernel.morison_loads(*packed, q, nu, float(t), force, A, bool(with_added_mass))
+        return MorisonLoads(force=force, added_mass=A if with_added_mass else None, wetted_length=float(wl))
+
+
 def additional_load(platform, pose, velocity) -> np.ndarray:
     """The platform's additional loads about the reference point (HydroDyn AddF0 - AddCLin q - AddBLin q_dot):
     constant force, linear stiffness (e.g. OC3's yaw spring) and linear damping on (translation, rotation)."""

@@ -170,5 +170,125 @@ if HAVE_NUMBA:
                     s += root[0, r, c] * a1[c, b] + root[1, r, c] * v1[c, b] + kr * u1[c, b]
                 react[r, b] = -s
         return finite
+
+    @njit(cache=True)
+    def _solve6(M, b, x):  # pragma: no cover - compiled
+        """x = M^-1 b for a 6 x 6 M by Gaussian elimination with partial pivoting (LAPACK getrf's pivoting)."""
+        A = M.copy()
+        y = b.copy()
+        n = 6
+        for c in range(n):
+            piv = c
+            big = abs(A[c, c])
+            for r in range(c + 1, n):
+                if abs(A[r, c]) > big:
+                    big = abs(A[r, c])
+                    piv = r
+            if piv != c:
+                for j in range(n):
+                    A[c, j], A[piv, j] = A[piv, j], A[c, j]
+                y[c], y[piv] = y[piv], y[c]
+            for r in range(c + 1, n):
+                f = A[r, c] / A[c, c]
+                for j in range(c, n):
+                    A[r, j] -= f * A[c, j]
+                y[r] -= f * y[c]
+        for r in range(n - 1, -1, -1):
+            s = y[r]
+            for j in range(r + 1, n):
+                s -= A[r, j] * x[j]
+            x[r] = s / A[r, r]
+
+    @njit(cache=True)
+    def rotation(roll, pitch, yaw, R):  # pragma: no cover - compiled
+        """R = Rz(yaw) Ry(pitch) Rx(roll) (Fossen 2011 eq. 2.18; fowt.geometry.rotation_matrix)."""
+        cr, sr = np.cos(roll), np.sin(roll)
+        cp, sp = np.cos(pitch), np.sin(pitch)
+        cy, sy = np.cos(yaw), np.sin(yaw)
+        R[0, 0], R[0, 1], R[0, 2] = cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr
+        R[1, 0], R[1, 1], R[1, 2] = sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr
+        R[2, 0], R[2, 1], R[2, 2] = -sp, cp * sr, cp * cr
+
+    @njit(cache=True)
+    def rigid_rhs(x, load, A_earth, M0, mass, rg, Io, spin, dx):  # pragma: no cover - compiled
+        """dx/dt of the 12 rigid-body states (fowt.struct.rigid.RigidBody6DOF._rhs: Fossen 2011 eqs.
+        2.40-2.41 and 3.42-3.47) under a held load (earth axes) and earth-axes added mass A_earth; M0 = mass
+        matrix + constant body-axes added mass. Returns False at the Euler-angle singularity (|cos pitch| <
+        1e-6)."""
+        R = np.empty((3, 3))
+        rotation(x[3], x[4], x[5], R)
+        cr, sr = np.cos(x[3]), np.sin(x[3])
+        cp, tp = np.cos(x[4]), np.tan(x[4])
+        if abs(cp) < 1e-6:
+            return False
+        v0, v1, v2 = x[6], x[7], x[8]
+        w0, w1, w2 = x[9], x[10], x[11]
+        rhs = np.empty(6)
+        for i in range(3):
+            rhs[i] = R[0, i] * load[0] + R[1, i] * load[1] + R[2, i] * load[2]
+            rhs[3 + i] = R[0, i] * load[3] + R[1, i] * load[4] + R[2, i] * load[5]
+        # w x v, w x (w x rg), Io w + h_s
+        wv0, wv1, wv2 = w1 * v2 - w2 * v1, w2 * v0 - w0 * v2, w0 * v1 - w1 * v0
+        wr0, wr1, wr2 = w1 * rg[2] - w2 * rg[1], w2 * rg[0] - w0 * rg[2], w0 * rg[1] - w1 * rg[0]
+        rhs[0] -= mass * (wv0 + (w1 * wr2 - w2 * wr1))
+        rhs[1] -= mass * (wv1 + (w2 * wr0 - w0 * wr2))
+        rhs[2] -= mass * (wv2 + (w0 * wr1 - w1 * wr0))
+        h0 = Io[0, 0] * w0 + Io[0, 1] * w1 + Io[0, 2] * w2 + spin[0]
+        h1 = Io[1, 0] * w0 + Io[1, 1] * w1 + Io[1, 2] * w2 + spin[1]
+        h2 = Io[2, 0] * w0 + Io[2, 1] * w1 + Io[2, 2] * w2 + spin[2]
+        rhs[3] -= (w1 * h2 - w2 * h1) + mass * (rg[1] * wv2 - rg[2] * wv1)
+        rhs[4] -= (w2 * h0 - w0 * h2) + mass * (rg[2] * wv0 - rg[0] * wv2)
+        rhs[5] -= (w0 * h1 - w1 * h0) + mass * (rg[0] * wv1 - rg[1] * wv0)
+        M = M0.copy()
+        # + Tb^T A Tb, Tb = diag(R, R): block (I, J) gets R^T A_IJ R
+        for bi in range(2):
+            for bj in range(2):
+                for i in range(3):
+                    for j in range(3):
+                        s = 0.0
+                        for k in range(3):
+                            for l in range(3):
+                                s += R[k, i] * A_earth[3 * bi + k, 3 * bj + l] * R[l, j]
+                        M[3 * bi + i, 3 * bj + j] += s
+        for i in range(3):
+            dx[i] = R[i, 0] * v0 + R[i, 1] * v1 + R[i, 2] * v2
+        dx[3] = w0 + sr * tp * w1 + cr * tp * w2
+        dx[4] = cr * w1 - sr * w2
+        dx[5] = sr / cp * w1 + cr / cp * w2
+        acc = np.empty(6)
+        _solve6(M, rhs, acc)
+        for i in range(6):
+            dx[6 + i] = acc[i]
+        return True
+
+    @njit(cache=True)
+    def rigid_rk4(x, load, A_earth, M0, mass, rg, Io, spin, dt, x1):  # pragma: no cover - compiled
+        """One classical RK4 step of rigid_rhs with the load and added mass held (RigidBody6DOF.advance).
+        Returns 0, 1 at the Euler-angle singularity, 2 when the new state is not finite or |pitch| >= 90 deg."""
+        k1, k2, k3, k4 = np.empty(12), np.empty(12), np.empty(12), np.empty(12)
+        xs = np.empty(12)
+        if not rigid_rhs(x, load, A_earth, M0, mass, rg, Io, spin, k1):
+            return 1
+        for i in range(12):
+            xs[i] = x[i] + 0.5 * dt * k1[i]
+        if not rigid_rhs(xs, load, A_earth, M0, mass, rg, Io, spin, k2):
+            return 1
+        for i in range(12):
+            xs[i] = x[i] + 0.5 * dt * k2[i]
+        if not rigid_rhs(xs, load, A_earth, M0, mass, rg, Io, spin, k3):
+            return 1
+        for i in range(12):
+            xs[i] = x[i] + dt * k3[i]
+        if not rigid_rhs(xs, load, A_earth, M0, mass, rg, Io, spin, k4):
+            return 1
+        ok = True
+        for i in range(12):
+            x1[i] = x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            if not np.isfinite(x1[i]):
+                ok = False
+        if not ok or abs(x1[4]) >= 0.5 * np.pi:
+            return 2
+        return 0
 else:  # pragma: no cover
     advance_kernel = None
+    rigid_rk4 = None

@@ -1,0 +1,346 @@
+"""Compiled (numba) incident-wave kinematics and Morison strip loads, the same formulas as
+:mod:`fowt.hydro.waves` and :mod:`fowt.hydro.morison` evaluated point by point.
+
+Why compiled: measured first (cProfile of the OC3 case 1 coupled loop at dt = 0.01 s), one Morison evaluation of
+the ~60-strip OC3 hull under Stokes second-order waves costs ~1.3 ms in numpy, almost all of it call overhead
+on arrays of a few dozen elements (elevation, stretching, ratios, the per-strip projections, the 6 x 6 added
+mass). The same arithmetic in one compiled loop is a few microseconds. The numpy implementation stays the
+reference (``tests/hydro/test_hydro_kernel.py`` checks agreement to 1e-10 relative) and the fallback for wave
+objects other than :class:`fowt.hydro.waves.Waves`.
+
+Packed data (built once by :func:`pack_waves` / :func:`pack_hull`):
+
+* ``comp`` (n_components, 6): amplitude a, circular frequency w, wave number k, phase, cos / sin of the heading;
+* ``ws`` (N_WS,): scalars, slots ``W_*`` below (depth, order, stretching, ramp, g, rho, return current and
+  the Stokes second-order constants of Dean & Dalrymple 1991 Sec. 11.2);
+* ``strips`` (n_strips, 6): z_lo, z_hi, length, mean diameter, frustum volume, axial area change;
+* ``hp`` (N_HP,): hull scalars, slots ``H_*``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+try:
+    from numba import njit
+    HAVE_NUMBA = True
+except ImportError:  # pragma: no cover - numba missing: the numpy path is used
+    HAVE_NUMBA = False
+
+    def njit(*args, **kwargs):
+        return (lambda f: f) if not args or not callable(args[0]) else args[0]
+
+STRETCH_CODES = {"wheeler": 0, "vertical": 1, "extrapolation": 2, "none": 3}
+
+W_DEPTH, W_FINITE, W_ORDER, W_STRETCH, W_RAMP, W_G, W_RHO = 0, 1, 2, 3, 4, 5, 6
+W_CURX, W_CURY, W_CURRENT, W_ETA2, W_S4, W_S2, W_C2, W_Q = 7, 8, 9, 10, 11, 12, 13, 14
+N_WS = 15
+
+H_RHO, H_CD, H_CA, H_CD_AX, H_CA_AX, H_KEEL_Z, H_KEEL_AREA, H_KEEL_VOL, H_BOUND, H_WAVES = range(10)
+N_HP = 10
+
+
+def pack_waves(waves):
+    """(comp, ws) of a :class:`fowt.hydro.waves.Waves` (None: still water, zero components)."""
+    ws = np.zeros(N_WS)
+    if waves is None:
+        return np.zeros((0, 6)), ws
+    comp = np.ascontiguousarray(np.stack([waves.amplitude, waves.omega, waves.k, waves.phase, waves._cb,
+                                          waves._sb], axis=1), dtype=float)
+    d = waves.depth
+    ws[W_DEPTH] = d if np.isfinite(d) else 0.0
+    ws[W_FINITE] = 1.0 if np.isfinite(d) else 0.0
+    ws[W_ORDER] = waves.order
+    ws[W_STRETCH] = STRETCH_CODES[waves.stretching]
+    ws[W_RAMP] = waves.ramp_time
+    ws[W_G], ws[W_RHO] = waves.g, waves.rho
+    ws[W_CURX], ws[W_CURY] = waves.current_vector
+    ws[W_CURRENT] = 1.0 if waves.return_current else 0.0
+    if waves.order == 2:
+        a1, w1, k1 = waves.amplitude[0], waves.omega[0], waves.k[0]
+        ws[W_ETA2] = waves._eta2_coef()
+        if np.isfinite(d):
+            ws[W_S4] = np.sinh(k1 * d) ** 4
+            ws[W_S2] = np.sinh(k1 * d) ** 2
+            ws[W_C2] = 0.75 * a1 * a1 * w1 * k1 / ws[W_S4]
+            ws[W_Q] = 0.25 * (a1 * w1) ** 2 / ws[W_S2]
+    return comp, ws
+
+
+def pack_hull(hull):
+    """(strips, hp) of a :class:`fowt.hydro.morison.MorisonHull`."""
+    strips = np.ascontiguousarray(np.stack([hull.z_lo, hull.z_hi, hull.length, hull.diameter, hull.volume,
+                                            hull.d_area], axis=1), dtype=float)
+    hp = np.zeros(N_HP)
+    hp[H_RHO], hp[H_CD], hp[H_CA] = hull.rho, hull.cd, hull.ca
+    hp[H_CD_AX], hp[H_CA_AX] = hull.cd_axial, hull.ca_axial
+    hp[H_KEEL_Z], hp[H_KEEL_AREA], hp[H_KEEL_VOL] = hull.keel_z, hull.keel_area, hull.keel_volume
+    hp[H_BOUND] = hull._eta_bound
+    hp[H_WAVES] = 0.0 if hull.waves is None else 1.0
+    return strips, hp
+
+
+@njit(cache=True)
+def wave_ramp(ws, t):
+    """Start-up ramp r = (1 - cos(pi t / T)) / 2 and dr/dt (waves.Waves.ramp)."""
+    T = ws[W_RAMP]
+    if T <= 0.0:
+        return 1.0, 0.0
+    s = min(max(t / T, 0.0), 1.0)
+    r = 0.5 * (1.0 - math.cos(math.pi * s))
+    dr = 0.5 * math.pi / T * math.sin(math.pi * s) if (t > 0.0 and t < T) else 0.0
+    return r, dr
+
+
+@njit(cache=True)
+def wave_elevation(comp, ws, x, y, t):
+    """Ramped free-surface elevation at (x, y, t): linear sum plus the Stokes second harmonic."""
+    r, _ = wave_ramp(ws, t)
+    eta = 0.0
+    th0 = 0.0
+    for i in range(comp.shape[0]):
+        th = comp[i, 2] * (x * comp[i, 4] + y * comp[i, 5]) - comp[i, 1] * t + comp[i, 3]
+        if i == 0:
+            th0 = th
+        eta += comp[i, 0] * math.cos(th)
+    if ws[W_ORDER] == 2.0:
+        eta += ws[W_ETA2] * math.cos(2.0 * th0)
+    return r * eta
+
+
+@njit(cache=True)
+def _ratios(k, z, d, finite):
+    if finite == 0.0:
+        e = math.exp(k * z)
+        return e, e, e
+    e1 = math.exp(k * z)
+    e2 = math.exp(-k * (z + 2.0 * d))
+    e3 = math.exp(-2.0 * k * d)
+    return (e1 + e2) / (1.0 - e3), (e1 - e2) / (1.0 - e3), (e1 + e2) / (1.0 + e3)
+
+
+@njit(cache=True)
+def wave_kinematics(comp, ws, x, y, z, t, out):
+    """Velocity out[0:3], local acceleration out[3:6] and dynamic pressure out[6] at one point (zero above the
+    instantaneous surface); returns the ramped elevation at (x, y). Formulas of waves.Waves.kinematics."""
+    nc = comp.shape[0]
+    r, dr = wave_ramp(ws, t)
+    eta0 = 0.0
+    th0 = 0.0
+    for i in range(nc):
+        th = comp[i, 2] * (x * comp[i, 4] + y * comp[i, 5]) - comp[i, 1] * t + comp[i, 3]
+        if i == 0:
+            th0 = th
+        eta0 += comp[i, 0] * math.cos(th)
+    order2 = ws[W_ORDER] == 2.0
+    if order2:
+        eta0 += ws[W_ETA2] * math.cos(2.0 * th0)
+    eta = r * eta0
+    for j in range(7):
+        out[j] = 0.0
+    if not z <= eta:
+        return eta
+    d = ws[W_DEPTH]
+    finite = ws[W_FINITE]
+    st = ws[W_STRETCH]
+    if st == 0.0 and finite != 0.0:
+        ze = d * (z - eta) / (d + eta)
+    elif st == 3.0:
+        ze = z
+    else:
+        ze = min(z, 0.0)
+    if st != 3.0:
+        ze = min(ze, 0.0)
+    rho, g = ws[W_RHO], ws[W_G]
+    above = max(z, 0.0)
+    ux = uy = ax = ay = uz = duz = pd = pd2 = 0.0
+    for i in range(nc):
+        a, w, k = comp[i, 0], comp[i, 1], comp[i, 2]
+        th = k * (x * comp[i, 4] + y * comp[i, 5]) - w * t + comp[i, 3]
+        cth, sth = math.cos(th), math.sin(th)
+        c_s, s_s, c_c = _ratios(k, ze, d, finite)
+        hc = a * w * c_s * cth
+        dhc = a * w * w * c_s * sth
+        uzi = a * w * s_s * sth
+        duzi = -a * w * w * s_s * cth
+        pdi = a * c_c * cth
+        if st == 2.0:
+            c0, s0, _ = _ratios(k, 0.0, d, finite)
+            hc += above * (a * w * k * s0 * cth)
+            dhc += above * (a * w * w * k * s0 * sth)
+            uzi += above * (a * w * k * c0 * sth)
+            duzi += above * (-a * w * w * k * c0 * cth)
+            tk = math.tanh(k * d) if finite != 0.0 else 1.0
+            pdi += above * (a * k * tk * cth)
+        if i == 0 and order2 and finite != 0.0:
+            th2 = 2.0 * th0
+            ch2 = math.cosh(2.0 * k * (ze + d))
+            sh2 = math.sinh(2.0 * k * (ze + d))
+            c2 = ws[W_C2]
+            hc += c2 * ch2 * math.cos(th2)
+            dhc += 2.0 * w * c2 * ch2 * math.sin(th2)
+            uz += c2 * sh2 * math.sin(th2)
+            duz -= 2.0 * w * c2 * sh2 * math.cos(th2)
+            q = ws[W_Q]
+            pd2 += (0.75 * a * a * w * w * ch2 / ws[W_S4] * math.cos(th2) - q * (ch2 + math.cos(th2)) + q)
+        elif i == 0 and order2:
+            pd2 -= 0.5 * (a * w) ** 2 * math.exp(2.0 * k * ze)
+        ux += hc * comp[i, 4]
+        uy += hc * comp[i, 5]
+        ax += dhc * comp[i, 4]
+        ay += dhc * comp[i, 5]
+        uz += uzi
+        duz += duzi
+        pd += pdi
+    out[0], out[1], out[2] = r * ux, r * uy, r * uz
+    out[3], out[4], out[5] = r * ax + dr * ux, r * ay + dr * uy, r * duz + dr * uz
+    if ws[W_CURRENT] != 0.0:
+        out[0] += ws[W_CURX]
+        out[1] += ws[W_CURY]
+    out[6] = r * (rho * g * pd + rho * pd2)
+    return eta
+
+
+@njit(cache=True)
+def _acc_point_mass(A, m, P, rx, ry, rz):
+    """A += [[M, -M S], [S M, -S M S]] for M = m P at arm r (morison.point_mass_matrix)."""
+    S = np.empty((3, 3))
+    S[0, 0], S[0, 1], S[0, 2] = 0.0, -rz, ry
+    S[1, 0], S[1, 1], S[1, 2] = rz, 0.0, -rx
+    S[2, 0], S[2, 1], S[2, 2] = -ry, rx, 0.0
+    MS = np.zeros((3, 3))
+    SM = np.zeros((3, 3))
+    for i in range(3):
+        for j in range(3):
+            for l in range(3):
+                MS[i, j] += m * P[i, l] * S[l, j]
+                SM[i, j] += S[i, l] * m * P[l, j]
+    for i in range(3):
+        for j in range(3):
+            A[i, j] += m * P[i, j]
+            A[i, 3 + j] -= MS[i, j]
+            A[3 + i, j] += SM[i, j]
+            s = 0.0
+            for l in range(3):
+                s += SM[i, l] * S[l, j]
+            A[3 + i, 3 + j] -= s
+
+
+@njit(cache=True)
+def morison_loads(comp, ws, strips, hp, q, nu, t, force, A, with_added_mass):
+    """Morison strip loads of morison.MorisonHull.loads at pose q, velocity nu (earth axes) and time t:
+    writes force (6) and, if with_added_mass, the added mass A (6, 6); returns the wetted length."""
+    cr, sr = math.cos(q[3]), math.sin(q[3])
+    cp, sp = math.cos(q[4]), math.sin(q[4])
+    cy, sy = math.cos(q[5]), math.sin(q[5])
+    # third column of R = Rz Ry Rx (geometry.rotation_matrix): the hull axis
+    e0, e1, e2 = cy * sp * cr + sy * sr, sy * sp * cr - cy * sr, cp * cr
+    rho, cd, ca = hp[H_RHO], hp[H_CD], hp[H_CA]
+    bound = hp[H_BOUND]
+    waves = hp[H_WAVES] != 0.0
+    n = strips.shape[0]
+    P = np.empty((3, 3))
+    ev = (e0, e1, e2)
+    for i in range(3):
+        for j in range(3):
+            P[i, j] = (1.0 if i == j else 0.0) - ev[i] * ev[j]
+    kin = np.empty(7)
+    for k in range(6):
+        force[k] = 0.0
+    if with_added_mass:
+        for i in range(6):
+            for j in range(6):
+                A[i, j] = 0.0
+    wet_len = 0.0
+    frac0 = 0.0
+    for s in range(n):
+        zlo, zhi, ln = strips[s, 0], strips[s, 1], strips[s, 2]
+        lox, loy, loz = q[0] + zlo * e0, q[1] + zlo * e1, q[2] + zlo * e2
+        hix, hiy, hiz = q[0] + zhi * e0, q[1] + zhi * e1, q[2] + zhi * e2
+        eta = 0.0
+        if waves:
+            top, bot = max(loz, hiz), min(loz, hiz)
+            if top >= -bound and bot <= bound:
+                eta = wave_elevation(comp, ws, 0.5 * (lox + hix), 0.5 * (loy + hiy), t)
+            elif top < -bound:
+                eta = math.inf
+            else:
+                eta = -math.inf
+        dz = hiz - loz
+        if abs(dz) > 1e-12:
+            frac = (eta - loz) / dz
+        else:
+            frac = 1.0 if eta >= loz else 0.0
+        if math.isnan(frac):
+            frac = 0.0
+        frac = min(max(frac, 0.0), 1.0)
+        if s == 0:
+            frac0 = frac
+        if frac <= 0.0:
+            continue
+        hl = 0.5 * frac * ln
+        cx, cyy, cz = lox + hl * e0, loy + hl * e1, loz + hl * e2
+        rx, ry, rz = cx - q[0], cyy - q[1], cz - q[2]
+        vbx = nu[0] + nu[4] * rz - nu[5] * ry
+        vby = nu[1] + nu[5] * rx - nu[3] * rz
+        vbz = nu[2] + nu[3] * ry - nu[4] * rx
+        if waves:
+            wave_kinematics(comp, ws, cx, cyy, cz, t, kin)
+        else:
+            for j in range(7):
+                kin[j] = 0.0
+        wx, wy, wz = kin[0] - vbx, kin[1] - vby, kin[2] - vbz
+        wa = wx * e0 + wy * e1 + wz * e2
+        nx, ny, nz = wx - wa * e0, wy - wa * e1, wz - wa * e2
+        aa = kin[3] * e0 + kin[4] * e1 + kin[5] * e2
+        anx, any_, anz = kin[3] - aa * e0, kin[4] - aa * e1, kin[5] - aa * e2
+        L = ln * frac
+        wet_len += L
+        ci = (1.0 + ca) * rho * (strips[s, 4] * frac)
+        cdr = 0.5 * rho * cd * (strips[s, 3] * L) * math.sqrt(nx * nx + ny * ny + nz * nz)
+        pa = kin[6] * strips[s, 5]
+        fx = ci * anx + cdr * nx + pa * e0
+        fy = ci * any_ + cdr * ny + pa * e1
+        fz = ci * anz + cdr * nz + pa * e2
+        force[0] += fx
+        force[1] += fy
+        force[2] += fz
+        force[3] += ry * fz - rz * fy
+        force[4] += rz * fx - rx * fz
+        force[5] += rx * fy - ry * fx
+        if with_added_mass:
+            m = ca * rho * strips[s, 4] * frac
+            if m > 0.0:
+                _acc_point_mass(A, m, P, rx, ry, rz)
+    if frac0 > 0.0:
+        kz = hp[H_KEEL_Z]
+        kx, ky, kzz = q[0] + kz * e0, q[1] + kz * e1, q[2] + kz * e2
+        rx, ry, rz = kx - q[0], ky - q[1], kzz - q[2]
+        if waves:
+            wave_kinematics(comp, ws, kx, ky, kzz, t, kin)
+        else:
+            for j in range(7):
+                kin[j] = 0.0
+        vkx = nu[0] + nu[4] * rz - nu[5] * ry
+        vky = nu[1] + nu[5] * rx - nu[3] * rz
+        vkz = nu[2] + nu[3] * ry - nu[4] * rx
+        w_rel = (kin[0] - vkx) * e0 + (kin[1] - vky) * e1 + (kin[2] - vkz) * e2
+        ak = kin[3] * e0 + kin[4] * e1 + kin[5] * e2
+        mag = (kin[6] * hp[H_KEEL_AREA] + hp[H_CA_AX] * rho * hp[H_KEEL_VOL] * ak
+               + 0.5 * rho * hp[H_CD_AX] * hp[H_KEEL_AREA] * abs(w_rel) * w_rel)
+        fx, fy, fz = mag * e0, mag * e1, mag * e2
+        force[0] += fx
+        force[1] += fy
+        force[2] += fz
+        force[3] += ry * fz - rz * fy
+        force[4] += rz * fx - rx * fz
+        force[5] += rx * fy - ry * fx
+        if with_added_mass and hp[H_CA_AX] > 0.0:
+            Pk = np.empty((3, 3))
+            for i in range(3):
+                for j in range(3):
+                    Pk[i, j] = ev[i] * ev[j]
+            _acc_point_mass(A, hp[H_CA_AX] * rho * hp[H_KEEL_VOL], Pk, rx, ry, rz)
+    return wet_len

@@ -19,27 +19,77 @@ import math
 import numpy as np
 from numba import njit
 
-from fowt.hydro._kernel import morison_loads
+from fowt.hydro._kernel import N_HP, N_WS, morison_loads
 from fowt.mooring._kernel import _system
 from fowt.struct._kernels import rigid_rk4
 
-#: info slots
-I_STATUS, I_PITCH, I_TIME = 0, 1, 2
+#: integer layout slots (``iv``)
+I_NC, I_NS, I_M, I_NSEG, I_SUB = 0, 1, 2, 3, 4
+#: status codes
 OK, SINGULAR, DIVERGED, MOORING_FALLBACK, OVERSTRETCH = 0, 1, 2, 3, 4
+#: state-vector layout: x (12), spin momentum (3), body time, status, held mooring force (6), earth-axes
+#: velocity (6), then H, V, tension (n_lines each)
+S_X, S_SPIN, S_TIME, S_STATUS, S_MF, S_VEL, S_LINES = 0, 12, 15, 16, 17, 23, 29
+
+
+def pack(comp, ws, strips, hp, mats, vecs, mass, g, rg, Io, fair_b, anchors, L, w, EA, cb, n_seg, tol,
+         max_strain, substeps):
+    """(blob, iv): every constant of :func:`platform_step` in one float array and one int array (a few
+    arguments per call instead of thirty: numba's per-argument unboxing is most of a small kernel's cost)."""
+    parts = [np.array([mass, g, tol, max_strain], float), np.ravel(rg), np.ravel(Io), np.ravel(mats), np.ravel(vecs),
+             np.ravel(comp), np.ravel(ws), np.ravel(strips), np.ravel(hp), np.ravel(fair_b), np.ravel(anchors),
+             np.ravel(L), np.ravel(w), np.ravel(EA), np.ravel(cb)]
+    blob = np.ascontiguousarray(np.concatenate([np.asarray(x, float) for x in parts]))
+    iv = np.array([comp.shape[0], strips.shape[0], L.shape[0], n_seg, substeps], dtype=np.int64)
+    return blob, iv
 
 
 @njit(cache=True)
-def platform_step(x, t, dt, substeps, aero, comp, ws, strips, hp, mats, vecs, mass, g, rg, Io, spin,
-                  fair_b, anchors, L, w, EA, cb, n_seg, tol, max_strain, H, V, moor_force, tension, x_new,
-                  vel, info):  # pragma: no cover - compiled
-    """Advance the platform state x (12) from t by dt under the held loads at (t, x): gravity + linear
-    hydrostatics + Morison + additional + moor_force (held from the previous solve) + aero; RK4 in
-    ``substeps`` sub-steps with the Morison added mass; then the mooring at the new pose (if L.size > 0).
+def platform_step(blob, iv, st, aero, t, dt):  # pragma: no cover - compiled
+    """Advance the platform state st[S_X:S_X+12] from t by dt under the held loads at (t, x): gravity + linear
+    hydrostatics + Morison + additional + the held mooring force + aero; RK4 in ``substeps`` sub-steps with the
+    Morison added mass; then the mooring at the new pose (if there are lines). Constants in (blob, iv) of
+    :func:`pack`: mass, g, tol, max_strain, rg (3), Io (3 x 3), mats (4, 6, 6) = rigid mass matrix (+ body
+    added mass), hydrostatic restoring, additional stiffness, additional damping; vecs (2, 6) = hydrostatic F0,
+    additional constant force; the Morison arrays and the mooring lines.
 
-    mats (4, 6, 6): rigid mass matrix (+ body added mass), hydrostatic restoring, additional stiffness,
-    additional damping; vecs (2, 6): hydrostatic F0, additional constant force. Writes x_new, the earth-axes
-    velocity vel (6), and on a mooring success H, V (warm start, in place), moor_force, tension. info:
-    [status, pitch at a singular stage, body time after the sub-steps (info[2] in: body time)]."""
+    On status OK or a mooring status, st holds the new x, the body time, the earth-axes velocity and (status OK)
+    the mooring warm start H, V, the mooring force and the tensions; on SINGULAR / DIVERGED, x is unchanged
+    and st[S_VEL:S_VEL+6] holds nothing useful, st[S_TIME] the time of the failing sub-step."""
+    nc, ns, m, n_seg, substeps = iv[I_NC], iv[I_NS], iv[I_M], iv[I_NSEG], iv[I_SUB]
+    mass, g, tol, max_strain = blob[0], blob[1], blob[2], blob[3]
+    o = 4
+    rg = blob[o:o + 3]
+    o += 3
+    Io = blob[o:o + 9].reshape((3, 3))
+    o += 9
+    mats = blob[o:o + 144].reshape((4, 6, 6))
+    o += 144
+    vecs = blob[o:o + 12].reshape((2, 6))
+    o += 12
+    comp = blob[o:o + 8 * nc].reshape((nc, 8))
+    o += 8 * nc
+    ws = blob[o:o + N_WS]
+    o += N_WS
+    strips = blob[o:o + 6 * ns].reshape((ns, 6))
+    o += 6 * ns
+    hp = blob[o:o + N_HP]
+    o += N_HP
+    fair_b = blob[o:o + 3 * m].reshape((m, 3))
+    o += 3 * m
+    anchors = blob[o:o + 3 * m].reshape((m, 3))
+    o += 3 * m
+    L = blob[o:o + m]
+    w = blob[o + m:o + 2 * m]
+    EA = blob[o + 2 * m:o + 3 * m]
+    cb = blob[o + 3 * m:o + 4 * m]
+    x = st[S_X:S_X + 12]
+    spin = st[S_SPIN:S_SPIN + 3]
+    moor_force = st[S_MF:S_MF + 6]
+    vel = st[S_VEL:S_VEL + 6]
+    H = st[S_LINES:S_LINES + m]
+    V = st[S_LINES + m:S_LINES + 2 * m]
+    tension = st[S_LINES + 2 * m:S_LINES + 3 * m]
     # -- loads at (t, x) --------------------------------------------------------------------------------------
     q = x[:6].copy()
     R = np.empty((3, 3))
@@ -74,39 +124,43 @@ def platform_step(x, t, dt, substeps, aero, comp, ws, strips, hp, mats, vecs, ma
     # -- rigid body --------------------------------------------------------------------------------------------
     h = dt / substeps
     xa = x.copy()
-    tb = info[I_TIME]
+    x_new = np.empty(12)
+    tb = st[S_TIME]
     for _ in range(substeps):
-        st = rigid_rk4(xa, load, A, mats[0], mass, rg, Io, spin, h, x_new)
-        if st != 0:
-            info[I_STATUS] = st
-            info[I_TIME] = tb
+        status = rigid_rk4(xa, load, A, mats[0], mass, rg, Io, spin, h, x_new)
+        if status != 0:
+            st[S_STATUS] = status
+            st[S_TIME] = tb
+            for i in range(6):
+                vel[i] = x_new[i]          # the failed pose, for the message
             return
         tb = tb + h
         for i in range(12):
             xa[i] = x_new[i]
-    info[I_TIME] = tb
-    info[I_STATUS] = OK
-    q1 = x_new[:6].copy()
-    cr, sr = math.cos(q1[3]), math.sin(q1[3])
-    cp, sp = math.cos(q1[4]), math.sin(q1[4])
-    cy, sy = math.cos(q1[5]), math.sin(q1[5])
+    st[S_TIME] = tb
+    st[S_STATUS] = OK
+    for i in range(12):
+        x[i] = x_new[i]
+    cr, sr = math.cos(x[3]), math.sin(x[3])
+    cp, sp = math.cos(x[4]), math.sin(x[4])
+    cy, sy = math.cos(x[5]), math.sin(x[5])
     R[0, 0], R[0, 1], R[0, 2] = cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr
     R[1, 0], R[1, 1], R[1, 2] = sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr
     R[2, 0], R[2, 1], R[2, 2] = -sp, cp * sr, cp * cr
     for i in range(3):
-        vel[i] = R[i, 0] * x_new[6] + R[i, 1] * x_new[7] + R[i, 2] * x_new[8]
-        vel[3 + i] = R[i, 0] * x_new[9] + R[i, 1] * x_new[10] + R[i, 2] * x_new[11]
+        vel[i] = R[i, 0] * x[6] + R[i, 1] * x[7] + R[i, 2] * x[8]
+        vel[3 + i] = R[i, 0] * x[9] + R[i, 1] * x[10] + R[i, 2] * x[11]
     # -- mooring at the new pose -------------------------------------------------------------------------------
-    m = L.shape[0]
     if m == 0:
         return
+    q1 = x[:6].copy()
     for j in range(m):
         d2 = 0.0
         for k in range(3):
             p = q1[k] + R[k, 0] * fair_b[j, 0] + R[k, 1] * fair_b[j, 1] + R[k, 2] * fair_b[j, 2]
             d2 += (p - anchors[j, k]) ** 2
         if math.sqrt(d2) > L[j] * (1.0 + max_strain):
-            info[I_STATUS] = OVERSTRETCH
+            st[S_STATUS] = OVERSTRETCH
             return
     Hw = H.copy()
     Vw = V.copy()
@@ -116,7 +170,7 @@ def platform_step(x, t, dt, substeps, aero, comp, ws, strips, hp, mats, vecs, ma
     _system(q1, fair_b, anchors, L, w, EA, cb, n_seg, Hw, Vw, tol, 50, f, out, geo)
     for j in range(m):
         if out[j, 0] < 0.0:
-            info[I_STATUS] = MOORING_FALLBACK
+            st[S_STATUS] = MOORING_FALLBACK
             return
     for j in range(m):
         H[j] = Hw[j]

@@ -28,6 +28,12 @@ import numpy as np
 from fowt.cases.case import Case
 
 
+try:
+    from fowt.hydro._kernel import wave_elevation as _wave_elevation
+except ImportError:  # pragma: no cover - numba missing
+    _wave_elevation = None
+
+
 class FloatingPlatform:
     """Platform slot (see the module docstring)."""
 
@@ -72,9 +78,10 @@ class FloatingPlatform:
         self.backend = "numpy" if self._packed is None else "numba"
 
     def _pack(self):
-        """Flat arrays of the compiled step, or None when it does not apply (no numba, other wave objects)."""
+        """(blob, iv, state buffer) of the compiled step, or None when it does not apply (no numba, other wave
+        objects)."""
         try:
-            from fowt.coupling import _platform_kernel  # noqa: F401 (imports numba)
+            from fowt.coupling import _platform_kernel as pk
         except ImportError:
             return None
         hyd = self.morison.compiled_arrays()
@@ -82,23 +89,23 @@ class FloatingPlatform:
             return None
         d = self.definition
         b = self.body
-        mats = np.ascontiguousarray(np.stack([b.mass_matrix + b.added_mass_body, self.hs.restoring,
-                                              np.asarray(d.additional_stiffness, float),
-                                              np.asarray(d.additional_damping, float)]), dtype=float)
+        mats = np.stack([b.mass_matrix + b.added_mass_body, self.hs.restoring,
+                         np.asarray(d.additional_stiffness, float), np.asarray(d.additional_damping, float)])
         F0 = np.array([0.0, 0.0, self.hs.buoyancy, self.hs.buoyancy * self.hs.centre_of_buoyancy[1],
                        -self.hs.buoyancy * self.hs.centre_of_buoyancy[0], 0.0])
-        vecs = np.ascontiguousarray(np.stack([F0, np.asarray(d.additional_force, float)]), dtype=float)
+        vecs = np.stack([F0, np.asarray(d.additional_force, float)])
         mo = self.mooring
         if mo is not None and mo._compiled():
             p = mo.props
-            moor = (mo.fairleads_body, mo.anchors, np.ascontiguousarray(p.L, dtype=float),
-                    np.ascontiguousarray(p.w, dtype=float), np.ascontiguousarray(p.EA, dtype=float),
-                    np.ascontiguousarray(p.cb, dtype=float), int(mo.n_segments), float(mo.tol),
+            moor = (mo.fairleads_body, mo.anchors, p.L, p.w, p.EA, p.cb, int(mo.n_segments), float(mo.tol),
                     float(mo.max_strain))
         else:
             z = np.zeros(0)
             moor = (np.zeros((0, 3)), np.zeros((0, 3)), z, z, z, z, 1, 1e-9, 1.0)
-        return hyd, mats, vecs, moor
+        blob, iv = pk.pack(*hyd, mats, vecs, b.mass, b.g, b.cm, b.inertia_o, *moor, self.substeps)
+        st = np.zeros(pk.S_LINES + 3 * moor[2].size)
+        return pk, blob, iv, st, hyd[0], hyd[1]
+
     def _solve_mooring(self) -> None:
         if self.mooring is None:
             return
@@ -125,10 +132,8 @@ class FloatingPlatform:
             return 0.0
         q = self.body.x
         if self._packed is not None:
-            from fowt.hydro._kernel import wave_elevation
-
-            comp, ws = self._packed[0][:2]
-            return float(wave_elevation(comp, ws, float(q[0]), float(q[1]), float(t)))
+            comp, ws = self._packed[4], self._packed[5]
+            return _wave_elevation(comp, ws, float(q[0]), float(q[1]), float(t))
         return float(np.asarray(self.waves.elevation(np.array([q[0]]), np.array([q[1]]), t)).ravel()[0])
 
     def hydro_load(self, t: float, pose: np.ndarray, velocity: np.ndarray):
@@ -192,49 +197,50 @@ class FloatingPlatform:
         self._solve_mooring()
 
     def _advance_compiled(self, dt: float, t: float, aero_load) -> None:
-        from fowt.coupling import _platform_kernel as pk
-        from fowt.errors import DivergenceError, InputError
-
+        pk, blob, iv, st, _, _ = self._packed
         if not dt > 0:
+            from fowt.errors import InputError
+
             raise InputError("dt", dt, "> 0 (s)")
-        (comp, ws, strips, hp), mats, vecs, moor = self._packed
-        fair_b, anchors, L, w, EA, cb, n_seg, tol, max_strain = moor
         b = self.body
-        aero = np.ascontiguousarray(aero_load, dtype=float)
-        x_new = np.empty(12)
-        vel = np.empty(6)
-        info = np.array([0.0, 0.0, b.time])
-        mo = self.mooring
-        if L.size:
+        m = int(iv[pk.I_M])
+        st[:12] = b.x
+        st[pk.S_SPIN:pk.S_SPIN + 3] = b.spin_momentum
+        st[pk.S_TIME] = b.time
+        st[pk.S_MF:pk.S_MF + 6] = self._mooring_force
+        if m:
+            mo = self.mooring
             if mo._guess is None:
                 mo.solve(b.pose)          # cold start in Python, then warm in the kernel
-            H, V = mo._guess
-        else:
-            H = V = np.zeros(0)
-        tension = np.empty(L.size)
-        moor_force = self._mooring_force.copy()
-        pk.platform_step(b.x, float(t), float(dt), self.substeps, aero, comp, ws, strips, hp, mats, vecs, b.mass,
-                         b.g, b.cm, b.inertia_o, b.spin_momentum, fair_b, anchors, L, w, EA, cb, n_seg, tol,
-                         max_strain, H, V, moor_force, tension, x_new, vel, info)
-        status = int(info[pk.I_STATUS])
-        if status == pk.SINGULAR:
-            raise DivergenceError(f"Euler-angle singularity at t = {info[pk.I_TIME]:.4f} s (pitch near 90 deg)")
-        if status == pk.DIVERGED:
-            raise DivergenceError(f"rigid body diverged at t = {info[pk.I_TIME] + dt / self.substeps:.4f} s "
-                                  f"(pose {x_new[:6]})")
-        b.x = x_new
-        b.time = float(info[pk.I_TIME])
-        self._vel = vel
+            st[pk.S_LINES:pk.S_LINES + m] = mo._guess[0]
+            st[pk.S_LINES + m:pk.S_LINES + 2 * m] = mo._guess[1]
+        aero = aero_load if (type(aero_load) is np.ndarray and aero_load.dtype == np.float64
+                             and aero_load.flags.c_contiguous) else np.ascontiguousarray(aero_load, dtype=float)
+        pk.platform_step(blob, iv, st, aero, float(t), float(dt))
+        status = int(st[pk.S_STATUS])
+        if status == pk.SINGULAR or status == pk.DIVERGED:
+            from fowt.errors import DivergenceError
+
+            if status == pk.SINGULAR:
+                raise DivergenceError(f"Euler-angle singularity (pitch near +-90 deg) in the platform step at "
+                                      f"t = {st[pk.S_TIME]:.4f} s")
+            raise DivergenceError(f"rigid body diverged at t = {st[pk.S_TIME] + dt / self.substeps:.4f} s "
+                                  f"(pose {st[pk.S_VEL:pk.S_VEL + 6]})")
+        b.x = st[:12].copy()
+        b.time = float(st[pk.S_TIME])
+        self._vel = st[pk.S_VEL:pk.S_VEL + 6].copy()
         if status == pk.OK:
-            if L.size:
-                self._tension = tension
-                self._mooring_force = moor_force
+            if m:
+                o = pk.S_LINES
+                self.mooring._guess = (st[o:o + m].copy(), st[o + m:o + 2 * m].copy())
+                self._tension = st[o + 2 * m:o + 3 * m].copy()
+                self._mooring_force = st[pk.S_MF:pk.S_MF + 6].copy()
             else:
                 self._solve_mooring()
         elif status == pk.OVERSTRETCH:
-            mo.check_stretch(b.pose)      # raises ConvergenceError naming the line and the pose
+            self.mooring.check_stretch(b.pose)   # raises ConvergenceError naming the line and the pose
             self._solve_mooring()
-        else:                              # the compiled Newton failed: solve in Python (cold retry inside)
+        else:                                     # the compiled Newton failed: solve in Python (cold retry inside)
             self._solve_mooring()
 
     def state(self) -> dict:

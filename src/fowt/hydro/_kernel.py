@@ -10,7 +10,8 @@ objects other than :class:`fowt.hydro.waves.Waves`.
 
 Packed data (built once by :func:`pack_waves` / :func:`pack_hull`):
 
-* ``comp`` (n_components, 6): amplitude a, circular frequency w, wave number k, phase, cos / sin of the heading;
+* ``comp`` (n_components, 8): amplitude a, circular frequency w, wave number k, phase, cos / sin of the heading,
+  exp(-2 k d) and exp(2 k d) (finite depth; zero in deep water);
 * ``ws`` (N_WS,): scalars, slots ``W_*`` below (depth, order, stretching, ramp, g, rho, return current and
   the Stokes second-order constants of Dean & Dalrymple 1991 Sec. 11.2);
 * ``strips`` (n_strips, 6): z_lo, z_hi, length, mean diameter, frustum volume, axial area change;
@@ -46,10 +47,12 @@ def pack_waves(waves):
     """(comp, ws) of a :class:`fowt.hydro.waves.Waves` (None: still water, zero components)."""
     ws = np.zeros(N_WS)
     if waves is None:
-        return np.zeros((0, 6)), ws
-    comp = np.ascontiguousarray(np.stack([waves.amplitude, waves.omega, waves.k, waves.phase, waves._cb,
-                                          waves._sb], axis=1), dtype=float)
+        return np.zeros((0, 8)), ws
     d = waves.depth
+    e3 = np.exp(-2.0 * waves.k * d) if np.isfinite(d) else np.zeros_like(waves.k)
+    comp = np.ascontiguousarray(np.stack([waves.amplitude, waves.omega, waves.k, waves.phase, waves._cb,
+                                          waves._sb, e3, np.exp(2.0 * waves.k * d) if np.isfinite(d) else e3],
+                                         axis=1), dtype=float)
     ws[W_DEPTH] = d if np.isfinite(d) else 0.0
     ws[W_FINITE] = 1.0 if np.isfinite(d) else 0.0
     ws[W_ORDER] = waves.order
@@ -99,44 +102,56 @@ def wave_elevation(comp, ws, x, y, t):
     """Ramped free-surface elevation at (x, y, t): linear sum plus the Stokes second harmonic."""
     r, _ = wave_ramp(ws, t)
     eta = 0.0
-    th0 = 0.0
+    c0 = 1.0
     for i in range(comp.shape[0]):
-        th = comp[i, 2] * (x * comp[i, 4] + y * comp[i, 5]) - comp[i, 1] * t + comp[i, 3]
+        c = math.cos(comp[i, 2] * (x * comp[i, 4] + y * comp[i, 5]) - comp[i, 1] * t + comp[i, 3])
         if i == 0:
-            th0 = th
-        eta += comp[i, 0] * math.cos(th)
+            c0 = c
+        eta += comp[i, 0] * c
     if ws[W_ORDER] == 2.0:
-        eta += ws[W_ETA2] * math.cos(2.0 * th0)
+        eta += ws[W_ETA2] * (2.0 * c0 * c0 - 1.0)
     return r * eta
 
 
 @njit(cache=True)
-def _ratios(k, z, d, finite):
-    if finite == 0.0:
-        e = math.exp(k * z)
-        return e, e, e
+def _ratios(k, z, e3, finite):
+    """cosh(k(z+d))/sinh(kd), sinh(k(z+d))/sinh(kd), cosh(k(z+d))/cosh(kd) (waves._ratios) and e1 = exp(kz),
+    with exp(-k(z+2d)) = e3 / e1 (e3 = exp(-2kd)): one exponential."""
     e1 = math.exp(k * z)
-    e2 = math.exp(-k * (z + 2.0 * d))
-    e3 = math.exp(-2.0 * k * d)
-    return (e1 + e2) / (1.0 - e3), (e1 - e2) / (1.0 - e3), (e1 + e2) / (1.0 + e3)
+    if finite == 0.0:
+        return e1, e1, e1, e1
+    e2 = e3 / e1
+    return (e1 + e2) / (1.0 - e3), (e1 - e2) / (1.0 - e3), (e1 + e2) / (1.0 + e3), e1
 
 
 @njit(cache=True)
 def wave_kinematics(comp, ws, x, y, z, t, out):
     """Velocity out[0:3], local acceleration out[3:6] and dynamic pressure out[6] at one point (zero above the
     instantaneous surface); returns the ramped elevation at (x, y). Formulas of waves.Waves.kinematics."""
-    nc = comp.shape[0]
     r, dr = wave_ramp(ws, t)
+    return wave_kinematics_ramped(comp, ws, r, dr, x, y, z, t, out)
+
+
+@njit(cache=True)
+def wave_kinematics_ramped(comp, ws, r, dr, x, y, z, t, out):
+    """:func:`wave_kinematics` with the ramp factor r and its rate dr given (one ramp per time instant)."""
+    nc = comp.shape[0]
     eta0 = 0.0
-    th0 = 0.0
+    c0 = 1.0
+    s0 = 0.0
     for i in range(nc):
         th = comp[i, 2] * (x * comp[i, 4] + y * comp[i, 5]) - comp[i, 1] * t + comp[i, 3]
+        c = math.cos(th)
         if i == 0:
-            th0 = th
-        eta0 += comp[i, 0] * math.cos(th)
+            c0 = c
+            s0 = math.sin(th)
+        eta0 += comp[i, 0] * c
     order2 = ws[W_ORDER] == 2.0
+    # double angle of the first component (Stokes second harmonic)
+    c2t = 2.0 * c0 * c0 - 1.0
+    s2t = 2.0 * s0 * c0
     if order2:
-        eta0 += ws[W_ETA2] * math.cos(2.0 * th0)
+        eta0 += ws[W_ETA2] * c2t
     eta = r * eta0
     for j in range(7):
         out[j] = 0.0
@@ -158,35 +173,39 @@ def wave_kinematics(comp, ws, x, y, z, t, out):
     ux = uy = ax = ay = uz = duz = pd = pd2 = 0.0
     for i in range(nc):
         a, w, k = comp[i, 0], comp[i, 1], comp[i, 2]
-        th = k * (x * comp[i, 4] + y * comp[i, 5]) - w * t + comp[i, 3]
-        cth, sth = math.cos(th), math.sin(th)
-        c_s, s_s, c_c = _ratios(k, ze, d, finite)
+        if i == 0:
+            cth, sth = c0, s0
+        else:
+            th = k * (x * comp[i, 4] + y * comp[i, 5]) - w * t + comp[i, 3]
+            cth, sth = math.cos(th), math.sin(th)
+        c_s, s_s, c_c, e1 = _ratios(k, ze, comp[i, 6], finite)
         hc = a * w * c_s * cth
         dhc = a * w * w * c_s * sth
         uzi = a * w * s_s * sth
         duzi = -a * w * w * s_s * cth
         pdi = a * c_c * cth
         if st == 2.0:
-            c0, s0, _ = _ratios(k, 0.0, d, finite)
-            hc += above * (a * w * k * s0 * cth)
-            dhc += above * (a * w * w * k * s0 * sth)
-            uzi += above * (a * w * k * c0 * sth)
-            duzi += above * (-a * w * w * k * c0 * cth)
+            cz0, sz0, _, _ = _ratios(k, 0.0, comp[i, 6], finite)
+            hc += above * (a * w * k * sz0 * cth)
+            dhc += above * (a * w * w * k * sz0 * sth)
+            uzi += above * (a * w * k * cz0 * sth)
+            duzi += above * (-a * w * w * k * cz0 * cth)
             tk = math.tanh(k * d) if finite != 0.0 else 1.0
             pdi += above * (a * k * tk * cth)
         if i == 0 and order2 and finite != 0.0:
-            th2 = 2.0 * th0
-            ch2 = math.cosh(2.0 * k * (ze + d))
-            sh2 = math.sinh(2.0 * k * (ze + d))
+            # cosh / sinh of 2k(ze + d) from E = exp(2k(ze + d)) = e1^2 exp(2kd)
+            E = e1 * e1 * comp[i, 7]
+            ch2 = 0.5 * (E + 1.0 / E)
+            sh2 = 0.5 * (E - 1.0 / E)
             c2 = ws[W_C2]
-            hc += c2 * ch2 * math.cos(th2)
-            dhc += 2.0 * w * c2 * ch2 * math.sin(th2)
-            uz += c2 * sh2 * math.sin(th2)
-            duz -= 2.0 * w * c2 * sh2 * math.cos(th2)
+            hc += c2 * ch2 * c2t
+            dhc += 2.0 * w * c2 * ch2 * s2t
+            uz += c2 * sh2 * s2t
+            duz -= 2.0 * w * c2 * sh2 * c2t
             q = ws[W_Q]
-            pd2 += (0.75 * a * a * w * w * ch2 / ws[W_S4] * math.cos(th2) - q * (ch2 + math.cos(th2)) + q)
+            pd2 += (0.75 * a * a * w * w * ch2 / ws[W_S4] * c2t - q * (ch2 + c2t) + q)
         elif i == 0 and order2:
-            pd2 -= 0.5 * (a * w) ** 2 * math.exp(2.0 * k * ze)
+            pd2 -= 0.5 * (a * w) ** 2 * (e1 * e1)
         ux += hc * comp[i, 4]
         uy += hc * comp[i, 5]
         ax += dhc * comp[i, 4]
@@ -204,34 +223,14 @@ def wave_kinematics(comp, ws, x, y, z, t, out):
 
 
 @njit(cache=True)
-def _acc_point_mass(A, m, P, rx, ry, rz):
-    """A += [[M, -M S], [S M, -S M S]] for M = m P at arm r (morison.point_mass_matrix)."""
-    S = np.empty((3, 3))
-    S[0, 0], S[0, 1], S[0, 2] = 0.0, -rz, ry
-    S[1, 0], S[1, 1], S[1, 2] = rz, 0.0, -rx
-    S[2, 0], S[2, 1], S[2, 2] = -ry, rx, 0.0
-    MS = np.zeros((3, 3))
-    SM = np.zeros((3, 3))
-    for i in range(3):
-        for j in range(3):
-            for l in range(3):
-                MS[i, j] += m * P[i, l] * S[l, j]
-                SM[i, j] += S[i, l] * m * P[l, j]
-    for i in range(3):
-        for j in range(3):
-            A[i, j] += m * P[i, j]
-            A[i, 3 + j] -= MS[i, j]
-            A[3 + i, j] += SM[i, j]
-            s = 0.0
-            for l in range(3):
-                s += SM[i, l] * S[l, j]
-            A[3 + i, 3 + j] -= s
-
-
-@njit(cache=True)
 def morison_loads(comp, ws, strips, hp, q, nu, t, force, A, with_added_mass):
     """Morison strip loads of morison.MorisonHull.loads at pose q, velocity nu (earth axes) and time t:
-    writes force (6) and, if with_added_mass, the added mass A (6, 6); returns the wetted length."""
+    writes force (6) and, if with_added_mass, the added mass A (6, 6) about the reference point; returns the
+    wetted length.
+
+    The added mass of the strips, sum of point_mass_matrix(m_i P, r_i) with P = I - e e^T, is assembled from
+    the moments sum m_i, sum m_i r_i and Q = sum m_i r_i r_i^T: [[m P, -P S(m r)], [S(m r) P, -(Q - tr(Q) I
+    + S(e) Q S(e)^T)]] (S(r) P S(r) = r r^T - |r|^2 I + (r x e)(r x e)^T)."""
     cr, sr = math.cos(q[3]), math.sin(q[3])
     cp, sp = math.cos(q[4]), math.sin(q[4])
     cy, sy = math.cos(q[5]), math.sin(q[5])
@@ -240,30 +239,23 @@ def morison_loads(comp, ws, strips, hp, q, nu, t, force, A, with_added_mass):
     rho, cd, ca = hp[H_RHO], hp[H_CD], hp[H_CA]
     bound = hp[H_BOUND]
     waves = hp[H_WAVES] != 0.0
+    r_t, dr_t = wave_ramp(ws, t)
     n = strips.shape[0]
-    P = np.empty((3, 3))
-    ev = (e0, e1, e2)
-    for i in range(3):
-        for j in range(3):
-            P[i, j] = (1.0 if i == j else 0.0) - ev[i] * ev[j]
-    kin = np.empty(7)
-    for k in range(6):
-        force[k] = 0.0
-    if with_added_mass:
-        for i in range(6):
-            for j in range(6):
-                A[i, j] = 0.0
+    kin = np.zeros(7)
+    f0 = f1 = f2 = m0 = m1 = m2 = 0.0
+    sm = smx = smy = smz = 0.0
+    qxx = qyy = qzz = qxy = qxz = qyz = 0.0
     wet_len = 0.0
     frac0 = 0.0
     for s in range(n):
         zlo, zhi, ln = strips[s, 0], strips[s, 1], strips[s, 2]
         lox, loy, loz = q[0] + zlo * e0, q[1] + zlo * e1, q[2] + zlo * e2
-        hix, hiy, hiz = q[0] + zhi * e0, q[1] + zhi * e1, q[2] + zhi * e2
+        hiz = q[2] + zhi * e2
         eta = 0.0
         if waves:
             top, bot = max(loz, hiz), min(loz, hiz)
             if top >= -bound and bot <= bound:
-                eta = wave_elevation(comp, ws, 0.5 * (lox + hix), 0.5 * (loy + hiy), t)
+                eta = wave_elevation(comp, ws, 0.5 * (lox + q[0] + zhi * e0), 0.5 * (loy + q[1] + zhi * e1), t)
             elif top < -bound:
                 eta = math.inf
             else:
@@ -287,10 +279,7 @@ def morison_loads(comp, ws, strips, hp, q, nu, t, force, A, with_added_mass):
         vby = nu[1] + nu[5] * rx - nu[3] * rz
         vbz = nu[2] + nu[3] * ry - nu[4] * rx
         if waves:
-            wave_kinematics(comp, ws, cx, cyy, cz, t, kin)
-        else:
-            for j in range(7):
-                kin[j] = 0.0
+            wave_kinematics_ramped(comp, ws, r_t, dr_t, cx, cyy, cz, t, kin)
         wx, wy, wz = kin[0] - vbx, kin[1] - vby, kin[2] - vbz
         wa = wx * e0 + wy * e1 + wz * e2
         nx, ny, nz = wx - wa * e0, wy - wa * e1, wz - wa * e2
@@ -304,22 +293,60 @@ def morison_loads(comp, ws, strips, hp, q, nu, t, force, A, with_added_mass):
         fx = ci * anx + cdr * nx + pa * e0
         fy = ci * any_ + cdr * ny + pa * e1
         fz = ci * anz + cdr * nz + pa * e2
-        force[0] += fx
-        force[1] += fy
-        force[2] += fz
-        force[3] += ry * fz - rz * fy
-        force[4] += rz * fx - rx * fz
-        force[5] += rx * fy - ry * fx
-        if with_added_mass:
-            m = ca * rho * strips[s, 4] * frac
-            if m > 0.0:
-                _acc_point_mass(A, m, P, rx, ry, rz)
+        f0 += fx
+        f1 += fy
+        f2 += fz
+        m0 += ry * fz - rz * fy
+        m1 += rz * fx - rx * fz
+        m2 += rx * fy - ry * fx
+        m = ca * rho * strips[s, 4] * frac
+        if m > 0.0:
+            sm += m
+            smx += m * rx
+            smy += m * ry
+            smz += m * rz
+            qxx += m * rx * rx
+            qyy += m * ry * ry
+            qzz += m * rz * rz
+            qxy += m * rx * ry
+            qxz += m * rx * rz
+            qyz += m * ry * rz
+    if with_added_mass:
+        ev = (e0, e1, e2)
+        mr = (smx, smy, smz)
+        Sm = np.empty((3, 3))
+        Sm[0, 0], Sm[0, 1], Sm[0, 2] = 0.0, -smz, smy
+        Sm[1, 0], Sm[1, 1], Sm[1, 2] = smz, 0.0, -smx
+        Sm[2, 0], Sm[2, 1], Sm[2, 2] = -smy, smx, 0.0
+        Se = np.empty((3, 3))
+        Se[0, 0], Se[0, 1], Se[0, 2] = 0.0, -e2, e1
+        Se[1, 0], Se[1, 1], Se[1, 2] = e2, 0.0, -e0
+        Se[2, 0], Se[2, 1], Se[2, 2] = -e1, e0, 0.0
+        Q = np.empty((3, 3))
+        Q[0, 0], Q[1, 1], Q[2, 2] = qxx, qyy, qzz
+        Q[0, 1] = Q[1, 0] = qxy
+        Q[0, 2] = Q[2, 0] = qxz
+        Q[1, 2] = Q[2, 1] = qyz
+        trq = qxx + qyy + qzz
+        # e^T S(a) = -(a x e)^T, so P S(a) = S(a) + e c^T and S(a) P = S(a) - c e^T, with a = sum m r, c = a x e
+        c = (smy * e2 - smz * e1, smz * e0 - smx * e2, smx * e1 - smy * e0)
+        for i in range(3):
+            for j in range(3):
+                P = (1.0 if i == j else 0.0) - ev[i] * ev[j]
+                A[i, j] = sm * P
+                A[i, 3 + j] = -(Sm[i, j] + ev[i] * c[j])
+                A[3 + i, j] = Sm[i, j] - c[i] * ev[j]
+                seqs = 0.0
+                for k in range(3):
+                    for l in range(3):
+                        seqs += Se[i, k] * Q[k, l] * Se[j, l]
+                A[3 + i, 3 + j] = -(Q[i, j] - (trq if i == j else 0.0) + seqs)
     if frac0 > 0.0:
         kz = hp[H_KEEL_Z]
-        kx, ky, kzz = q[0] + kz * e0, q[1] + kz * e1, q[2] + kz * e2
-        rx, ry, rz = kx - q[0], ky - q[1], kzz - q[2]
+        rx, ry, rz = kz * e0, kz * e1, kz * e2
+        kx, ky, kzz = q[0] + rx, q[1] + ry, q[2] + rz
         if waves:
-            wave_kinematics(comp, ws, kx, ky, kzz, t, kin)
+            wave_kinematics_ramped(comp, ws, r_t, dr_t, kx, ky, kzz, t, kin)
         else:
             for j in range(7):
                 kin[j] = 0.0
@@ -331,16 +358,24 @@ def morison_loads(comp, ws, strips, hp, q, nu, t, force, A, with_added_mass):
         mag = (kin[6] * hp[H_KEEL_AREA] + hp[H_CA_AX] * rho * hp[H_KEEL_VOL] * ak
                + 0.5 * rho * hp[H_CD_AX] * hp[H_KEEL_AREA] * abs(w_rel) * w_rel)
         fx, fy, fz = mag * e0, mag * e1, mag * e2
-        force[0] += fx
-        force[1] += fy
-        force[2] += fz
-        force[3] += ry * fz - rz * fy
-        force[4] += rz * fx - rx * fz
-        force[5] += rx * fy - ry * fx
+        f0 += fx
+        f1 += fy
+        f2 += fz
+        m0 += ry * fz - rz * fy
+        m1 += rz * fx - rx * fz
+        m2 += rx * fy - ry * fx
+        mk = hp[H_CA_AX] * rho * hp[H_KEEL_VOL]
         if with_added_mass and hp[H_CA_AX] > 0.0:
-            Pk = np.empty((3, 3))
+            # point mass mk e e^T at r: [[M, -M S(r)], [S(r) M, -S(r) M S(r)]] = mk [[e e^T, e c^T],
+            # [c e^T, c c^T]] with c = r x e (e^T S(r) = -c^T, S(r) e = c)
+            ev = (e0, e1, e2)
+            c = (ry * e2 - rz * e1, rz * e0 - rx * e2, rx * e1 - ry * e0)
             for i in range(3):
                 for j in range(3):
-                    Pk[i, j] = ev[i] * ev[j]
-            _acc_point_mass(A, hp[H_CA_AX] * rho * hp[H_KEEL_VOL], Pk, rx, ry, rz)
+                    A[i, j] += mk * ev[i] * ev[j]
+                    A[i, 3 + j] += mk * ev[i] * c[j]
+                    A[3 + i, j] += mk * c[i] * ev[j]
+                    A[3 + i, 3 + j] += mk * c[i] * c[j]
+    force[0], force[1], force[2] = f0, f1, f2
+    force[3], force[4], force[5] = m0, m1, m2
     return wet_len

@@ -226,14 +226,15 @@ class ElasticBlades:
         self.root_ip = np.zeros(rotor.n_blades)
         self.rotor = rotor
         self._kin = None
+        self._stepper = self.model.stepper(self.radius)   # radius validated once, one kernel call per step
 
     def advance(self, dt, loads: RotorLoads, rotor_speed, pitch, gravity=None):
         h = dt / self.substeps
         for _ in range(self.substeps):
-            resp = self.model.advance(h, loads.flap, loads.edge, loads.torsion, radius=self.radius,
-                                      rotor_speed=rotor_speed, pitch=pitch, gravity=gravity)
-        self.root_oop = np.asarray(resp.root_moment_oop, dtype=float)
-        self.root_ip = np.asarray(resp.root_moment_ip, dtype=float)
+            resp = self._stepper.advance(h, loads.flap, loads.edge, loads.torsion, rotor_speed=rotor_speed,
+                                         pitch=pitch, gravity=gravity)
+        self.root_oop = resp.root_moment_oop
+        self.root_ip = resp.root_moment_ip
         return resp
 
     def set_static(self, loads: RotorLoads, rotor_speed, pitch) -> tuple[dict, dict]:

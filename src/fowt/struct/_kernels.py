@@ -104,9 +104,11 @@ if HAVE_NUMBA:
         if any_d:
             for i in range(n):
                 for k in range(d_ptr[i], d_ptr[i + 1]):
-                    c = d_idx[k]
-                    blk = c // n
-                    cc = c - blk * n
+                    cc = d_idx[k]
+                    blk = 0
+                    while cc >= n:       # block of [K_w | K_c | K_s | K_g] (cheaper than an integer division)
+                        cc -= n
+                        blk += 1
                     w = d_val[k]
                     for b in range(nb):
                         rhs[i, b] -= w * dcoef[b, blk] * u[cc, b]
@@ -170,6 +172,86 @@ if HAVE_NUMBA:
                     s += root[0, r, c] * a1[c, b] + root[1, r, c] * v1[c, b] + kr * u1[c, b]
                 react[r, b] = -s
         return finite
+
+    @njit(cache=True)
+    def blades_step(fb, ib, dims, u, v, a, flap, edge, tors, g, scal, pit, out, uva, react):  # pragma: no cover
+        """One Newmark step of all blades with every constant packed (see ``RotorBlades._pack_step``): the
+        explicit stiffness and load coefficients of ``RotorBlades._advance_numba`` (rotor speed, pitch, weight
+        and axial gravity, centrifugal precone load) formed here, then :func:`advance_kernel`.
+
+        dims: n, nb, np, nq, nnz_a, nnz_d, p, has_cf, has_g; scal: (Omega, Omega_f, pitch_f); g: (nb, 3)
+        gravity in the blade frames (ignored unless has_g); uva: (3, n, nb) output u1, v1, a1."""
+        n, nb, npt, nq, na, nd, p, has_cf, has_g = (dims[0], dims[1], dims[2], dims[3], dims[4], dims[5],
+                                                    dims[6], dims[7], dims[8])
+        o = 0
+        pval = fb[o:o + 30 * npt].reshape((3, npt, 10))
+        o += 30 * npt
+        a_val = fb[o:o + na]
+        o += na
+        d_val = fb[o:o + nd]
+        o += nd
+        zc = fb[o:o + 6]
+        o += 6
+        cb = fb[o:o + (p + 1) * n].reshape((p + 1, n))
+        o += (p + 1) * n
+        newmark = fb[o:o + 5]
+        o += 5
+        qval = fb[o:o + 50 * nq].reshape((5, nq, 10))
+        o += 50 * nq
+        root = fb[o:o + 175].reshape((7, 5, 5))
+        o += 175
+        cf_free = fb[o:o + n]
+        o += n
+        cf_root = fb[o:o + 5]
+        o += 5
+        grav_free = fb[o:o + 2 * n].reshape((n, 2))
+        o += 2 * n
+        grav_root = fb[o:o + 10].reshape((5, 2))
+        o = 0
+        pidx = ib[o:o + 10 * npt].reshape((npt, 10))
+        o += 10 * npt
+        a_ptr = ib[o:o + n + 1]
+        o += n + 1
+        a_idx = ib[o:o + na]
+        o += na
+        d_ptr = ib[o:o + n + 1]
+        o += n + 1
+        d_idx = ib[o:o + nd]
+        o += nd
+        qidx = ib[o:o + 10 * nq].reshape((nq, 10))
+        omega, wf, pf = scal[0], scal[1], scal[2]
+        w2 = omega * omega
+        dcoef = np.empty((nb, 4))
+        rcoef = np.empty((nb, 4))
+        c2f, s2f = np.cos(2 * pf), np.sin(2 * pf)
+        for b in range(nb):
+            c2p, s2p = np.cos(2 * pit[b]), np.sin(2 * pit[b])
+            dcoef[b, 0] = w2 - wf * wf
+            dcoef[b, 1] = c2p - c2f
+            dcoef[b, 2] = s2p - s2f
+            rcoef[b, 0], rcoef[b, 1], rcoef[b, 2] = c2p, s2p, w2
+            gax = g[b, 2] if has_g else 0.0
+            dcoef[b, 3] = gax
+            rcoef[b, 3] = gax
+        extra = np.zeros((n, nb))
+        extra_root = np.zeros((5, nb))
+        if has_g:
+            for i in range(n):
+                for b in range(nb):
+                    extra[i, b] = grav_free[i, 0] * g[b, 0] + grav_free[i, 1] * g[b, 1]
+            for i in range(5):
+                for b in range(nb):
+                    extra_root[i, b] = grav_root[i, 0] * g[b, 0] + grav_root[i, 1] * g[b, 1]
+        if has_cf:
+            for i in range(n):
+                for b in range(nb):
+                    extra[i, b] += w2 * cf_free[i]
+            for i in range(5):
+                for b in range(nb):
+                    extra_root[i, b] += w2 * cf_root[i]
+        return advance_kernel(u, v, a, flap, edge, tors, pidx, pval, a_ptr, a_idx, a_val, d_ptr, d_idx, d_val,
+                              dcoef, zc, cb, newmark, qidx, qval, root, rcoef, extra, extra_root, out, uva[0],
+                              uva[1], uva[2], react)
 
     @njit(cache=True)
     def _solve6(M, b, x):  # pragma: no cover - compiled

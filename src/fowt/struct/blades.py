@@ -443,6 +443,24 @@ class RotorBlades:
             out[:, 1, 0], out[:, 1, 1], out[:, 1, 2], out[:, 1, 3], out[:, 1, 4],
             react[1], -react[3], react[0], react[2], react[4])
 
+    # ------------------------------------------------------------------ lean stepping (coupled loop)
+    def stepper(self, radius, output_radius=None) -> "BladeStepper":
+        """A :class:`BladeStepper` for point loads at fixed ``radius`` (validated once here): the coupled
+        loop's per-step call, one compiled kernel call per step (numba backend; else plain :meth:`advance`)."""
+        return BladeStepper(self, radius, output_radius)
+
+    def _pack_step(self, pts: _Points, outp: _Points):
+        """Float and int blobs and the dims of :func:`fowt.struct._kernels.blades_step` at the current
+        factorisation."""
+        fl = [pts.pval, self._csr_a[2], self._csr_d[2], self._zc, self._chol_band, self._newmark, outp.qval,
+              self._root_small, self._cf_free, self._cf_root, self._grav_free, self._grav_root]
+        it = [pts.idx, self._csr_a[0], self._csr_a[1], self._csr_d[0], self._csr_d[1], outp.idx]
+        fb = np.ascontiguousarray(np.concatenate([np.ravel(np.asarray(x, dtype=float)) for x in fl]))
+        ib = np.ascontiguousarray(np.concatenate([np.ravel(np.asarray(x, dtype=np.int64)) for x in it]))
+        dims = np.array([self.beam.n_free, self.n_blades, pts.n, outp.n, self._csr_a[2].size, self._csr_d[2].size,
+                         self._chol_band.shape[0] - 1, int(self._has_cf_load), 0], dtype=np.int64)
+        return fb, ib, dims
+
     def _response(self, outp: _Points, u, v, r) -> BladeResponse:
         n = outp.n
         y = (outp.out @ np.concatenate([u, v], axis=1)).T    # (2 nb, 5 n)
@@ -501,3 +519,89 @@ class RotorBlades:
             self._factorise(float(f[0]), float(f[1]), float(f[2]))
         else:
             self._fact = None
+
+
+class BladeStepper:
+    """Per-step advance of :class:`RotorBlades` at fixed load points (``RotorBlades.stepper``): the same step as
+    :meth:`RotorBlades.advance` (Newmark average acceleration, explicit stiffness differences, weight and
+    centrifugal loads, root reactions) with the radius validated once and, on the numba backend, every
+    constant packed into two arrays so a step is one compiled call (:func:`fowt.struct._kernels.blades_step`).
+    Refactorises like :meth:`RotorBlades.advance` when Omega or the pitch leave the tolerances."""
+
+    def __init__(self, model: RotorBlades, radius, output_radius=None):
+        self.model = model
+        self.radius = np.ascontiguousarray(np.atleast_1d(np.asarray(radius, dtype=float)))
+        self.output_radius = None if output_radius is None else np.ascontiguousarray(output_radius, dtype=float)
+        self.pts = model.points(self.radius)
+        self.outp = self.pts if output_radius is None else model.points(self.output_radius, "output_radius")
+        self.shape = (model.n_blades, self.pts.n)
+        self._packed_for = None
+        self._zero_g = np.zeros((model.n_blades, 3))
+        self._scal = np.empty(3)
+        self._pit, self._pit_value = None, None
+
+    def advance(self, dt: float, flap, edge, torsion, *, rotor_speed: float, pitch, gravity=None) -> BladeResponse:
+        """As :meth:`RotorBlades.advance` (all three load arrays (n_blades, n_points) required)."""
+        m = self.model
+        if m.backend != "numba":
+            return m.advance(dt, flap, edge, torsion, radius=self.radius, output_radius=self.output_radius,
+                             rotor_speed=rotor_speed, pitch=pitch, gravity=gravity)
+        dt = float(dt)
+        omega = float(rotor_speed)
+        if isinstance(pitch, (float, int)) or np.ndim(pitch) == 0:
+            p = float(pitch)
+            if not math.isfinite(p):
+                raise InputError("pitch", p, "a finite pitch (rad)")
+            if self._pit is None or self._pit_value != p:
+                self._pit, self._pit_value = np.full(m.n_blades, p), p
+            pit, p_dev = self._pit, p
+        else:
+            pit = m._pitch_array(pitch)
+            if not np.isfinite(pit).all():
+                raise InputError("pitch", pit, "finite blade pitches (rad)")
+            p_dev = None
+        if not (dt > 0 and math.isfinite(dt) and math.isfinite(omega)):
+            raise InputError("dt/rotor_speed", (dt, omega), "a positive dt and a finite rotor speed")
+        fact = m._fact
+        if fact is None or fact[0] != dt or p_dev is None or abs(p_dev - fact[2]) > m.pitch_tolerance or abs(
+                omega * omega - fact[1] ** 2) > m.rotor_speed_tolerance * max(fact[1] ** 2, 1e-12):
+            m._ensure_factorised(dt, omega, pit)
+            fact = m._fact
+        if self._packed_for is not fact:
+            self._fb, self._ib, self._dims = m._pack_step(self.pts, self.outp)
+            self._packed_for = fact
+        loads = []
+        for name, f in (("flap", flap), ("edge", edge), ("torsion", torsion)):
+            if not (type(f) is np.ndarray and f.dtype == np.float64 and f.flags.c_contiguous):
+                f = np.ascontiguousarray(f, dtype=float)
+            if f.shape != self.shape:
+                raise InputError(name, f.shape, f"point loads of shape (n_blades, n_points) = {self.shape}")
+            loads.append(f)
+        if gravity is None:
+            g = self._zero_g
+            self._dims[8] = 0
+        else:
+            g = gravity if (type(gravity) is np.ndarray and gravity.dtype == np.float64
+                            and gravity.flags.c_contiguous) else np.ascontiguousarray(gravity, dtype=float)
+            if g.shape != (m.n_blades, 3):   # (a non-finite value makes the step non-finite: DivergenceError)
+                raise InputError("gravity", g.shape, f"accelerations of shape ({m.n_blades}, 3)")
+            self._dims[8] = 1
+        s = self._scal
+        s[0], s[1], s[2] = omega, fact[1], fact[2]
+        nb = m.n_blades
+        uva = np.empty((3,) + m.u.shape)
+        out = np.empty((nb, 2, 5, self.outp.n))
+        react = np.empty((_NDOF, nb))
+        ok = _kernels.blades_step(self._fb, self._ib, self._dims, m.u, m.v, m.a, loads[0], loads[1], loads[2], g,
+                                  s, pit, out, uva, react)
+        if not ok:
+            raise DivergenceError(f"blade deflection is not finite at t = {m.time + dt:.6g} s")
+        u1 = uva[0]
+        m.u, m.v, m.a = u1, uva[1], uva[2]
+        m.time += dt
+        m.rotor_speed, m.pitch = omega, pit
+        return BladeResponse(
+            m.time, u1[-5].copy(), u1[-3].copy(), u1[-1] * (180.0 / math.pi),
+            out[:, 0, 0], out[:, 0, 1], out[:, 0, 2], out[:, 0, 3], out[:, 0, 4],
+            out[:, 1, 0], out[:, 1, 1], out[:, 1, 2], out[:, 1, 3], out[:, 1, 4],
+            react[1], -react[3], react[0], react[2], react[4])

@@ -1,0 +1,52 @@
+"""The lean per-step blade advance (RotorBlades.stepper, one compiled call) reproduces the dense numpy
+Newmark path (backend="numpy") to round-off: deflections, rates at the actuator points and root loads, with
+weight, centrifugal stiffening, individual pitch and a refactorisation on the way."""
+
+import numpy as np
+import pytest
+
+from fowt.cases.presets import nrel5mw
+from fowt.struct import _kernels
+from fowt.struct.blades import RotorBlades
+
+pytestmark = pytest.mark.skipif(not _kernels.HAVE_NUMBA, reason="numba not installed")
+
+FIELDS = ("tip_flap", "tip_edge", "tip_torsion_deg", "flap", "flap_slope", "edge", "edge_slope", "torsion",
+          "flap_rate", "flap_slope_rate", "edge_rate", "edge_slope_rate", "torsion_rate", "root_moment_oop",
+          "root_moment_ip", "root_shear_oop", "root_shear_ip", "root_torsion")
+
+
+def test_stepper_matches_numpy_newmark():
+    t = nrel5mw()
+    ref = RotorBlades.from_turbine(t, 12, backend="numpy")
+    new = RotorBlades.from_turbine(t, 12, backend="numba")
+    radius = t.geometry.hub_radius + np.linspace(1.0, t.geometry.tip_radius - t.geometry.hub_radius - 0.5, 17)
+    st = new.stepper(radius)
+    rng = np.random.default_rng(5)
+    omega, pitch = ref.rotor_speed, 0.0
+    for k in range(40):
+        if k == 20:
+            omega *= 1.2       # beyond the tolerance: both refactorise
+        pit = pitch + np.array([0.0, 0.004, -0.003]) * (k % 3)
+        flap = 3e3 * (1 + 0.3 * rng.standard_normal((3, radius.size)))
+        edge = -1e3 * (1 + 0.3 * rng.standard_normal((3, radius.size)))
+        tors = 50.0 * rng.standard_normal((3, radius.size))
+        az = 0.12 * k + np.array([0.0, 2.094, 4.189])
+        g = np.column_stack([0.5 * np.ones(3), 9.8 * np.sin(az), -9.8 * np.cos(az)])
+        r_ref = ref.advance(0.01, flap, edge, tors, radius=radius, rotor_speed=omega, pitch=pit, gravity=g)
+        r_new = st.advance(0.01, flap, edge, tors, rotor_speed=omega, pitch=pit, gravity=g)
+        for f in FIELDS:
+            a, b = np.asarray(getattr(r_new, f)), np.asarray(getattr(r_ref, f))
+            assert np.abs(a - b).max() <= 1e-10 * max(np.abs(b).max(), 1e-30), f
+    assert new.n_factorisations == ref.n_factorisations >= 2
+    assert np.abs(new.u - ref.u).max() <= 1e-10 * np.abs(ref.u).max()
+
+
+def test_stepper_rejects_bad_loads():
+    from fowt.errors import InputError
+
+    t = nrel5mw()
+    m = RotorBlades.from_turbine(t, 8)
+    st = m.stepper(t.geometry.hub_radius + np.array([5.0, 30.0, 60.0]))
+    with pytest.raises(InputError, match="flap"):
+        st.advance(0.01, np.zeros((3, 4)), np.zeros((3, 3)), np.zeros((3, 3)), rotor_speed=1.0, pitch=0.0)

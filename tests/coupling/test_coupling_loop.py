@@ -71,15 +71,14 @@ def test_ctrl_c_writes_a_checkpoint_that_restarts(tmp_path):
 
     case = _short(2, 0.3, name="fixed")
     sim = build_simulation(case)
-    step = sim.step
+    step = sim.step_into
 
-    def interrupting_step():
-        row = step()
+    def interrupting_step(vec):
+        step(vec)
         if sim.step_index == 12:
             os.kill(os.getpid(), signal.SIGINT)   # as Ctrl-C: the loop finishes the step, checkpoints, stops
-        return row
 
-    sim.step = interrupting_step
+    sim.step_into = interrupting_step
     with pytest.raises(KeyboardInterrupt):
         run_simulation(sim, tmp_path / "run.h5", progress=False)
     states, attrs = read_checkpoint(tmp_path / "checkpoint.h5")

@@ -45,6 +45,20 @@ def pack(comp, ws, strips, hp, mats, vecs, mass, g, rg, Io, fair_b, anchors, L, 
 
 
 @njit(cache=True)
+def earth_velocity(x, R, vel):  # pragma: no cover - compiled
+    """R (3, 3) at the pose of the rigid-body state x and the earth-axes velocity vel = (R v, R omega)."""
+    cr, sr = math.cos(x[3]), math.sin(x[3])
+    cp, sp = math.cos(x[4]), math.sin(x[4])
+    cy, sy = math.cos(x[5]), math.sin(x[5])
+    R[0, 0], R[0, 1], R[0, 2] = cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr
+    R[1, 0], R[1, 1], R[1, 2] = sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr
+    R[2, 0], R[2, 1], R[2, 2] = -sp, cp * sr, cp * cr
+    for i in range(3):
+        vel[i] = R[i, 0] * x[6] + R[i, 1] * x[7] + R[i, 2] * x[8]
+        vel[3 + i] = R[i, 0] * x[9] + R[i, 1] * x[10] + R[i, 2] * x[11]
+
+
+@njit(cache=True)
 def platform_step(blob, iv, st, aero, t, dt):  # pragma: no cover - compiled
     """Advance the platform state st[S_X:S_X+12] from t by dt under the held loads at (t, x): gravity + linear
     hydrostatics + Morison + additional + the held mooring force + aero; RK4 in ``substeps`` sub-steps with the
@@ -141,15 +155,7 @@ def platform_step(blob, iv, st, aero, t, dt):  # pragma: no cover - compiled
     st[S_STATUS] = OK
     for i in range(12):
         x[i] = x_new[i]
-    cr, sr = math.cos(x[3]), math.sin(x[3])
-    cp, sp = math.cos(x[4]), math.sin(x[4])
-    cy, sy = math.cos(x[5]), math.sin(x[5])
-    R[0, 0], R[0, 1], R[0, 2] = cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr
-    R[1, 0], R[1, 1], R[1, 2] = sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr
-    R[2, 0], R[2, 1], R[2, 2] = -sp, cp * sr, cp * cr
-    for i in range(3):
-        vel[i] = R[i, 0] * x[6] + R[i, 1] * x[7] + R[i, 2] * x[8]
-        vel[3 + i] = R[i, 0] * x[9] + R[i, 1] * x[10] + R[i, 2] * x[11]
+    earth_velocity(x, R, vel)
     # -- mooring at the new pose -------------------------------------------------------------------------------
     if m == 0:
         return

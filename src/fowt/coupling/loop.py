@@ -104,7 +104,8 @@ class Simulation:
         self.tips = {k: np.zeros(self.n_blades) for k in ("tip_flap", "tip_edge", "tip_torsion_deg")}
         self.timing = StepTimes() if timing else None
         self._stop = False
-        self.last_row: dict[str, Any] | None = None
+        self._last_vec: np.ndarray | None = None
+        self._layout: RowLayout | None = None
 
     # -- state ------------------------------------------------------------------------------------------------
     @property
@@ -176,7 +177,13 @@ class Simulation:
         return 0.0
 
     def step(self) -> dict[str, Any]:
-        """Advance t_n -> t_n+1 in the documented order; returns the output row at t_n."""
+        """Advance t_n -> t_n+1 in the documented order; returns the output row at t_n (channel -> value)."""
+        vec = np.empty(self.row_layout().width)
+        self.step_into(vec)
+        return self.row_dict(vec)
+
+    def step_into(self, vec: np.ndarray) -> None:
+        """:meth:`step`, writing the output row at t_n into the flat vector ``vec`` (:meth:`row_layout`)."""
         dt, t = self.dt, self.time
         c = self._tic()
         # 1. platform pose and velocity
@@ -214,7 +221,8 @@ class Simulation:
         c = self._toc("flow_spread", c)
         if self.control is None:  # prescribed speed: the generator balances the aerodynamic torque
             self.gen_torque = self.rotor.balancing_generator_torque(loads.torque)
-        row = self._row(t, pose, vel, monitor, loads, hub_velocity)
+        self._fill_row(vec, t, pose, vel, monitor, loads, hub_velocity)
+        c = self._toc("output_row", c)
         # 7. blades
         if self.blades is not None:
             resp = self.blades.advance(dt, loads, self.rotor_speed, self.pitch,
@@ -243,7 +251,6 @@ class Simulation:
         self.flow.advance(dt)
         self._toc("flow_advance", c)
         self.step_index += 1
-        return row
 
     def reference_speed(self, hub, hub_velocity, monitor) -> float:
         """The rotor-relative free-stream speed (m/s) that Cp, Ct, the TSR and Shen's tip factor refer to: the
@@ -253,41 +260,66 @@ class Simulation:
         u_wind = self.flow.reference_wind(hub) if hasattr(self.flow, "reference_wind") else monitor
         return max(float((u_wind - hub_velocity) @ self.rotor.wind_direction), 1e-6)
 
-    def _row(self, t, pose, vel, monitor, loads, hub_velocity) -> dict[str, Any]:
+    def row_layout(self) -> "RowLayout":
+        """Offsets of the output channels in the flat row vector (built once)."""
+        if self._layout is None:
+            self._layout = RowLayout(_channels(self))
+        return self._layout
+
+    def row_dict(self, vec: np.ndarray) -> dict[str, Any]:
+        """The row vector as channel -> value (float, or an array for per-blade / per-line channels)."""
+        return self.row_layout().to_dict(vec)
+
+    @property
+    def last_row(self) -> dict[str, Any] | None:
+        """The output row of the last step (channel -> value)."""
+        return None if self._last_vec is None else self.row_dict(self._last_vec)
+
+    def _fill_row(self, vec, t, pose, vel, monitor, loads, hub_velocity) -> None:
         r = self.rotor
+        L = self.row_layout()
         u_ref = self.reference_speed(loads.hub, hub_velocity, monitor)
         q = 0.5 * r.rho * r.area * u_ref ** 2
-        row = {
-            "time_s": t, "inflow_u_mps": monitor[0], "inflow_v_mps": monitor[1], "inflow_w_mps": monitor[2],
-            "inflow_rel_mps": u_ref, "tsr": self.rotor_speed * r.tip_radius / u_ref,
-            "rotor_speed_rpm": self.rotor_speed * _RPM, "gen_speed_rpm": self.rotor_speed * r.gearbox_ratio * _RPM,
-            "azimuth_deg": np.rad2deg(self.azimuth), "blade_pitch_deg": np.rad2deg(self.pitch),
-            "rotor_torque_Nm": loads.torque, "gen_torque_Nm": self.gen_torque, "rotor_power_W": loads.power,
-            "gen_power_W": r.generator_efficiency * self.gen_torque * self.rotor_speed * r.gearbox_ratio,
-            "rotor_thrust_N": loads.thrust, "cp": loads.power / (q * u_ref), "ct": loads.thrust / q,
-            "aoa_blade1_deg": np.rad2deg(loads.aoa[0]),
-            "root_oop_moment_Nm": loads.root_oop if self.blades is None else self.blades.root_oop,
-            "root_ip_moment_Nm": loads.root_ip if self.blades is None else self.blades.root_ip,
-            "lss_moment_Nm": loads.lss_moment, "yaw_moment_Nm": loads.yaw_moment,
-            "tip_flap_m": self.tips["tip_flap"], "tip_edge_m": self.tips["tip_edge"],
-            "tip_torsion_deg": self.tips["tip_torsion_deg"],
-        }
-        pose_out = pose.tolist()
-        vel_out = vel.tolist()
-        for i in range(3, 6):
-            pose_out[i] *= _DEG
-            vel_out[i] *= _DEG
-        row.update(zip(_POSE_CHANNELS, pose_out))
-        row.update(zip(_VEL_CHANNELS, vel_out))
+        omega = self.rotor_speed
+        vec[:L.n_head] = (
+            t, monitor[0], monitor[1], monitor[2], u_ref, omega * _RPM, omega * r.gearbox_ratio * _RPM,
+            self.azimuth * _DEG, self.pitch * _DEG, loads.torque, self.gen_torque, loads.power,
+            r.generator_efficiency * self.gen_torque * omega * r.gearbox_ratio, loads.thrust,
+            loads.power / (q * u_ref), loads.thrust / q, omega * r.tip_radius / u_ref)
+        a, n = L.aoa
+        np.multiply(loads.aoa[0], _DEG, out=vec[a:a + n])
+        nb = self.n_blades
+        o = L.root
+        vec[o:o + nb] = loads.root_oop if self.blades is None else self.blades.root_oop
+        vec[o + nb:o + 2 * nb] = loads.root_ip if self.blades is None else self.blades.root_ip
+        vec[o + 2 * nb] = loads.lss_moment
+        vec[o + 2 * nb + 1] = loads.yaw_moment
+        o += 2 * nb + 2
+        tips = self.tips
+        vec[o:o + nb] = tips["tip_flap"]
+        vec[o + nb:o + 2 * nb] = tips["tip_edge"]
+        vec[o + 2 * nb:o + 3 * nb] = tips["tip_torsion_deg"]
+        o += 3 * nb
+        vec[o:o + 6] = pose
+        vec[o + 3:o + 6] *= _DEG
+        vec[o + 6:o + 12] = vel
+        vec[o + 9:o + 12] *= _DEG
+        o += 12
         if self.platform is not None:
-            row["wave_elevation_m"] = self.platform.wave_elevation(t)
-            row["mooring_tension_N"] = self.platform.tensions()
+            vec[o] = self.platform.wave_elevation(t)
+            if L.width > o + 1:
+                vec[o + 1:] = self.platform.tensions()
         else:
-            row["wave_elevation_m"] = 0.0
-            row["mooring_tension_N"] = np.zeros(0)
-        return row
+            vec[o] = 0.0
 
     # -- guard ------------------------------------------------------------------------------------------------
+    def check_vector(self, vec: np.ndarray) -> None:
+        """:meth:`check_row` on a row vector: one vectorised test; the channel is named from the dict form."""
+        L = self.row_layout()
+        if np.isfinite(vec).all() and not (np.abs(vec[L.bound_index]) > L.bound_value).any():
+            return
+        self.check_row(self.row_dict(vec))
+
     @staticmethod
     def check_row(row: dict[str, Any]) -> None:
         """Raise DivergenceError naming the first non-finite or blown-up channel."""
@@ -321,6 +353,50 @@ class Simulation:
                 hint = BLOWUP_HINTS.get(name)
                 raise DivergenceError(f"channel '{name}' blew up (|value| = {np.abs(x).max():.4g} > {bound:g}) "
                                       f"at t = {row['time_s']:.4f} s" + (f": {hint}" if hint else ""))
+
+
+class RowLayout:
+    """Offsets of the channels of :func:`fowt.coupling.output.standard_channels` in one flat float row (the
+    loop fills it in place, the guard tests it in one call, the writer buffers it)."""
+
+    def __init__(self, channels):
+        self.channels = list(channels)
+        self.slices: dict[str, tuple[int, int, tuple]] = {}
+        o = 0
+        for c in self.channels:
+            size = int(np.prod(c.shape)) if c.shape else 1
+            self.slices[c.name] = (o, size, c.shape)
+            o += size
+        self.width = o
+        names = [c.name for c in self.channels]
+        head = ("time_s", "inflow_u_mps", "inflow_v_mps", "inflow_w_mps", "inflow_rel_mps", "rotor_speed_rpm",
+                "gen_speed_rpm", "azimuth_deg", "blade_pitch_deg", "rotor_torque_Nm", "gen_torque_Nm",
+                "rotor_power_W", "gen_power_W", "rotor_thrust_N", "cp", "ct", "tsr")
+        tail = ("aoa_blade1_deg", "root_oop_moment_Nm", "root_ip_moment_Nm", "lss_moment_Nm", "yaw_moment_Nm",
+                "tip_flap_m", "tip_edge_m", "tip_torsion_deg") + _POSE_CHANNELS + _VEL_CHANNELS + (
+                "wave_elevation_m", "mooring_tension_N")
+        expect = head + tail
+        if "mooring_tension_N" not in names:     # no lines: no mooring channel (output.standard_channels)
+            expect = expect[:-1]
+        if tuple(names) != expect:
+            raise InputError("channels", names, "the standard channels in their standard order")
+        self.n_head = len(head)
+        self.aoa = self.slices["aoa_blade1_deg"][:2]
+        self.root = self.slices["root_oop_moment_Nm"][0]
+        idx, val = [], []
+        for name, bound in BLOWUP_BOUNDS.items():
+            if name in self.slices:
+                o, size, _ = self.slices[name]
+                idx.extend(range(o, o + size))
+                val.extend([bound] * size)
+        self.bound_index = np.array(idx, dtype=np.int64)
+        self.bound_value = np.array(val, dtype=float)
+
+    def to_dict(self, vec: np.ndarray) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        for name, (o, size, shape) in self.slices.items():
+            out[name] = float(vec[o]) if not shape else vec[o:o + size].reshape(shape).copy()
+        return out
 
 
 def _channels(sim: Simulation):
@@ -369,6 +445,10 @@ def run_simulation(sim: Simulation, output: str | Path, *, checkpoint: str | Pat
                           "output_rows": writer.rows if rows is None else rows})
 
     ck_steps = int(round(case.output.checkpoint_every / sim.dt)) if case.output.checkpoint_every > 0 else 0
+    width = sim.row_layout().width
+    if writer.width != width:
+        raise InputError("channels", writer.width, f"{width} row values (the simulation's channels)")
+    vec, spare = np.empty(width), np.empty(width)
     good = (sim.state(), writer.rows_total)
     bar = None
     if progress:
@@ -387,11 +467,12 @@ def run_simulation(sim: Simulation, output: str | Path, *, checkpoint: str | Pat
         last_bar = sim.step_index
         while sim.step_index < n_end:
             n = sim.step_index
-            row = sim.step()
-            sim.check_row(row)
+            sim.step_into(vec)
+            sim.check_vector(vec)
             if n % every == 0:
-                writer.append(row)
-            sim.last_row = row
+                writer.append_vector(vec)
+            vec, spare = spare, vec          # two row buffers: the one just filled is the last row
+            sim._last_vec = spare
             if (n + 1) % guard_every == 0:
                 good = (sim.state(), writer.rows_total)
             if ck_steps and (n + 1) % ck_steps == 0:

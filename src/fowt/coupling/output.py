@@ -93,7 +93,16 @@ class RunWriter:
         self.part = self.path.with_name(self.path.name + ".part")
         self.channels = {c.name: c for c in channels}
         self.buffer_rows = int(buffer_rows)
-        self._buf: dict[str, list] = {name: [] for name in self.channels}
+        # rows are buffered in one preallocated (buffer_rows, width) block, each channel at a fixed offset
+        self._slices: dict[str, tuple[int, int, tuple]] = {}
+        o = 0
+        for c in self.channels.values():
+            size = int(np.prod(c.shape)) if c.shape else 1
+            self._slices[c.name] = (o, size, c.shape)
+            o += size
+        self.width = o
+        self._block = np.empty((max(self.buffer_rows, 1), self.width))
+        self._n = 0
         self.path.parent.mkdir(parents=True, exist_ok=True)
         if restart_rows is not None:
             if not self.part.exists():
@@ -134,28 +143,38 @@ class RunWriter:
 
     def append(self, row: Mapping[str, np.ndarray | float]) -> None:
         """Add one sample of every channel (missing channels raise)."""
-        for name in self.channels:
-            self._buf[name].append(row[name])
-        if len(self._buf["time_s"]) >= self.buffer_rows:
+        out = self._block[self._n]
+        for name, (o, size, shape) in self._slices.items():
+            out[o:o + size] = np.ravel(np.asarray(row[name], dtype=float)) if shape else row[name]
+        self._advance_row()
+
+    def append_vector(self, vec: np.ndarray) -> None:
+        """Add one sample given as the flat row of all channels in channel order (width :attr:`width`)."""
+        self._block[self._n] = vec
+        self._advance_row()
+
+    def _advance_row(self) -> None:
+        self._n += 1
+        if self._n >= self.buffer_rows:
             self.flush()
 
     def flush(self) -> None:
-        n = len(self._buf["time_s"])
+        n = self._n
         if n == 0:
             return
-        for name, c in self.channels.items():
-            block = np.asarray(self._buf[name], dtype=float).reshape((n,) + c.shape)
+        for name, (o, size, shape) in self._slices.items():
+            block = self._block[:n, o:o + size].reshape((n,) + shape)
             d = self._h5[name]
             d.resize(self.rows + n, axis=0)
             d[self.rows:] = block
-            self._buf[name] = []
         self.rows += n
+        self._n = 0
         self._h5.flush()
 
     @property
     def rows_total(self) -> int:
         """Rows written plus rows buffered."""
-        return self.rows + len(self._buf["time_s"])
+        return self.rows + self._n
 
     def set_attrs(self, **attrs) -> None:
         for k, val in attrs.items():

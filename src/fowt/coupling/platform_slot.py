@@ -121,6 +121,10 @@ class FloatingPlatform:
         """(reference-point velocity, angular velocity), earth axes."""
         if self._vel is not None:
             return self._vel.copy()
+        if self._packed is not None:   # the compiled step's own formula: a restart continues bit for bit
+            self._vel = np.empty(6)
+            self._packed[0].earth_velocity(self.body.x, np.empty((3, 3)), self._vel)
+            return self._vel.copy()
         return self.body.velocity
 
     def tensions(self) -> np.ndarray:

@@ -51,6 +51,7 @@ def main(duration: float = 10.0) -> dict:
     steps = case.n_steps
     per = {k: 1e3 * v / steps for k, v in sorted(sim.timing.totals.items())}
     per["loop_output_guard"] = 1e3 * wall / steps - sum(per.values())
+    setup = dict(sim.timing.setup)
     return {
         "case": case.name, "dt_s": case.dt, "simulated_s": duration, "wall_s": wall, "cpu_s": cpu,
         "real_time_factor": duration / wall, "real_time_factor_cpu": duration / cpu,
@@ -60,10 +61,85 @@ def main(duration: float = 10.0) -> dict:
         "slots": {"platform": sim.platform is not None, "blades": sim.blades is not None,
                   "controllers": sim.control is not None},
         "induction_update_s": case.wind.induction_update,
+        # one-off costs inside the measured wall time (start-up equilibrium, opening the HDF5 file, final
+        # checkpoint and output), and the per-step loop overhead without them
+        "setup_s": setup,
+        "loop_output_guard_excl_setup_ms_per_step": per["loop_output_guard"] - 1e3 * sum(setup.values()) / steps,
+        "real_time_factor_excl_setup": duration / (wall - sum(setup.values())),
         "peak_traced_memory_MB": peak / 2**20,
         "max_rss_MB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
     }
 
 
+def hydro_structure_old_vs_new(n_steps: int = 300) -> dict:
+    """Side by side in this process: the platform slot's numpy path (backend="numpy", the pre-compiled
+    implementation) against its compiled step, and the blades' general RotorBlades.advance against the
+    per-step BladeStepper (one kernel call), on the same OC3 case 1 states; CPU microseconds per step."""
+    import numpy as np
+
+    from fowt.cases.oc3 import oc3_case
+    from fowt.cases.presets import turbine as get_turbine
+    from fowt.coupling.components import build_simulation
+    from fowt.coupling.platform_slot import FloatingPlatform
+
+    case = oc3_case(1, duration=10.0)
+    tb = get_turbine(case.turbine)
+    aero = np.array([8.0e5, 1.0e4, -2.0e4, 1.0e6, 6.0e7, -3.0e5])
+    out = {}
+    for backend in ("numpy", "numba"):
+        p = FloatingPlatform(case, tb, backend=backend)
+        p.advance(0.01, 0.0, aero)
+        n = n_steps if backend == "numba" else max(n_steps // 10, 20)
+        c0 = time.process_time()
+        for k in range(n):
+            p.pose(), p.velocity(), p.tensions(), p.wave_elevation(0.01 * k)
+            p.advance(0.01, 0.01 * k, aero)
+        out[f"platform_{backend}_us_per_step"] = 1e6 * (time.process_time() - c0) / n
+    sim = build_simulation(case)
+    sim.initialise()
+    kin = sim.rotor.kinematics(sim.platform.pose(), sim.platform.velocity(), sim.azimuth, sim.rotor_speed,
+                               sim.pitch, sim.deform)
+    u = sim.flow.sample(np.concatenate([kin.velocity_points, kin.monitor[None, :]]))
+    loads = sim.rotor.loads(kin, u[:-1], sim.rotor_speed, sim.pitch, sim.deform, wind_speed=11.4)
+    g = sim.rotor.gravity_in_blade_frames(kin)
+    bl = sim.blades
+    for label, step in (
+            ("blades_advance_us_per_step", lambda: bl.model.advance(0.01, loads.flap, loads.edge, loads.torsion,
+                                                                    radius=bl.radius, rotor_speed=sim.rotor_speed,
+                                                                    pitch=sim.pitch, gravity=g)),
+            ("blades_stepper_us_per_step", lambda: bl.advance(0.01, loads, sim.rotor_speed, sim.pitch, gravity=g))):
+        step()
+        c0 = time.process_time()
+        for _ in range(n_steps):
+            step()
+        out[label] = 1e6 * (time.process_time() - c0) / n_steps
+    out["platform_speedup"] = out["platform_numpy_us_per_step"] / out["platform_numba_us_per_step"]
+    out["blades_speedup"] = out["blades_advance_us_per_step"] / out["blades_stepper_us_per_step"]
+    return out
+
+
+def numba_compile_time() -> dict:
+    """First-run cost of the compiled kernels: a 0.05 s run in a fresh process with an empty numba cache
+    (compiling every kernel) and again with that cache filled (loading them); wall seconds."""
+    import subprocess
+
+    code = ("import dataclasses, tempfile, pathlib, time; t = time.perf_counter();"
+            "from fowt.cases.oc3 import oc3_case; from fowt.coupling.components import build_simulation;"
+            "from fowt.coupling.loop import run_simulation; c = oc3_case(1, duration=0.05);"
+            "c = dataclasses.replace(c, output=dataclasses.replace(c.output, checkpoint_every=0.0));"
+            "d = tempfile.mkdtemp(); run_simulation(build_simulation(c), pathlib.Path(d) / 'r.h5', progress=False);"
+            "print(time.perf_counter() - t)")
+    src = str(Path(__file__).resolve().parents[1] / "src")
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache, PYTHONPATH=src)
+        cold, warm = (float(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                                           check=True).stdout.split()[-1]) for _ in range(2))
+    return {"first_run_s": cold, "cached_run_s": warm, "compile_s": cold - warm}
+
+
 if __name__ == "__main__":
-    print(json.dumps(main(float(sys.argv[1]) if len(sys.argv) > 1 else 10.0), indent=2))
+    res = main(float(sys.argv[1]) if len(sys.argv) > 1 else 10.0)
+    res["hydro_structure_old_vs_new"] = hydro_structure_old_vs_new()
+    if "--no-compile-time" not in sys.argv:
+        res["numba_first_run"] = numba_compile_time()
+    print(json.dumps(res, indent=2))

@@ -28,8 +28,8 @@ I_NC, I_NS, I_M, I_NSEG, I_SUB = 0, 1, 2, 3, 4
 #: status codes
 OK, SINGULAR, DIVERGED, MOORING_FALLBACK, OVERSTRETCH = 0, 1, 2, 3, 4
 #: state-vector layout: x (12), spin momentum (3), body time, status, held mooring force (6), earth-axes
-#: velocity (6), then H, V, tension (n_lines each)
-S_X, S_SPIN, S_TIME, S_STATUS, S_MF, S_VEL, S_LINES = 0, 12, 15, 16, 17, 23, 29
+#: velocity (6), the pose of a failed step (6), then H, V, tension (n_lines each)
+S_X, S_SPIN, S_TIME, S_STATUS, S_MF, S_VEL, S_FAIL, S_LINES = 0, 12, 15, 16, 17, 23, 29, 35
 
 
 def pack(comp, ws, strips, hp, mats, vecs, mass, g, rg, Io, fair_b, anchors, L, w, EA, cb, n_seg, tol,
@@ -69,7 +69,7 @@ def platform_step(blob, iv, st, aero, t, dt):  # pragma: no cover - compiled
 
     On status OK or a mooring status, st holds the new x, the body time, the earth-axes velocity and (status OK)
     the mooring warm start H, V, the mooring force and the tensions; on SINGULAR / DIVERGED, x is unchanged
-    and st[S_VEL:S_VEL+6] holds nothing useful, st[S_TIME] the time of the failing sub-step."""
+    and st[S_FAIL:S_FAIL+6] holds the failed pose, st[S_TIME] the time of the failing sub-step."""
     nc, ns, m, n_seg, substeps = iv[I_NC], iv[I_NS], iv[I_M], iv[I_NSEG], iv[I_SUB]
     mass, g, tol, max_strain = blob[0], blob[1], blob[2], blob[3]
     o = 4
@@ -146,7 +146,7 @@ def platform_step(blob, iv, st, aero, t, dt):  # pragma: no cover - compiled
             st[S_STATUS] = status
             st[S_TIME] = tb
             for i in range(6):
-                vel[i] = x_new[i]          # the failed pose, for the message
+                st[S_FAIL + i] = x_new[i]          # the failed pose, for the message
             return
         tb = tb + h
         for i in range(12):
@@ -184,3 +184,15 @@ def platform_step(blob, iv, st, aero, t, dt):  # pragma: no cover - compiled
         tension[j] = math.hypot(Hw[j], Vw[j])
     for k in range(6):
         moor_force[k] = f[k]
+
+
+@njit(cache=True)
+def row_ok(vec, bound_index, bound_value):  # pragma: no cover - compiled
+    """True when every value of the output row is finite and none exceeds its blow-up bound (loop guard)."""
+    for i in range(vec.shape[0]):
+        if not math.isfinite(vec[i]):
+            return False
+    for k in range(bound_index.shape[0]):
+        if abs(vec[bound_index[k]]) > bound_value[k]:
+            return False
+    return True

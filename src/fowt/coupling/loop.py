@@ -45,6 +45,11 @@ from fowt.coupling.checkpoint import read_checkpoint, write_checkpoint
 from fowt.coupling.output import RunWriter, standard_channels
 from fowt.errors import DivergenceError, FowtError, InputError
 
+try:
+    from fowt.coupling._platform_kernel import row_ok as _row_ok
+except ImportError:  # pragma: no cover - numba missing
+    _row_ok = None
+
 _RPM = 30.0 / np.pi
 _DEG = 180.0 / np.pi
 _POSE_CHANNELS = tuple(f"platform_{n}" for n in ("surge_m", "sway_m", "heave_m", "roll_deg", "pitch_deg", "yaw_deg"))
@@ -74,6 +79,8 @@ class StepTimes:
     """Wall time spent per slot (s), summed over the run: the benchmark's cost per component."""
 
     totals: dict[str, float] = field(default_factory=dict)
+    #: one-off costs of a run outside the steps (s): start-up equilibrium, opening the output, final write
+    setup: dict[str, float] = field(default_factory=dict)
 
     def add(self, name: str, dt: float) -> None:
         self.totals[name] = self.totals.get(name, 0.0) + dt
@@ -213,15 +220,15 @@ class Simulation:
         c = self._toc("control", c)
         # 5. actuator-line forces with that pitch
         hub_velocity = self.rotor.hub_velocity(kin)
-        loads = self.rotor.loads(kin, u, self.rotor_speed, self.pitch, self.deform,
-                                 wind_speed=self.reference_speed(kin.alm.apex, hub_velocity, monitor))
+        u_ref = self.reference_speed(kin.alm.apex, hub_velocity, monitor)
+        loads = self.rotor.loads(kin, u, self.rotor_speed, self.pitch, self.deform, wind_speed=u_ref)
         c = self._toc("rotor_forces", c)
         # 6. spread
         self.flow.spread(kin.force_points, -loads.forces, kin.eps)
         c = self._toc("flow_spread", c)
         if self.control is None:  # prescribed speed: the generator balances the aerodynamic torque
             self.gen_torque = self.rotor.balancing_generator_torque(loads.torque)
-        self._fill_row(vec, t, pose, vel, monitor, loads, hub_velocity)
+        self._fill_row(vec, t, pose, vel, monitor, loads, u_ref)
         c = self._toc("output_row", c)
         # 7. blades
         if self.blades is not None:
@@ -242,9 +249,10 @@ class Simulation:
         #    H = I_spin Omega e_shaft (gyroscopic omega_p x H and the drivetrain's acceleration reaction)
         if self.platform is not None:
             load = np.array(loads.platform_load, dtype=float)
-            h = self.rotor.spin_inertia * omega_n * loads.shaft
-            load[3:] -= (self.rotor.spin_inertia * (self.rotor_speed - omega_n) / dt * loads.shaft
-                         + np.cross(vel[3:], h))
+            h0, h1, h2 = (self.rotor.spin_inertia * omega_n * loads.shaft).tolist()
+            w0, w1, w2 = vel[3:].tolist()
+            gyro = np.array([w1 * h2 - w2 * h1, w2 * h0 - w0 * h2, w0 * h1 - w1 * h0])   # omega_p x H
+            load[3:] -= (self.rotor.spin_inertia * (self.rotor_speed - omega_n) / dt * loads.shaft + gyro)
             self.platform.advance(dt, t, load)
         c = self._toc("platform", c)
         # 10. flow
@@ -275,10 +283,10 @@ class Simulation:
         """The output row of the last step (channel -> value)."""
         return None if self._last_vec is None else self.row_dict(self._last_vec)
 
-    def _fill_row(self, vec, t, pose, vel, monitor, loads, hub_velocity) -> None:
+    def _fill_row(self, vec, t, pose, vel, monitor, loads, u_ref) -> None:
+        """The output row at t_n; u_ref is :meth:`reference_speed` at the hub (loads.hub, the rotor apex)."""
         r = self.rotor
-        L = self.row_layout()
-        u_ref = self.reference_speed(loads.hub, hub_velocity, monitor)
+        L = self._layout if self._layout is not None else self.row_layout()
         q = 0.5 * r.rho * r.area * u_ref ** 2
         omega = self.rotor_speed
         vec[:L.n_head] = (
@@ -315,8 +323,11 @@ class Simulation:
     # -- guard ------------------------------------------------------------------------------------------------
     def check_vector(self, vec: np.ndarray) -> None:
         """:meth:`check_row` on a row vector: one vectorised test; the channel is named from the dict form."""
-        L = self.row_layout()
-        if np.isfinite(vec).all() and not (np.abs(vec[L.bound_index]) > L.bound_value).any():
+        L = self._layout if self._layout is not None else self.row_layout()
+        if _row_ok is not None:
+            if _row_ok(vec, L.bound_index, L.bound_value):
+                return
+        elif np.isfinite(vec).all() and not (np.abs(vec[L.bound_index]) > L.bound_value).any():
             return
         self.check_row(self.row_dict(vec))
 
@@ -429,7 +440,11 @@ def run_simulation(sim: Simulation, output: str | Path, *, checkpoint: str | Pat
         if sim.step_index >= n_end:
             raise InputError("duration", duration, f"> {sim.time:g} s, the time of the checkpoint")
     else:
+        t_setup = _time.perf_counter()
         sim.initialise()
+        if sim.timing is not None:
+            sim.timing.setup["initialise"] = _time.perf_counter() - t_setup
+    t_setup = _time.perf_counter()
     writer = RunWriter(output, _channels(sim), restart_rows=restart_rows,
                        attrs={"case": case.to_yaml(comments=False), "case_name": case.name,
                               "model": case.model, "dt_s": sim.dt},
@@ -444,6 +459,8 @@ def run_simulation(sim: Simulation, output: str | Path, *, checkpoint: str | Pat
                           "time_s": int(states["loop"]["step_index"]) * sim.dt,
                           "output_rows": writer.rows if rows is None else rows})
 
+    if sim.timing is not None:
+        sim.timing.setup["open_output"] = _time.perf_counter() - t_setup
     ck_steps = int(round(case.output.checkpoint_every / sim.dt)) if case.output.checkpoint_every > 0 else 0
     width = sim.row_layout().width
     if writer.width != width:
@@ -484,8 +501,12 @@ def run_simulation(sim: Simulation, output: str | Path, *, checkpoint: str | Pat
                 save()
                 writer.close()
                 raise KeyboardInterrupt
+        t_setup = _time.perf_counter()
         save()
-        return writer.finalise()
+        path = writer.finalise()
+        if sim.timing is not None:
+            sim.timing.setup["final_checkpoint_and_output"] = _time.perf_counter() - t_setup
+        return path
     except KeyboardInterrupt:
         writer.close()
         raise

@@ -103,7 +103,12 @@ class FloatingPlatform:
             z = np.zeros(0)
             moor = (np.zeros((0, 3)), np.zeros((0, 3)), z, z, z, z, 1, 1e-9, 1.0)
         blob, iv = pk.pack(*hyd, mats, vecs, b.mass, b.g, b.cm, b.inertia_o, *moor, self.substeps)
-        st = np.zeros(pk.S_LINES + 3 * moor[2].size)
+        m = moor[2].size
+        st = np.zeros(pk.S_LINES + 3 * m)
+        o = pk.S_LINES
+        self._views = {"x": st[pk.S_X:pk.S_X + 12], "spin": st[pk.S_SPIN:pk.S_SPIN + 3], "mf": st[pk.S_MF:pk.S_MF + 6],
+                       "vel": st[pk.S_VEL:pk.S_VEL + 6], "H": st[o:o + m], "V": st[o + m:o + 2 * m],
+                       "tension": st[o + 2 * m:o + 3 * m]}
         return pk, blob, iv, st, hyd[0], hyd[1]
 
     def _solve_mooring(self) -> None:
@@ -208,18 +213,28 @@ class FloatingPlatform:
             raise InputError("dt", dt, "> 0 (s)")
         b = self.body
         m = int(iv[pk.I_M])
-        st[:12] = b.x
-        st[pk.S_SPIN:pk.S_SPIN + 3] = b.spin_momentum
+        # the slot's arrays are views into the kernel's state vector; re-seat any that was rebound
+        # (RigidBody6DOF.load_state, set_spin, the Python mooring solve)
+        v = self._views
+        if b.x is not v["x"]:
+            v["x"][:] = b.x
+            b.x = v["x"]
+        if b.spin_momentum is not v["spin"]:
+            v["spin"][:] = b.spin_momentum
+            b.spin_momentum = v["spin"]
+        if self._mooring_force is not v["mf"]:
+            v["mf"][:] = self._mooring_force
+            self._mooring_force = v["mf"]
         st[pk.S_TIME] = b.time
-        st[pk.S_MF:pk.S_MF + 6] = self._mooring_force
         if m:
             mo = self.mooring
             if mo._guess is None:
                 mo.solve(b.pose)          # cold start in Python, then warm in the kernel
-            st[pk.S_LINES:pk.S_LINES + m] = mo._guess[0]
-            st[pk.S_LINES + m:pk.S_LINES + 2 * m] = mo._guess[1]
-        aero = aero_load if (type(aero_load) is np.ndarray and aero_load.dtype == np.float64
-                             and aero_load.flags.c_contiguous) else np.ascontiguousarray(aero_load, dtype=float)
+            g = mo._guess
+            if g[0] is not v["H"] or g[1] is not v["V"]:
+                v["H"][:], v["V"][:] = g
+                mo._guess = (v["H"], v["V"])
+        aero = aero_load if type(aero_load) is np.ndarray else np.asarray(aero_load, dtype=float)
         pk.platform_step(blob, iv, st, aero, float(t), float(dt))
         status = int(st[pk.S_STATUS])
         if status == pk.SINGULAR or status == pk.DIVERGED:
@@ -229,16 +244,12 @@ class FloatingPlatform:
                 raise DivergenceError(f"Euler-angle singularity (pitch near +-90 deg) in the platform step at "
                                       f"t = {st[pk.S_TIME]:.4f} s")
             raise DivergenceError(f"rigid body diverged at t = {st[pk.S_TIME] + dt / self.substeps:.4f} s "
-                                  f"(pose {st[pk.S_VEL:pk.S_VEL + 6]})")
-        b.x = st[:12].copy()
+                                  f"(pose {st[pk.S_FAIL:pk.S_FAIL + 6]})")
         b.time = float(st[pk.S_TIME])
-        self._vel = st[pk.S_VEL:pk.S_VEL + 6].copy()
+        self._vel = v["vel"]
         if status == pk.OK:
             if m:
-                o = pk.S_LINES
-                self.mooring._guess = (st[o:o + m].copy(), st[o + m:o + 2 * m].copy())
-                self._tension = st[o + 2 * m:o + 3 * m].copy()
-                self._mooring_force = st[pk.S_MF:pk.S_MF + 6].copy()
+                self._tension = v["tension"]
             else:
                 self._solve_mooring()
         elif status == pk.OVERSTRETCH:

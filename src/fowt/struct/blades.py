@@ -572,7 +572,7 @@ class BladeStepper:
             self._packed_for = fact
         loads = []
         for name, f in (("flap", flap), ("edge", edge), ("torsion", torsion)):
-            if not (type(f) is np.ndarray and f.dtype == np.float64 and f.flags.c_contiguous):
+            if type(f) is not np.ndarray or f.dtype is not _F64:   # (numba compiles other layouts itself)
                 f = np.ascontiguousarray(f, dtype=float)
             if f.shape != self.shape:
                 raise InputError(name, f.shape, f"point loads of shape (n_blades, n_points) = {self.shape}")
@@ -581,8 +581,8 @@ class BladeStepper:
             g = self._zero_g
             self._dims[8] = 0
         else:
-            g = gravity if (type(gravity) is np.ndarray and gravity.dtype == np.float64
-                            and gravity.flags.c_contiguous) else np.ascontiguousarray(gravity, dtype=float)
+            g = gravity if (type(gravity) is np.ndarray and gravity.dtype is _F64) else np.ascontiguousarray(
+                gravity, dtype=float)
             if g.shape != (m.n_blades, 3):   # (a non-finite value makes the step non-finite: DivergenceError)
                 raise InputError("gravity", g.shape, f"accelerations of shape ({m.n_blades}, 3)")
             self._dims[8] = 1
@@ -600,8 +600,15 @@ class BladeStepper:
         m.u, m.v, m.a = u1, uva[1], uva[2]
         m.time += dt
         m.rotor_speed, m.pitch = omega, pit
-        return BladeResponse(
+        # the frozen dataclass's __init__ (one object.__setattr__ per field) costs more than the step's Python
+        r = object.__new__(BladeResponse)
+        r.__dict__.update(zip(_RESPONSE_FIELDS, (
             m.time, u1[-5].copy(), u1[-3].copy(), u1[-1] * (180.0 / math.pi),
             out[:, 0, 0], out[:, 0, 1], out[:, 0, 2], out[:, 0, 3], out[:, 0, 4],
             out[:, 1, 0], out[:, 1, 1], out[:, 1, 2], out[:, 1, 3], out[:, 1, 4],
-            react[1], -react[3], react[0], react[2], react[4])
+            react[1], -react[3], react[0], react[2], react[4])))
+        return r
+
+
+_F64 = np.dtype(np.float64)
+_RESPONSE_FIELDS = tuple(f.name for f in __import__("dataclasses").fields(BladeResponse))

@@ -40,6 +40,19 @@ def csr_arrays(mats) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return m.indptr.astype(np.int64), m.indices.astype(np.int64), m.data.astype(float)
 
 
+def csr_pattern_values(mats) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(indptr, indices, values (nnz, k)) of k dense square matrices on the union of their sparsity patterns:
+    one pass over the pattern applies any linear combination of them."""
+    import scipy.sparse as sp
+
+    pat = sp.csr_matrix(sum(np.abs(m) for m in mats))
+    pat.eliminate_zeros()
+    pat.sort_indices()
+    rows = np.repeat(np.arange(pat.shape[0]), np.diff(pat.indptr))
+    vals = np.stack([m[rows, pat.indices] for m in mats], axis=1)
+    return pat.indptr.astype(np.int64), pat.indices.astype(np.int64), np.ascontiguousarray(vals, dtype=float)
+
+
 if HAVE_NUMBA:
 
     @njit(cache=True)
@@ -188,8 +201,8 @@ if HAVE_NUMBA:
         o += 30 * npt
         a_val = fb[o:o + na]
         o += na
-        d_val = fb[o:o + nd]
-        o += nd
+        d_val = fb[o:o + 4 * nd].reshape((nd, 4))
+        o += 4 * nd
         zc = fb[o:o + 6]
         o += 6
         cb = fb[o:o + (p + 1) * n].reshape((p + 1, n))
@@ -249,9 +262,17 @@ if HAVE_NUMBA:
             for i in range(5):
                 for b in range(nb):
                     extra_root[i, b] += w2 * cf_root[i]
-        return advance_kernel(u, v, a, flap, edge, tors, pidx, pval, a_ptr, a_idx, a_val, d_ptr, d_idx, d_val,
-                              dcoef, zc, cb, newmark, qidx, qval, root, rcoef, extra, extra_root, out, uva[0],
-                              uva[1], uva[2], react)
+        # explicit stiffness differences -(dcoef . [K_w, K_c, K_s, K_g]) u in one pass over their common pattern
+        for i in range(n):
+            for k in range(d_ptr[i], d_ptr[i + 1]):
+                c = d_idx[k]
+                k0, k1, k2, k3 = d_val[k, 0], d_val[k, 1], d_val[k, 2], d_val[k, 3]
+                for b in range(nb):
+                    extra[i, b] -= (dcoef[b, 0] * k0 + dcoef[b, 1] * k1 + dcoef[b, 2] * k2
+                                    + dcoef[b, 3] * k3) * u[c, b]
+        return advance_kernel(u, v, a, flap, edge, tors, pidx, pval, a_ptr, a_idx, a_val, d_ptr, d_idx, a_val,
+                              np.zeros((nb, 4)), zc, cb, newmark, qidx, qval, root, rcoef, extra, extra_root, out,
+                              uva[0], uva[1], uva[2], react)
 
     @njit(cache=True)
     def _solve6(M, b, x):  # pragma: no cover - compiled

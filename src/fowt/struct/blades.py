@@ -197,6 +197,7 @@ class RotorBlades:
         self._has_cf_load = bool(np.any(cf))
         self._csr_a = _kernels.csr_arrays([self._M, self._K_ref])
         self._csr_d = _kernels.csr_arrays([self._Kw, self._Kc, self._Ks, self._Kg])
+        self._csr_d4 = _kernels.csr_pattern_values([self._Kw, self._Kc, self._Ks, self._Kg])
         self._grav_free = np.stack([beam.gravity_loads(1.0, 0.0), beam.gravity_loads(0.0, 1.0)], axis=1)
         r = np.zeros((_NDOF * beam.n_nodes, 2))
         r[0::_NDOF, 0] = 1.0
@@ -452,12 +453,12 @@ class RotorBlades:
     def _pack_step(self, pts: _Points, outp: _Points):
         """Float and int blobs and the dims of :func:`fowt.struct._kernels.blades_step` at the current
         factorisation."""
-        fl = [pts.pval, self._csr_a[2], self._csr_d[2], self._zc, self._chol_band, self._newmark, outp.qval,
+        fl = [pts.pval, self._csr_a[2], self._csr_d4[2], self._zc, self._chol_band, self._newmark, outp.qval,
               self._root_small, self._cf_free, self._cf_root, self._grav_free, self._grav_root]
-        it = [pts.idx, self._csr_a[0], self._csr_a[1], self._csr_d[0], self._csr_d[1], outp.idx]
+        it = [pts.idx, self._csr_a[0], self._csr_a[1], self._csr_d4[0], self._csr_d4[1], outp.idx]
         fb = np.ascontiguousarray(np.concatenate([np.ravel(np.asarray(x, dtype=float)) for x in fl]))
         ib = np.ascontiguousarray(np.concatenate([np.ravel(np.asarray(x, dtype=np.int64)) for x in it]))
-        dims = np.array([self.beam.n_free, self.n_blades, pts.n, outp.n, self._csr_a[2].size, self._csr_d[2].size,
+        dims = np.array([self.beam.n_free, self.n_blades, pts.n, outp.n, self._csr_a[2].size, self._csr_d4[1].size,
                          self._chol_band.shape[0] - 1, int(self._has_cf_load), 0], dtype=np.int64)
         return fb, ib, dims
 

@@ -82,8 +82,12 @@ class StepTimes:
     #: one-off costs of a run outside the steps (s): start-up equilibrium, opening the output, final write
     setup: dict[str, float] = field(default_factory=dict)
 
-    def add(self, name: str, dt: float) -> None:
+    #: the same per slot in this thread's CPU time (s): robust when a shared machine deschedules the run
+    cpu_totals: dict[str, float] = field(default_factory=dict)
+
+    def add(self, name: str, dt: float, dt_cpu: float = 0.0) -> None:
         self.totals[name] = self.totals.get(name, 0.0) + dt
+        self.cpu_totals[name] = self.cpu_totals.get(name, 0.0) + dt_cpu
 
 
 class Simulation:
@@ -174,12 +178,17 @@ class Simulation:
 
     # -- one step ---------------------------------------------------------------------------------------------
     def _tic(self):
-        return _time.perf_counter() if self.timing is not None else 0.0
+        if self.timing is None:
+            return 0.0
+        self._cpu = _time.thread_time()
+        return _time.perf_counter()
 
     def _toc(self, name, t0):
         if self.timing is not None:
             t1 = _time.perf_counter()
-            self.timing.add(name, t1 - t0)
+            c1 = _time.thread_time()
+            self.timing.add(name, t1 - t0, c1 - self._cpu)
+            self._cpu = c1
             return t1
         return 0.0
 

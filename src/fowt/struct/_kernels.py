@@ -56,6 +56,30 @@ def csr_pattern_values(mats) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 if HAVE_NUMBA:
 
     @njit(cache=True)
+    def _chol_solve3(cb, rhs, n, p):  # pragma: no cover - compiled
+        """U^T U x = rhs in place for three right-hand sides (columns of rhs), U upper banded (cb)."""
+        for j in range(n):
+            i0 = j - p if j - p > 0 else 0
+            s0, s1, s2 = rhs[j, 0], rhs[j, 1], rhs[j, 2]
+            for i in range(i0, j):
+                c = cb[p + i - j, j]
+                s0 -= c * rhs[i, 0]
+                s1 -= c * rhs[i, 1]
+                s2 -= c * rhs[i, 2]
+            d = cb[p, j]
+            rhs[j, 0], rhs[j, 1], rhs[j, 2] = s0 / d, s1 / d, s2 / d
+        for i in range(n - 1, -1, -1):
+            j1 = i + p if i + p < n - 1 else n - 1
+            s0, s1, s2 = rhs[i, 0], rhs[i, 1], rhs[i, 2]
+            for j in range(i + 1, j1 + 1):
+                c = cb[p + i - j, j]
+                s0 -= c * rhs[j, 0]
+                s1 -= c * rhs[j, 1]
+                s2 -= c * rhs[j, 2]
+            d = cb[p, i]
+            rhs[i, 0], rhs[i, 1], rhs[i, 2] = s0 / d, s1 / d, s2 / d
+
+    @njit(cache=True)
     def advance_kernel(u, v, a, flap, edge, tors, pidx, pval, a_ptr, a_idx, a_val, d_ptr, d_idx, d_val, dcoef,
                        zc, cb, newmark, qidx, qval, root, rcoef, extra, extra_root,
                        out, u1, v1, a1, react):  # pragma: no cover - compiled
@@ -104,6 +128,16 @@ if HAVE_NUMBA:
                 z[i, b] = zc[0] * u[i, b] + zc[1] * v[i, b] + zc[2] * a[i, b]
                 z[n + i, b] = zc[3] * u[i, b] + zc[4] * v[i, b] + zc[5] * a[i, b]
         for i in range(n):
+            if nb == 3:   # scalar accumulators, the same order of additions
+                s0, s1, s2 = rhs[i, 0], rhs[i, 1], rhs[i, 2]
+                for k in range(a_ptr[i], a_ptr[i + 1]):
+                    c = a_idx[k]
+                    w = a_val[k]
+                    s0 += w * z[c, 0]
+                    s1 += w * z[c, 1]
+                    s2 += w * z[c, 2]
+                rhs[i, 0], rhs[i, 1], rhs[i, 2] = s0, s1, s2
+                continue
             for k in range(a_ptr[i], a_ptr[i + 1]):
                 c = a_idx[k]
                 w = a_val[k]
@@ -125,23 +159,33 @@ if HAVE_NUMBA:
                     w = d_val[k]
                     for b in range(nb):
                         rhs[i, b] -= w * dcoef[b, blk] * u[cc, b]
-        # banded Cholesky U^T U x = rhs; U[i, j] = cb[p + i - j, j], j >= i
-        for j in range(n):
+        # banded Cholesky U^T U x = rhs; U[i, j] = cb[p + i - j, j], j >= i. The blades are the inner loop:
+        # independent accumulators (the same subtraction order per blade as one blade at a time)
+        acc = np.empty(nb)
+        if nb == 3:   # three blades: scalar accumulators (registers), the same arithmetic
+            _chol_solve3(cb, rhs, n, p)
+        for j in range(n if nb != 3 else 0):
             i0 = j - p if j - p > 0 else 0
             d = cb[p, j]
             for b in range(nb):
-                s = rhs[j, b]
-                for i in range(i0, j):
-                    s -= cb[p + i - j, j] * rhs[i, b]
-                rhs[j, b] = s / d
-        for i in range(n - 1, -1, -1):
+                acc[b] = rhs[j, b]
+            for i in range(i0, j):
+                c = cb[p + i - j, j]
+                for b in range(nb):
+                    acc[b] -= c * rhs[i, b]
+            for b in range(nb):
+                rhs[j, b] = acc[b] / d
+        for i in range(n - 1 if nb != 3 else -1, -1, -1):
             j1 = i + p if i + p < n - 1 else n - 1
             d = cb[p, i]
             for b in range(nb):
-                s = rhs[i, b]
-                for j in range(i + 1, j1 + 1):
-                    s -= cb[p + i - j, j] * rhs[j, b]
-                rhs[i, b] = s / d
+                acc[b] = rhs[i, b]
+            for j in range(i + 1, j1 + 1):
+                c = cb[p + i - j, j]
+                for b in range(nb):
+                    acc[b] -= c * rhs[j, b]
+            for b in range(nb):
+                rhs[i, b] = acc[b] / d
         # Newmark update
         finite = True
         for i in range(n):
@@ -264,6 +308,16 @@ if HAVE_NUMBA:
                     extra_root[i, b] += w2 * cf_root[i]
         # explicit stiffness differences -(dcoef . [K_w, K_c, K_s, K_g]) u in one pass over their common pattern
         for i in range(n):
+            if nb == 3:   # scalar accumulators, the same order of operations
+                s0, s1, s2 = extra[i, 0], extra[i, 1], extra[i, 2]
+                for k in range(d_ptr[i], d_ptr[i + 1]):
+                    c = d_idx[k]
+                    k0, k1, k2, k3 = d_val[k, 0], d_val[k, 1], d_val[k, 2], d_val[k, 3]
+                    s0 -= (dcoef[0, 0] * k0 + dcoef[0, 1] * k1 + dcoef[0, 2] * k2 + dcoef[0, 3] * k3) * u[c, 0]
+                    s1 -= (dcoef[1, 0] * k0 + dcoef[1, 1] * k1 + dcoef[1, 2] * k2 + dcoef[1, 3] * k3) * u[c, 1]
+                    s2 -= (dcoef[2, 0] * k0 + dcoef[2, 1] * k1 + dcoef[2, 2] * k2 + dcoef[2, 3] * k3) * u[c, 2]
+                extra[i, 0], extra[i, 1], extra[i, 2] = s0, s1, s2
+                continue
             for k in range(d_ptr[i], d_ptr[i + 1]):
                 c = d_idx[k]
                 k0, k1, k2, k3 = d_val[k, 0], d_val[k, 1], d_val[k, 2], d_val[k, 3]

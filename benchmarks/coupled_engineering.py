@@ -54,7 +54,7 @@ def main(duration: float = 10.0) -> dict:
     setup = dict(sim.timing.setup)
     per_cpu = {k: 1e3 * v / steps for k, v in sorted(sim.timing.cpu_totals.items())}
     per_cpu["loop_output_guard_excl_setup"] = 1e3 * cpu / steps - sum(per_cpu.values()) - 1e3 * sum(
-        setup.values()) / steps
+        sim.timing.setup_cpu.values()) / steps
     return {
         "case": case.name, "dt_s": case.dt, "simulated_s": duration, "wall_s": wall, "cpu_s": cpu,
         "real_time_factor": duration / wall, "real_time_factor_cpu": duration / cpu,
@@ -68,7 +68,7 @@ def main(duration: float = 10.0) -> dict:
         # checkpoint and output), and the per-step loop overhead without them
         "setup_s": setup,
         # per slot in CPU time (thread_time): on a loaded shared machine the wall times above include the
-        # time the process waited for a core; the loop line is approximate (setup counted at its wall time)
+        # time the process waited for a core
         "component_cpu_ms_per_step": per_cpu,
         "loop_output_guard_excl_setup_ms_per_step": per["loop_output_guard"] - 1e3 * sum(setup.values()) / steps,
         "real_time_factor_excl_setup": duration / (wall - sum(setup.values())),

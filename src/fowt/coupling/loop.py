@@ -84,6 +84,7 @@ class StepTimes:
 
     #: the same per slot in this thread's CPU time (s): robust when a shared machine deschedules the run
     cpu_totals: dict[str, float] = field(default_factory=dict)
+    setup_cpu: dict[str, float] = field(default_factory=dict)
 
     def add(self, name: str, dt: float, dt_cpu: float = 0.0) -> None:
         self.totals[name] = self.totals.get(name, 0.0) + dt
@@ -449,11 +450,12 @@ def run_simulation(sim: Simulation, output: str | Path, *, checkpoint: str | Pat
         if sim.step_index >= n_end:
             raise InputError("duration", duration, f"> {sim.time:g} s, the time of the checkpoint")
     else:
-        t_setup = _time.perf_counter()
+        t_setup, c_setup = _time.perf_counter(), _time.thread_time()
         sim.initialise()
         if sim.timing is not None:
             sim.timing.setup["initialise"] = _time.perf_counter() - t_setup
-    t_setup = _time.perf_counter()
+            sim.timing.setup_cpu["initialise"] = _time.thread_time() - c_setup
+    t_setup, c_setup = _time.perf_counter(), _time.thread_time()
     writer = RunWriter(output, _channels(sim), restart_rows=restart_rows,
                        attrs={"case": case.to_yaml(comments=False), "case_name": case.name,
                               "model": case.model, "dt_s": sim.dt},
@@ -470,6 +472,7 @@ def run_simulation(sim: Simulation, output: str | Path, *, checkpoint: str | Pat
 
     if sim.timing is not None:
         sim.timing.setup["open_output"] = _time.perf_counter() - t_setup
+        sim.timing.setup_cpu["open_output"] = _time.thread_time() - c_setup
     ck_steps = int(round(case.output.checkpoint_every / sim.dt)) if case.output.checkpoint_every > 0 else 0
     width = sim.row_layout().width
     if writer.width != width:
@@ -510,11 +513,12 @@ def run_simulation(sim: Simulation, output: str | Path, *, checkpoint: str | Pat
                 save()
                 writer.close()
                 raise KeyboardInterrupt
-        t_setup = _time.perf_counter()
+        t_setup, c_setup = _time.perf_counter(), _time.thread_time()
         save()
         path = writer.finalise()
         if sim.timing is not None:
             sim.timing.setup["final_checkpoint_and_output"] = _time.perf_counter() - t_setup
+            sim.timing.setup_cpu["final_checkpoint_and_output"] = _time.thread_time() - c_setup
         return path
     except KeyboardInterrupt:
         writer.close()

@@ -126,7 +126,7 @@ def hydro_structure_old_vs_new(n_steps: int = 300) -> dict:
 
 def numba_compile_time() -> dict:
     """First-run cost of the compiled kernels: a 0.05 s run in a fresh process with an empty numba cache
-    (compiling every kernel) and again with that cache filled (loading them); wall seconds."""
+    (compiling every kernel) and again with that cache filled (loading them); wall and CPU seconds."""
     import subprocess
 
     code = ("import dataclasses, tempfile, pathlib, time; t = time.perf_counter();"
@@ -136,11 +136,20 @@ def numba_compile_time() -> dict:
             "d = tempfile.mkdtemp(); run_simulation(build_simulation(c), pathlib.Path(d) / 'r.h5', progress=False);"
             "print(time.perf_counter() - t)")
     src = str(Path(__file__).resolve().parents[1] / "src")
+    res = {}
     with tempfile.TemporaryDirectory() as cache:
         env = dict(os.environ, NUMBA_CACHE_DIR=cache, PYTHONPATH=src)
-        cold, warm = (float(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
-                                           check=True).stdout.split()[-1]) for _ in range(2))
-    return {"first_run_s": cold, "cached_run_s": warm, "compile_s": cold - warm}
+        for label in ("first_run", "cached_run"):
+            c0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+            out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+            c1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+            res[f"{label}_s"] = float(out.stdout.split()[-1])
+            res[f"{label}_cpu_s"] = (c1.ru_utime + c1.ru_stime) - (c0.ru_utime + c0.ru_stime)
+    res["compile_s"] = res["first_run_s"] - res["cached_run_s"]
+    res["compile_cpu_s"] = res["first_run_cpu_s"] - res["cached_run_cpu_s"]
+    res["note"] = ("every numba kernel of the run (aero, mooring, beams, platform), compiled once and cached on "
+                   "disk by numba (cache=True)")
+    return res
 
 
 if __name__ == "__main__":

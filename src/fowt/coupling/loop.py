@@ -258,11 +258,15 @@ class Simulation:
         # 9. platform: aerodynamic load less the rate of change of the spinning parts' angular momentum
         #    H = I_spin Omega e_shaft (gyroscopic omega_p x H and the drivetrain's acceleration reaction)
         if self.platform is not None:
-            load = np.array(loads.platform_load, dtype=float)
-            h0, h1, h2 = (self.rotor.spin_inertia * omega_n * loads.shaft).tolist()
+            # in Python floats (six numbers): the same operations as the array expression, without its overhead
+            f0, f1, f2, m0, m1, m2 = np.asarray(loads.platform_load, dtype=float).tolist()
+            s0, s1, s2 = np.asarray(loads.shaft, dtype=float).tolist()
+            si = self.rotor.spin_inertia
+            hs, ks = si * omega_n, si * (self.rotor_speed - omega_n) / dt
+            h0, h1, h2 = hs * s0, hs * s1, hs * s2
             w0, w1, w2 = vel[3:].tolist()
-            gyro = np.array([w1 * h2 - w2 * h1, w2 * h0 - w0 * h2, w0 * h1 - w1 * h0])   # omega_p x H
-            load[3:] -= (self.rotor.spin_inertia * (self.rotor_speed - omega_n) / dt * loads.shaft + gyro)
+            load = np.array([f0, f1, f2, m0 - (ks * s0 + (w1 * h2 - w2 * h1)),      # omega_p x H
+                             m1 - (ks * s1 + (w2 * h0 - w0 * h2)), m2 - (ks * s2 + (w0 * h1 - w1 * h0))])
             self.platform.advance(dt, t, load)
         c = self._toc("platform", c)
         # 10. flow

@@ -19,7 +19,7 @@ import math
 import numpy as np
 from numba import njit
 
-from fowt.hydro._kernel import N_HP, N_WS, morison_loads
+from fowt.hydro._kernel import H_WAVES, N_HP, N_WS, morison_loads, wave_elevation
 from fowt.mooring._kernel import _system
 from fowt.struct._kernels import rigid_rk4
 
@@ -28,8 +28,9 @@ I_NC, I_NS, I_M, I_NSEG, I_SUB = 0, 1, 2, 3, 4
 #: status codes
 OK, SINGULAR, DIVERGED, MOORING_FALLBACK, OVERSTRETCH = 0, 1, 2, 3, 4
 #: state-vector layout: x (12), spin momentum (3), body time, status, held mooring force (6), earth-axes
-#: velocity (6), the pose of a failed step (6), then H, V, tension (n_lines each)
-S_X, S_SPIN, S_TIME, S_STATUS, S_MF, S_VEL, S_FAIL, S_LINES = 0, 12, 15, 16, 17, 23, 29, 35
+#: velocity (6), the pose of a failed step (6), the wave elevation at the new pose and t + dt, then H, V,
+#: tension (n_lines each)
+S_X, S_SPIN, S_TIME, S_STATUS, S_MF, S_VEL, S_FAIL, S_ETA, S_LINES = 0, 12, 15, 16, 17, 23, 29, 35, 36
 
 
 def pack(comp, ws, strips, hp, mats, vecs, mass, g, rg, Io, fair_b, anchors, L, w, EA, cb, n_seg, tol,
@@ -156,6 +157,8 @@ def platform_step(blob, iv, st, aero, t, dt):  # pragma: no cover - compiled
     for i in range(12):
         x[i] = x_new[i]
     earth_velocity(x, R, vel)
+    # the wave elevation at the new pose and t + dt (the next output row's, read back by the slot)
+    st[S_ETA] = wave_elevation(comp, ws, x[0], x[1], t + dt) if hp[H_WAVES] != 0.0 else 0.0
     # -- mooring at the new pose -------------------------------------------------------------------------------
     if m == 0:
         return

@@ -66,6 +66,7 @@ class FloatingPlatform:
         self._mooring_force = np.zeros(6)
         self._solve_mooring()
         self._vel = None
+        self._eta_cache = None
         if backend not in ("auto", "numba", "numpy"):
             from fowt.errors import InputError
 
@@ -141,6 +142,9 @@ class FloatingPlatform:
             return 0.0
         q = self.body.x
         if self._packed is not None:
+            c = self._eta_cache
+            if c is not None and c[0] == t:   # computed by the last step at this pose and time (same function)
+                return c[1]
             comp, ws = self._packed[4], self._packed[5]
             return _wave_elevation(comp, ws, float(q[0]), float(q[1]), float(t))
         return float(np.asarray(self.waves.elevation(np.array([q[0]]), np.array([q[1]]), t)).ravel()[0])
@@ -189,6 +193,7 @@ class FloatingPlatform:
         self.body.x[:] = 0.0
         self.body.x[:6] = np.asarray(pose, dtype=float)
         self._vel = None
+        self._eta_cache = None
         self._solve_mooring()
 
     # -- stepping ---------------------------------------------------------------------------------------------
@@ -247,6 +252,7 @@ class FloatingPlatform:
                                   f"(pose {st[pk.S_FAIL:pk.S_FAIL + 6]})")
         b.time = float(st[pk.S_TIME])
         self._vel = v["vel"]
+        self._eta_cache = (float(t) + float(dt), float(st[pk.S_ETA]))
         if status == pk.OK:
             if m:
                 self._tension = v["tension"]
@@ -267,6 +273,7 @@ class FloatingPlatform:
     def load_state(self, s: dict) -> None:
         self.body.load_state(s["body"])
         self._vel = None
+        self._eta_cache = None
         self._tension = np.array(s["tension"], dtype=float)
         self._mooring_force = np.array(s["mooring_force"], dtype=float)
         if self.mooring is not None:

@@ -8,8 +8,9 @@ gravity, linear hydrostatics and the additional linear loads, in the order and w
 ``tests/coupling/test_coupling_platform_kernel.py``). Why compiled: measured, the numpy slot costs ~1.8 ms per
 step of numpy call overhead on small arrays; the compiled step is a few microseconds.
 
-Note on numba's on-disk cache: a cached caller is not recompiled when a callee in another module changes;
-after editing one of the composed kernels, clear ``__pycache__`` (users never edit them).
+Note on numba's on-disk cache: a cached caller is not recompiled when a callee in another module changes.
+:func:`_refresh_cache` (run at import) keeps a hash of the composed modules' sources next to the cache and
+flushes the cached :func:`platform_step` when they changed.
 """
 
 from __future__ import annotations
@@ -199,3 +200,29 @@ def row_ok(vec, bound_index, bound_value):  # pragma: no cover - compiled
         if abs(vec[bound_index[k]]) > bound_value[k]:
             return False
     return True
+
+
+def _refresh_cache() -> None:
+    """Flush the on-disk cache of :func:`platform_step` when the source of a module it composes changed (numba
+    only checks the caller's own file). Best effort: any I/O problem leaves numba's behaviour unchanged."""
+    try:
+        import hashlib
+        from pathlib import Path
+
+        from fowt.hydro import _kernel as hk
+        from fowt.mooring import _kernel as mk
+        from fowt.struct import _kernels as sk
+
+        h = hashlib.sha256()
+        for mod in (hk, mk, sk):
+            h.update(Path(mod.__file__).read_bytes())
+        stamp = Path(platform_step._cache.cache_path) / "_platform_kernel.callees.sha256"
+        digest = h.hexdigest()
+        if not stamp.exists() or stamp.read_text() != digest:
+            platform_step._cache.flush()
+            stamp.write_text(digest)
+    except Exception:  # pragma: no cover - read-only installs, unusual cache locators
+        pass
+
+
+_refresh_cache()

@@ -204,19 +204,7 @@ class ActuatorRotor:
         f = self._fast
         if f is not None and kin is f.kin and "forces" not in vars(self.line):
             f.loads(u, rho=self.rho, wind_speed=wind_speed)
-            io = f.io
-            K_IO = f.K
-            vals = io.tolist()
-            out = self._loads
-            B = self.n_blades
-            out.thrust = vals[K_IO.IO_THRUST]
-            out.torque = vals[K_IO.IO_TORQUE]
-            out.power = vals[K_IO.IO_POWER]
-            out.lss_moment = vals[K_IO.IO_LSS_NORM]
-            out.yaw_moment = vals[K_IO.IO_YAW]
-            out.root_oop = io[K_IO.IO_OOP:K_IO.IO_OOP + B].copy()
-            out.root_ip = io[K_IO.IO_OOP + B:K_IO.IO_OOP + 2 * B].copy()
-            return out
+            return self._loads_from_io()
         nb, n = self.n_blades, self.n_points
         pl = self.line.forces(kin, u, rho=self.rho, wind_speed=wind_speed)
         it = self.line.integrals(kin, pl)
@@ -232,6 +220,23 @@ class ActuatorRotor:
                           root_ip=it.root_in_plane, lss_moment=float(np.linalg.norm(lss)),
                           yaw_moment=it.yaw_moment, platform_load=np.concatenate([force, moment]), hub=kin.apex,
                           shaft=kin.shaft)
+
+    def _loads_from_io(self) -> RotorLoads:
+        """The compiled path's RotorLoads from the kernel's integrals (the workspace of the last force call)."""
+        f = self._fast
+        io = f.io
+        K_IO = f.K
+        vals = io.tolist()
+        out = self._loads
+        B = self.n_blades
+        out.thrust = vals[K_IO.IO_THRUST]
+        out.torque = vals[K_IO.IO_TORQUE]
+        out.power = vals[K_IO.IO_POWER]
+        out.lss_moment = vals[K_IO.IO_LSS_NORM]
+        out.yaw_moment = vals[K_IO.IO_YAW]
+        out.root_oop = io[K_IO.IO_OOP:K_IO.IO_OOP + B].copy()
+        out.root_ip = io[K_IO.IO_OOP + B:K_IO.IO_OOP + 2 * B].copy()
+        return out
 
     def balancing_generator_torque(self, aero_torque: float) -> float:
         """Generator torque (HSS) that holds a prescribed rotor speed: M_gen = eta_gb M_aero / N."""
@@ -337,11 +342,13 @@ def _available(module: str) -> bool:
         return False
 
 
-def build_simulation(case: Case, *, model: str | None = None, timing: bool = False, flow=None):
+def build_simulation(case: Case, *, model: str | None = None, timing: bool = False, flow=None,
+                     fused: bool = True):
     """Assemble the slots of ``case`` into a :class:`fowt.coupling.loop.Simulation`.
 
     ``model`` overrides ``case.model``; ``flow`` passes a ready FlowModel (CFD models are built by their own
-    modules). Raises InputError when the case asks for physics whose package is not installed.
+    modules); ``fused=False`` keeps every step on the per-step path (:mod:`fowt.coupling.fused` is the default
+    where it applies). Raises InputError when the case asks for physics whose package is not installed.
     """
     from fowt.cases.presets import turbine as get_turbine
     from fowt.coupling.loop import Simulation
@@ -375,7 +382,7 @@ def build_simulation(case: Case, *, model: str | None = None, timing: bool = Fal
     if case.platform.name != "fixed":
         platform = _platform_slot(case, turbine)
     return Simulation(case, rotor=rotor, flow=flow, control=control, blades=blades, platform=platform,
-                      timing=timing)
+                      timing=timing, fused=fused)
 
 
 def _platform_slot(case: Case, turbine):

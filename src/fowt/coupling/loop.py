@@ -98,7 +98,8 @@ class Simulation:
     None = prescribed rotor speed and pitch), ``blades`` (None = rigid), ``platform`` (None = fixed).
     """
 
-    def __init__(self, case: Case, *, rotor, flow, control=None, blades=None, platform=None, timing=False):
+    def __init__(self, case: Case, *, rotor, flow, control=None, blades=None, platform=None, timing=False,
+                 fused=True):
         self.case = case
         self.rotor = rotor
         self.flow = flow
@@ -118,6 +119,13 @@ class Simulation:
         self._stop = False
         self._last_vec: np.ndarray | None = None
         self._layout: RowLayout | None = None
+        #: the fused compiled step (:mod:`fowt.coupling._step_kernel`) when every slot supports it
+        self.fused = bool(fused)
+        self._fused = None
+        if self.fused:
+            from fowt.coupling.fused import FusedStep
+
+            self._fused = FusedStep.build(self)
 
     # -- state ------------------------------------------------------------------------------------------------
     @property
@@ -201,6 +209,14 @@ class Simulation:
 
     def step_into(self, vec: np.ndarray) -> None:
         """:meth:`step`, writing the output row at t_n into the flat vector ``vec`` (:meth:`row_layout`)."""
+        fz = self._fused
+        if fz is not None and self.timing is None and fz.applies(self):
+            if fz.step_into(self, vec):
+                return
+        self._step_into(vec)
+
+    def _step_into(self, vec: np.ndarray) -> None:
+        """The per-step path of :meth:`step_into` (every slot through its own interface)."""
         dt, t = self.dt, self.time
         c = self._tic()
         # 1. platform pose and velocity
@@ -236,6 +252,10 @@ class Simulation:
         # 6. spread
         self.flow.spread(kin.force_points, -loads.forces, kin.eps)
         c = self._toc("flow_spread", c)
+        self._finish_step(vec, t, dt, pose, vel, monitor, loads, u_ref, kin, c)
+
+    def _finish_step(self, vec, t, dt, pose, vel, monitor, loads, u_ref, kin, c=0.0) -> None:
+        """Steps 7-10 and the output row (shared by the per-step and the fused path)."""
         if self.control is None:  # prescribed speed: the generator balances the aerodynamic torque
             self.gen_torque = self.rotor.balancing_generator_torque(loads.torque)
         self._fill_row(vec, t, pose, vel, monitor, loads, u_ref)
@@ -279,7 +299,14 @@ class Simulation:
         undisturbed wind at the hub (the flow model's ``reference_wind``: the engineering model's free wind, an
         LES inlet profile) or else the monitor-point wind, less the hub's own velocity, along the wind
         direction."""
-        u_wind = self.flow.reference_wind(hub) if hasattr(self.flow, "reference_wind") else monitor
+        fl = self.flow
+        if getattr(fl, "_fast", False) and getattr(fl, "_own_wind", False):
+            # scalar arithmetic in a fixed order: the fused step (coupling._step_kernel) computes the same bits
+            s = fl._free_speed(float(hub[2]))
+            d, wd = fl.direction.tolist(), self.rotor.wind_direction.tolist()
+            h0, h1, h2 = np.asarray(hub_velocity, dtype=float).tolist()
+            return max(((s * d[0] - h0) * wd[0] + (s * d[1] - h1) * wd[1]) + (s * d[2] - h2) * wd[2], 1e-6)
+        u_wind = fl.reference_wind(hub) if hasattr(fl, "reference_wind") else monitor
         return max(float((u_wind - hub_velocity) @ self.rotor.wind_direction), 1e-6)
 
     def row_layout(self) -> "RowLayout":

@@ -3,13 +3,14 @@
 Measured first (``benchmarks/coupled_engineering.py``): with every component compiled, a step cost ~0.47 ms of
 CPU of which the kernels computed ~0.1 ms; the rest was the Python glue between ~10 compiled calls per step
 (argument unboxing of many small arrays, attribute look-ups, small numpy temporaries). :func:`aero_step` runs
-steps 2-5 of :meth:`fowt.coupling.loop.Simulation.step_into` for the engineering flow in one compiled call:
+steps 2-5 and 7 of :meth:`fowt.coupling.loop.Simulation.step_into` for the engineering flow in one compiled call:
 
     point kinematics (:func:`fowt.alm._kernel.rotor_kinematics`)
     -> the sample points (actuator velocity points, then the monitor point)
     -> sampled engineering inflow (:func:`fowt.alm._kernel.engineering_sample`, the BEM induction in place)
     -> the rotor-relative reference speed at the hub (:meth:`fowt.coupling.loop.Simulation.reference_speed`)
     -> actuator-line forces and integrals (:func:`fowt.alm._kernel.rotor_forces`)
+    -> the blade beams advance (:func:`fowt.struct._kernels.blades_step`; elastic blades)
 
 calling the same compiled kernels with the same arguments as the per-step path, so its results are the same
 bit for bit. It returns a status; on anything but 0 the loop redoes the step on the per-step path, which names
@@ -24,15 +25,21 @@ import numpy as np
 
 from fowt.alm import _kernel as K
 
+try:
+    from fowt.struct._kernels import blades_step as SK_blades_step
+except ImportError:  # pragma: no cover - numba missing
+    SK_blades_step = None
+
 #: status of :func:`aero_step`
-OK, BAD_KINEMATICS, BAD_FLOW, BAD_FORCES = 0, 1, 2, 3
+OK, BAD_KINEMATICS, BAD_FLOW, BAD_FORCES, BAD_BLADES = 0, 1, 2, 3, 4
 
 
 def aero_step(kc, sc, drag_s, n_nacelle, pose, vel, azimuth, omega, pitch, pitch_rate, flap, edge, torsion,
               flap_rate, edge_rate, torsion_rate, pts, bv, bs, rv,
               pbuf, ubuf, wind, shadow, tower_z, tower_d, induction, tip_radius, rotation_sign, r_sec, a, ap, F,
               w_sec, w_sum, wind_dir,
-              airfoil, drag, fo, grid, bucket, bconst, polars, force, so, io):
+              airfoil, drag, fo, grid, bucket, bconst, polars, force, so, io,
+              blades, fb, ib, dims, bu, bv_, ba, scal, pit, bout, uva, react):
     """Steps 2-5 of the coupled step (module docstring). pbuf/ubuf (N + 1, 3): sample points and velocities
     (the last row the monitor point); fo[FO_WIND] and fo[FO_RHO] as the loop sets them (rho already in fo).
     Returns (status, u_ref)."""
@@ -72,6 +79,16 @@ def aero_step(kc, sc, drag_s, n_nacelle, pose, vel, azimuth, omega, pitch, pitch
                         ubuf[0:N], force, so, io)
     if rc >= 0:
         return BAD_FORCES, u_ref
+    if blades:
+        # 7. the blade beams under the point loads and the weight in the blade frames (RotorBlades stepper)
+        B = pitch.shape[0]
+        n = sc.shape[1]
+        r0 = K.RV_ROOTS
+        ok = SK_blades_step(fb, ib, dims, bu, bv_, ba, so[K.SO_FLAP].reshape((B, n)), so[K.SO_EDGE].reshape((B, n)),
+                            so[K.SO_TORSION].reshape((B, n)), rv[r0 + 4 * B:r0 + 5 * B], scal, pit, bout, uva,
+                            react)
+        if not ok:
+            return BAD_BLADES, u_ref
     return OK, u_ref
 
 
@@ -80,7 +97,7 @@ try:
 except ImportError:  # pragma: no cover
     numba = None
 
-if numba is not None and K.AVAILABLE:
+if numba is not None and K.AVAILABLE and SK_blades_step is not None:
     aero_step = numba.njit(cache=True, fastmath=False, error_model="numpy")(aero_step)
     AVAILABLE = True
 else:  # pragma: no cover

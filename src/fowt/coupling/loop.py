@@ -254,16 +254,17 @@ class Simulation:
         c = self._toc("flow_spread", c)
         self._finish_step(vec, t, dt, pose, vel, monitor, loads, u_ref, kin, c)
 
-    def _finish_step(self, vec, t, dt, pose, vel, monitor, loads, u_ref, kin, c=0.0) -> None:
-        """Steps 7-10 and the output row (shared by the per-step and the fused path)."""
+    def _finish_step(self, vec, t, dt, pose, vel, monitor, loads, u_ref, kin, c=0.0, blades=None) -> None:
+        """Steps 7-10 and the output row (shared by the per-step and the fused path); ``blades``: a callable
+        returning the blade response of step 7 already computed by the fused step."""
         if self.control is None:  # prescribed speed: the generator balances the aerodynamic torque
             self.gen_torque = self.rotor.balancing_generator_torque(loads.torque)
         self._fill_row(vec, t, pose, vel, monitor, loads, u_ref)
         c = self._toc("output_row", c)
         # 7. blades
         if self.blades is not None:
-            resp = self.blades.advance(dt, loads, self.rotor_speed, self.pitch,
-                                       gravity=self.rotor.gravity_in_blade_frames(kin))
+            resp = blades() if blades is not None else self.blades.advance(
+                dt, loads, self.rotor_speed, self.pitch, gravity=self.rotor.gravity_in_blade_frames(kin))
             self.deform = self.rotor.deformation(resp)
             self.tips = {"tip_flap": resp.tip_flap, "tip_edge": resp.tip_edge,
                          "tip_torsion_deg": resp.tip_torsion_deg}

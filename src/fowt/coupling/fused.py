@@ -72,6 +72,8 @@ class FusedStep:
         self.sim_blades = bl
         self.sim_blades_stepper = bl._stepper if self.blades else None
         self._pending = None
+        #: steps run on the fused path (the others ran on the per-step path)
+        self.n_steps = 0
 
     def applies(self, sim) -> bool:
         """False for a step the per-step path must run: the first, a BEM re-solve, a replaced force model."""
@@ -124,6 +126,7 @@ class FusedStep:
         if status != 0:
             return self._undo(sim, snap, gen_torque_n, pitch_n)
         object.__setattr__(f.kin, "rotor_speed", omega)
+        self.n_steps += 1
         rk = rotor._rk
         monitor = self.ubuf[-1].copy()
         rk.monitor = f.monitor.copy()

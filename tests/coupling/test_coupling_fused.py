@@ -1,0 +1,67 @@
+"""The fused compiled step (fowt.coupling.fused) against the per-step path: the same output bit for bit."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+pytest.importorskip("numba")
+pytest.importorskip("fowt.alm.aero")
+
+from fowt.cases.oc3 import oc3_case  # noqa: E402
+from fowt.coupling.components import build_simulation  # noqa: E402
+from fowt.coupling.loop import run_simulation  # noqa: E402
+from fowt.coupling.output import read_run  # noqa: E402
+
+
+def _case(number, duration, elastic=True):
+    c = oc3_case(number, duration=duration)
+    out = dataclasses.replace(c.output, checkpoint_every=0.5)
+    return dataclasses.replace(c, output=out, structure=dataclasses.replace(c.structure, elastic_blades=elastic))
+
+
+def _run(case, path, fused, **kw):
+    sim = build_simulation(case, fused=fused)
+    run_simulation(sim, path, progress=False, **kw)
+    return sim
+
+
+@pytest.mark.parametrize("number, elastic", [(1, True), (2, True), (1, False)],
+                         ids=["controllers-on-elastic", "controllers-off-elastic", "controllers-on-rigid"])
+def test_fused_output_equals_the_per_step_output_bit_for_bit(tmp_path, number, elastic):
+    case = _case(number, 2.0, elastic)
+    per_step = _run(case, tmp_path / "a" / "run.h5", fused=False)
+    fused = _run(case, tmp_path / "b" / "run.h5", fused=True)
+    assert per_step._fused is None
+    # most steps ran fused (the others: the first step and the BEM re-solves every induction_update s)
+    n = int(round(case.duration / case.dt))
+    assert fused._fused is not None and fused._fused.n_steps > 0.9 * n
+    a, b = read_run(tmp_path / "a" / "run.h5"), read_run(tmp_path / "b" / "run.h5")
+    assert a.time.size == b.time.size == n
+    for name in a.channels:
+        assert np.array_equal(a[name], b[name]), name
+    # and the final states agree exactly (what a checkpoint holds)
+    sa, sb = per_step.state(), fused.state()
+
+    def flat(d, pre=""):
+        for k, v in d.items():
+            if isinstance(v, dict):
+                yield from flat(v, pre + k + "/")
+            else:
+                yield pre + k, np.asarray(v)
+
+    fa, fb = dict(flat(sa)), dict(flat(sb))
+    assert fa.keys() == fb.keys()
+    for k in fa:
+        assert np.array_equal(fa[k], fb[k]), k
+
+
+def test_fused_restart_continues_the_per_step_run_bit_for_bit(tmp_path):
+    case = _case(1, 1.0)
+    _run(case, tmp_path / "a" / "run.h5", fused=False)
+    _run(case, tmp_path / "b" / "run.h5", fused=True, duration=0.5)        # checkpoint at 0.5 s
+    _run(case, tmp_path / "b" / "run.h5", fused=True, duration=1.0, restart=True)
+    a, b = read_run(tmp_path / "a" / "run.h5"), read_run(tmp_path / "b" / "run.h5")
+    assert a.time.size == b.time.size == 100
+    for name in a.channels:
+        assert np.array_equal(a[name], b[name]), name

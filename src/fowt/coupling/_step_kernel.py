@@ -26,6 +26,10 @@ import numpy as np
 from fowt.alm import _kernel as K
 
 try:
+    from fowt.control._kernel import baseline_update as CK_baseline_update
+    from fowt.coupling._platform_kernel import platform_step as PK_platform_step
+    from fowt.coupling._platform_kernel import row_ok as PK_row_ok
+    from fowt.hydro._kernel import wave_elevation as HK_wave_elevation
     from fowt.struct._kernels import blades_step as SK_blades_step
 except ImportError:  # pragma: no cover - numba missing
     SK_blades_step = None
@@ -92,6 +96,272 @@ def aero_step(kc, sc, drag_s, n_nacelle, pose, vel, azimuth, omega, pitch, pitch
     return OK, u_ref
 
 
+# loop state ``ls`` (floats, synced with the Python objects at chunk ends)
+L_AZ, L_OMEGA, L_PITCH, L_GEN_TORQUE, L_FLOW_TIME, L_NEXT_SOLVE = 0, 1, 2, 3, 4, 5
+L_C_TIME, L_C_FILT, L_C_INT, L_C_TORQUE, L_C_PITCH, L_C_VS, L_C_PC = 6, 7, 8, 9, 10, 11, 12
+L_D_OMEGA, L_D_AZ, L_D_TIME, L_D_AERO, L_D_GEN = 13, 14, 15, 16, 17
+L_B_TIME, L_ETA_T, L_ETA_V, L_ETA_OK, L_STATUS, L_OMEGA_N = 18, 19, 20, 21, 22, 23
+L_SIZE = 24
+# constants ``cv``
+(C_DT, C_GB, C_GB_EFF, C_GEN_EFF, C_SPIN, C_RHO, C_AREA, C_TIP, C_LAG_K, C_LAG, C_D_INERTIA, C_D_GB, C_D_EFF,
+ C_P_TOL, C_W_TOL, C_F_DT, C_F_OMEGA, C_F_PITCH, C_CONTROL, C_BLADES, C_PLATFORM, C_WAVES, C_BEM, C_RPM,
+ C_DEG, C_BEM_ON) = range(26)
+C_SIZE = 26
+#: why :func:`advance_steps` stopped
+DONE, STOP_BEFORE, BAD_ROW, PLATFORM_STATUS = 0, 1, 2, 3
+
+
+def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value,
+                  kc, sc, drag_s, n_nacelle, pitch_ws, pitch_rate, dfm, pts, bv, bs, rv, pbuf, ubuf, wind, shadow,
+                  tower_z, tower_d, tip_radius, rotation_sign, r_sec, a, ap, F, a_t, ap_t, w_sec, w_sum, wind_dir,
+                  airfoil, drag, fo, grid, bucket, bconst, polars, force, so, io,
+                  kconst, fb, ib, dims, bu, bvv, ba, scal, pit, bout, uva, react, tips, root,
+                  blob, iv, st, pose6, vel6, tens, comp, ws, aero6):
+    """Up to n_max coupling steps of the engineering model from step index step0, in the order of
+    :meth:`fowt.coupling.loop.Simulation.step_into`, each output row into rows[k]. Stops before a step the
+    per-step path must run (a BEM re-solve, a blade refactorisation, any bad input), after a row the guard
+    rejects and after a platform step with a status other than OK. Returns (steps done, why)."""
+    dt = cv[C_DT]
+    B = pitch_ws.shape[0]
+    n = sc.shape[1]
+    N = pts.shape[1]
+    r0 = K.RV_ROOTS
+    width = rows.shape[1]
+    m_lines = tens.shape[0]
+    for k in range(n_max):
+        t = (step0 + k) * dt
+        # re-solve of the BEM induction due: the per-step path (observe) does it
+        if cv[C_BEM_ON] != 0.0:
+            ft = ls[L_FLOW_TIME]
+            if ft == 0.0 or ft >= ls[L_NEXT_SOLVE] - 1e-9:
+                return k, STOP_BEFORE
+        omega = ls[L_OMEGA]
+        pitch_n = ls[L_PITCH]
+        # 4. controllers (into locals; committed with the step)
+        gen_speed = omega * cv[C_GB]
+        if cv[C_CONTROL] != 0.0:
+            if not math.isfinite(gen_speed):
+                return k, STOP_BEFORE
+            dt_filter = t - ls[L_C_TIME]
+            if dt_filter < 0:
+                return k, STOP_BEFORE
+            q_c, p_c, vs_c, pc_c, i_c, f_c = CK_baseline_update(
+                t, dt_filter, gen_speed, ls[L_C_FILT], pitch_n, ls[L_C_TORQUE], ls[L_C_PITCH], ls[L_C_VS],
+                ls[L_C_PC], ls[L_C_INT], kconst)
+            gen_torque = q_c
+            pitch_new = p_c
+        else:
+            gen_torque = ls[L_GEN_TORQUE]
+            pitch_new = pitch_n
+        # blade refactorisation due at (Omega, new pitch): the per-step path does it
+        if cv[C_BLADES] != 0.0:
+            fo_w = cv[C_F_OMEGA]
+            if not math.isfinite(pitch_new) or abs(pitch_new - cv[C_F_PITCH]) > cv[C_P_TOL] or abs(
+                    omega * omega - fo_w ** 2) > cv[C_W_TOL] * max(fo_w ** 2, 1e-12) or cv[C_F_DT] != dt:
+                return k, STOP_BEFORE
+        # 1. platform pose and velocity at t_n
+        if cv[C_PLATFORM] != 0.0:
+            for j in range(6):
+                pose6[j] = st[j]
+        # 2.-5. kinematics, inflow, reference speed, forces (the pitch at t_n)
+        for j in range(B):
+            pitch_ws[j] = pitch_n
+        rc = K.rotor_kinematics(kc, sc, drag_s, n_nacelle, pose6, vel6, ls[L_AZ], omega, 0.0, 0.0, pitch_ws,
+                                pitch_rate, dfm[0], dfm[1], dfm[2], dfm[3], dfm[4], dfm[5], pts, bv, bs, rv)
+        if rc != 0:
+            return k, STOP_BEFORE
+        nb = bs.shape[1]
+        for j in range(N):
+            pbuf[j, 0] = pts[2, j, 0]
+            pbuf[j, 1] = pts[2, j, 1]
+            pbuf[j, 2] = pts[2, j, 2]
+        mon = rv[K.RV_MONITOR]
+        pbuf[N, 0] = mon[0]
+        pbuf[N, 1] = mon[1]
+        pbuf[N, 2] = mon[2]
+        K.engineering_sample(pbuf, ubuf, 0, wind, shadow, rv[K.RV_TOWER_BASE], rv[K.RV_TOWER_TOP], tower_z,
+                             tower_d, cv[C_BEM] != 0.0, rv[K.RV_APEX], rv[K.RV_SHAFT], rv[K.RV_HUB_VEL], math.nan,
+                             omega, tip_radius, rotation_sign, r_sec, a, ap, F, w_sec, w_sum, pts[2, 0:nb])
+        for j in range(N):
+            if not (math.isfinite(ubuf[j, 0]) and math.isfinite(ubuf[j, 1]) and math.isfinite(ubuf[j, 2])):
+                return k, STOP_BEFORE
+        hub = rv[K.RV_APEX]
+        hv = rv[K.RV_HUB_VEL]
+        z = max(hub[2], 0.0)
+        speed0, zref, alpha = wind[0], wind[1], wind[2]
+        s_ = speed0 * (z / zref) ** alpha if alpha != 0.0 else speed0
+        v_ = ((s_ * wind[3] - hv[0]) * wind_dir[0] + (s_ * wind[4] - hv[1]) * wind_dir[1]) + (
+            s_ * wind[5] - hv[2]) * wind_dir[2]
+        u_ref = max(v_, 1e-6)
+        if not (math.isfinite(u_ref) and u_ref > 0.0):
+            return k, STOP_BEFORE
+        fo[K.FO_WIND] = u_ref
+        fo[K.FO_RHO] = cv[C_RHO]
+        rc = K.rotor_forces(sc, airfoil, drag, fo, grid, bucket, bconst, polars, n_nacelle, omega, pts, bv, bs,
+                            rv, ubuf[0:N], force, so, io)
+        if rc >= 0:
+            return k, STOP_BEFORE
+        torque = io[K.IO_TORQUE]
+        if cv[C_CONTROL] == 0.0:   # prescribed speed: the generator balances the aerodynamic torque
+            gen_torque = cv[C_GB_EFF] * torque / cv[C_GB]
+        # 7. blades into temporaries
+        if cv[C_BLADES] != 0.0:
+            for j in range(B):
+                pit[j] = pitch_new
+            scal[0] = omega
+            ok = SK_blades_step(fb, ib, dims, bu, bvv, ba, so[K.SO_FLAP].reshape((B, n)),
+                                so[K.SO_EDGE].reshape((B, n)), so[K.SO_TORSION].reshape((B, n)),
+                                rv[r0 + 4 * B:r0 + 5 * B], scal, pit, bout, uva, react)
+            if not ok:
+                return k, STOP_BEFORE
+        # 8. drivetrain
+        if cv[C_CONTROL] != 0.0:
+            omega1 = omega + dt * (torque - cv[C_D_GB] * gen_torque / cv[C_D_EFF]) / cv[C_D_INERTIA]
+            if not math.isfinite(omega1):
+                return k, STOP_BEFORE
+            az1 = (ls[L_D_AZ] + 0.5 * dt * (omega + omega1)) % (2.0 * math.pi)
+        else:
+            omega1 = omega
+            az1 = (ls[L_AZ] + omega * dt) % (2.0 * math.pi)
+        # ---- the output row at t_n (commands of step 4, blade response at t_n)
+        row = rows[k]
+        q = 0.5 * cv[C_RHO] * cv[C_AREA] * u_ref ** 2
+        power = io[K.IO_POWER]
+        thrust = io[K.IO_THRUST]
+        RPM, DEG = cv[C_RPM], cv[C_DEG]
+        row[0] = t
+        row[1] = ubuf[N, 0]
+        row[2] = ubuf[N, 1]
+        row[3] = ubuf[N, 2]
+        row[4] = u_ref
+        row[5] = omega * RPM
+        row[6] = omega * cv[C_GB] * RPM
+        row[7] = ls[L_AZ] * DEG
+        row[8] = pitch_new * DEG
+        row[9] = torque
+        row[10] = gen_torque
+        row[11] = power
+        row[12] = cv[C_GEN_EFF] * gen_torque * omega * cv[C_GB]
+        row[13] = thrust
+        row[14] = power / (q * u_ref)
+        row[15] = thrust / q
+        row[16] = omega * cv[C_TIP] / u_ref
+        o = 17
+        for j in range(n):
+            row[o + j] = so[K.SO_ALPHA, j] * DEG
+        o += n
+        for b in range(B):
+            if cv[C_BLADES] != 0.0:
+                row[o + b] = root[0, b]
+                row[o + B + b] = root[1, b]
+            else:
+                row[o + b] = io[K.IO_OOP + b]
+                row[o + B + b] = io[K.IO_OOP + B + b]
+        row[o + 2 * B] = io[K.IO_LSS_NORM]
+        row[o + 2 * B + 1] = io[K.IO_YAW]
+        o += 2 * B + 2
+        for b in range(B):
+            row[o + b] = tips[0, b]
+            row[o + B + b] = tips[1, b]
+            row[o + 2 * B + b] = tips[2, b]
+        o += 3 * B
+        for j in range(6):
+            row[o + j] = pose6[j]
+            row[o + 6 + j] = vel6[j]
+        for j in range(3, 6):
+            row[o + j] *= DEG
+            row[o + 6 + j] *= DEG
+        o += 12
+        if cv[C_PLATFORM] != 0.0 and cv[C_WAVES] != 0.0:
+            if ls[L_ETA_OK] != 0.0 and ls[L_ETA_T] == t:
+                row[o] = ls[L_ETA_V]
+            else:
+                row[o] = HK_wave_elevation(comp, ws, st[0], st[1], t)
+        else:
+            row[o] = 0.0
+        if width > o + 1:
+            for j in range(m_lines):
+                row[o + 1 + j] = tens[j]
+        # ---- commit: blades, controller, drivetrain
+        if cv[C_BLADES] != 0.0:
+            for i_ in range(bu.shape[0]):
+                for b in range(B):
+                    bu[i_, b] = uva[0, i_, b]
+                    bvv[i_, b] = uva[1, i_, b]
+                    ba[i_, b] = uva[2, i_, b]
+            ls[L_B_TIME] += dt
+            nf = bu.shape[0]
+            for b in range(B):
+                tips[0, b] = bu[nf - 5, b]
+                tips[1, b] = bu[nf - 3, b]
+                tips[2, b] = bu[nf - 1, b] * (180.0 / math.pi)
+                root[0, b] = react[1, b]
+                root[1, b] = -react[3, b]
+                for j in range(n):
+                    dfm[0, b, j] = bout[b, 0, 0, j]
+                    dfm[1, b, j] = bout[b, 0, 2, j]
+                    dfm[2, b, j] = bout[b, 0, 4, j]
+                    dfm[3, b, j] = bout[b, 1, 0, j]
+                    dfm[4, b, j] = bout[b, 1, 2, j]
+                    dfm[5, b, j] = bout[b, 1, 4, j]
+        if cv[C_CONTROL] != 0.0:
+            ls[L_C_TORQUE], ls[L_C_PITCH], ls[L_C_VS], ls[L_C_PC], ls[L_C_INT], ls[L_C_FILT] = \
+                q_c, p_c, vs_c, pc_c, i_c, f_c
+            ls[L_C_TIME] = t
+            ls[L_D_OMEGA] = omega1
+            ls[L_D_AZ] = az1
+            ls[L_D_TIME] += dt
+            ls[L_D_AERO] = torque
+            ls[L_D_GEN] = gen_torque
+        ls[L_GEN_TORQUE] = gen_torque
+        ls[L_OMEGA_N] = omega
+        ls[L_PITCH] = pitch_new
+        ls[L_OMEGA] = omega1
+        ls[L_AZ] = az1
+        # 9. platform
+        status = 0
+        if cv[C_PLATFORM] != 0.0:
+            si = cv[C_SPIN]
+            s0, s1, s2 = rv[K.RV_SHAFT, 0], rv[K.RV_SHAFT, 1], rv[K.RV_SHAFT, 2]
+            hs, ks = si * omega, si * (omega1 - omega) / dt
+            h0, h1, h2 = hs * s0, hs * s1, hs * s2
+            w0, w1, w2 = vel6[3], vel6[4], vel6[5]
+            lf = K.IO_LOAD_F
+            aero6[0] = io[lf]
+            aero6[1] = io[lf + 1]
+            aero6[2] = io[lf + 2]
+            aero6[3] = io[lf + 3] - (ks * s0 + (w1 * h2 - w2 * h1))
+            aero6[4] = io[lf + 4] - (ks * s1 + (w2 * h0 - w0 * h2))
+            aero6[5] = io[lf + 5] - (ks * s2 + (w0 * h1 - w1 * h0))
+            PK_platform_step(blob, iv, st, aero6, t, dt)
+            status = int(st[16])
+            ls[L_STATUS] = status
+            if status == 0 or status == 3 or status == 4:
+                for j in range(6):
+                    vel6[j] = st[23 + j]
+                ls[L_ETA_T] = t + dt
+                ls[L_ETA_V] = st[35]
+                ls[L_ETA_OK] = 1.0
+            if status == 0:
+                o2 = 36 + 2 * m_lines
+                for j in range(m_lines):
+                    tens[j] = st[o2 + j]
+        # 10. flow: the induction lag, the clock
+        if cv[C_BEM] != 0.0:
+            if cv[C_LAG] != 0.0:
+                K.induction_lag(a, ap, a_t, ap_t, cv[C_LAG_K])
+            else:
+                for j in range(a.shape[0]):
+                    a[j] = a_t[j]
+                    ap[j] = ap_t[j]
+        ls[L_FLOW_TIME] += dt
+        if status != 0:
+            return k + 1, PLATFORM_STATUS
+        if not PK_row_ok(row, bound_index, bound_value):
+            return k + 1, BAD_ROW
+    return n_max, DONE
+
+
 try:
     import numba
 except ImportError:  # pragma: no cover
@@ -99,6 +369,7 @@ except ImportError:  # pragma: no cover
 
 if numba is not None and K.AVAILABLE and SK_blades_step is not None:
     aero_step = numba.njit(cache=True, fastmath=False, error_model="numpy")(aero_step)
+    advance_steps = numba.njit(cache=True, fastmath=False, error_model="numpy")(advance_steps)
     AVAILABLE = True
 else:  # pragma: no cover
     AVAILABLE = False

@@ -190,5 +190,197 @@ class FusedStep:
         bl.root_ip = r.root_moment_ip
         return r
 
+    # ------------------------------------------------------------------ chunks of steps in one compiled call
+    def chunk_ready(self, sim) -> bool:
+        """Whether :meth:`advance` can run the next steps (else the per-step path runs the next one)."""
+        if not self.applies(sim) or self.rotor._fast._pitch_rate_set:
+            return False
+        ctrl = sim.control
+        if ctrl is not None:
+            from fowt.control.baseline import BaselineController
+
+            if type(ctrl.controller) is not BaselineController or not ctrl.controller.initialized or \
+                    ctrl.drive.locked:
+                return False
+        if self.blades:
+            st = self.sim_blades_stepper
+            m = st.model
+            if m._fact is None or st._packed_for is not m._fact:
+                return False
+        pl = sim.platform
+        if pl is not None and (pl._packed is None or type(pl.pose()) is not np.ndarray):
+            return False
+        return True
+
+    def _setup_chunk(self, sim):
+        """Buffers of :func:`fowt.coupling._step_kernel.advance_steps` (built once)."""
+        SK, f, fl = self.SK, self.f, self.flow
+        B, n = f.n_blades, f.n_per_blade
+        self.ls = np.zeros(SK.L_SIZE)
+        cv = self.cv = np.zeros(SK.C_SIZE)
+        rotor = self.rotor
+        cv[SK.C_DT] = sim.dt
+        cv[SK.C_GB] = rotor.gearbox_ratio
+        cv[SK.C_GB_EFF] = rotor.gearbox_efficiency
+        cv[SK.C_GEN_EFF] = rotor.generator_efficiency
+        cv[SK.C_SPIN] = rotor.spin_inertia
+        cv[SK.C_RHO] = rotor.rho
+        cv[SK.C_AREA] = rotor.area
+        cv[SK.C_TIP] = rotor.tip_radius
+        from fowt.coupling import loop as _loop
+
+        cv[SK.C_RPM], cv[SK.C_DEG] = _loop._RPM, _loop._DEG
+        tau = fl.wind.induction_time_constant
+        cv[SK.C_LAG] = float(tau > 0.0)
+        cv[SK.C_LAG_K] = sim.dt / (tau + sim.dt) if tau > 0.0 else 0.0
+        self.dfm = np.zeros((6, B, n))
+        self.tips = np.zeros((3, B))
+        self.root = np.zeros((2, B))
+        self.pose6 = np.zeros(6)
+        self.vel6 = np.zeros(6)
+        self.aero6 = np.zeros(6)
+        pl = sim.platform
+        z1 = np.zeros(1)
+        if pl is not None:
+            pk, blob, iv, st, comp, ws = pl._packed
+            self._plat = (blob, iv, st, np.zeros(pl.n_lines), comp, ws)
+        else:
+            self._plat = (z1, np.zeros(5, dtype=np.int64), np.zeros(40), np.zeros(0), np.zeros((1, 1)), z1)
+        if self.blades:
+            m = self.sim_blades.model
+            self.bu, self.bvv, self.ba = (np.zeros(m.u.shape) for _ in range(3))
+            self.uva = np.empty((3,) + m.u.shape)
+            self.bout = np.empty((B, 2, 5, self.sim_blades_stepper.outp.n))
+            self.react = np.empty((5, B))
+            self.pit = np.zeros(B)
+        else:
+            z2 = np.zeros((1, 1))
+            self.bu = self.bvv = self.ba = z2
+            self.uva, self.bout, self.react, self.pit = np.zeros((3, 1, 1)), np.zeros((1, 2, 5, 1)), z2, z1
+        self._no_k = np.zeros(32)
+        self._chunk_ready = True
+
+    def advance(self, sim, rows: np.ndarray) -> tuple[int, int]:
+        """Up to len(rows) steps of ``sim`` in one compiled call, the output rows into ``rows``; the Python
+        objects' state is synced before and after. Returns (steps done, why it stopped:
+        :data:`fowt.coupling._step_kernel.DONE` ...); 0 steps: run the next one on the per-step path."""
+        SK = self.SK
+        if not getattr(self, "_chunk_ready", False):
+            self._setup_chunk(sim)
+        ls, cv, f, fl = self.ls, self.cv, self.f, self.flow
+        rotor = self.rotor
+        B = f.n_blades
+        # -- Python state -> kernel buffers
+        ls[SK.L_AZ], ls[SK.L_OMEGA], ls[SK.L_PITCH], ls[SK.L_GEN_TORQUE] = (
+            sim.azimuth, sim.rotor_speed, sim.pitch, sim.gen_torque)
+        ls[SK.L_FLOW_TIME], ls[SK.L_NEXT_SOLVE] = fl.time, fl._next_solve
+        bem = fl._bem and fl._initialised
+        cv[SK.C_BEM] = float(bem)
+        cv[SK.C_BEM_ON] = float(fl.induction != "none")
+        ctrl = sim.control
+        cv[SK.C_CONTROL] = float(ctrl is not None)
+        if ctrl is not None:
+            c, d = ctrl.controller, ctrl.drive
+            ls[SK.L_C_TIME], ls[SK.L_C_FILT], ls[SK.L_C_INT], ls[SK.L_C_TORQUE], ls[SK.L_C_PITCH] = (
+                c.time, c.filtered_speed, c.integrator, c.last_torque, c.last_pitch)
+            ls[SK.L_C_VS], ls[SK.L_C_PC] = c.last_time_vs, c.last_time_pc
+            ls[SK.L_D_OMEGA], ls[SK.L_D_AZ], ls[SK.L_D_TIME], ls[SK.L_D_AERO], ls[SK.L_D_GEN] = (
+                d.rotor_speed, d.azimuth, d.time, d.aero_torque, d.generator_torque)
+            p = d.params
+            cv[SK.C_D_INERTIA], cv[SK.C_D_GB], cv[SK.C_D_EFF] = p.inertia, p.gearbox_ratio, p.gearbox_efficiency
+            kconst = c._kernel_constants
+        else:
+            kconst = self._no_k
+        dfm = self.dfm
+        dd = sim.deform
+        for i, name in enumerate(("flap", "edge", "torsion", "flap_rate", "edge_rate", "torsion_rate")):
+            dfm[i] = dd[name]
+        tips = self.tips
+        tips[0], tips[1], tips[2] = sim.tips["tip_flap"], sim.tips["tip_edge"], sim.tips["tip_torsion_deg"]
+        cv[SK.C_BLADES] = float(self.blades)
+        if self.blades:
+            bl = self.sim_blades
+            st_ = self.sim_blades_stepper
+            m = bl.model
+            fact = m._fact
+            self.root[0], self.root[1] = bl.root_oop, bl.root_ip
+            self.bu[:], self.bvv[:], self.ba[:] = m.u, m.v, m.a
+            ls[SK.L_B_TIME] = m.time
+            cv[SK.C_P_TOL], cv[SK.C_W_TOL] = m.pitch_tolerance, m.rotor_speed_tolerance
+            cv[SK.C_F_DT], cv[SK.C_F_OMEGA], cv[SK.C_F_PITCH] = fact
+            sc_ = st_._scal
+            sc_[1], sc_[2] = fact[1], fact[2]
+            st_._dims[8] = 1
+            fb, ib, dims, scal = st_._fb, st_._ib, st_._dims, sc_
+        else:
+            fb, ib, dims, scal = self._no_blades[1], self._no_blades[2], self._no_blades[3], self._no_blades[7]
+        pl = sim.platform
+        blob, iv, st, tens, comp, ws = self._plat
+        cv[SK.C_PLATFORM] = float(pl is not None)
+        if pl is not None:
+            pl._seat_compiled()
+            cv[SK.C_WAVES] = float(pl.waves is not None)
+            self.vel6[:] = pl.velocity()
+            tens[:] = pl._tension
+            c_ = pl._eta_cache
+            ls[SK.L_ETA_OK] = 0.0 if c_ is None else 1.0
+            if c_ is not None:
+                ls[SK.L_ETA_T], ls[SK.L_ETA_V] = c_
+        else:
+            self.vel6[:] = 0.0
+            self.pose6[:] = 0.0
+        L = sim.row_layout()
+        t_ = f.table
+        k, why = SK.advance_steps(
+            rows.shape[0], sim.step_index, ls, cv, rows, L.bound_index, L.bound_value,
+            f.kc, f.sc, f.drag_s, f.n_nacelle, f.pitch, f.pitch_rate, dfm, f.pts, f.bv, f.bs, f.rv, self.pbuf,
+            self.ubuf, fl._wind_vec, fl._shadow_i, fl._tower_z, fl._tower_d, fl._tip_f, float(fl.rotation_sign),
+            fl._r, fl.a, fl.ap, fl._F, fl._a_target, fl._ap_target, fl._w_sec, fl._w_sum, self.wind_dir,
+            f.airfoil, f.drag, f.fo, t_.grid, t_.bucket, t_.bconst, t_.polars, f.force, f.so, f.io,
+            kconst, fb, ib, dims, self.bu, self.bvv, self.ba, scal, self.pit, self.bout, self.uva, self.react,
+            tips, self.root, blob, iv, st, self.pose6, self.vel6, tens, comp, ws, self.aero6)
+        if k == 0:
+            return 0, why
+        self.n_steps += k
+        # -- kernel buffers -> Python state
+        dt = sim.dt
+        t_last = (sim.step_index + k - 1) * dt
+        sim.step_index += k
+        sim.azimuth, sim.rotor_speed, sim.pitch, sim.gen_torque = (
+            float(ls[SK.L_AZ]), float(ls[SK.L_OMEGA]), float(ls[SK.L_PITCH]), float(ls[SK.L_GEN_TORQUE]))
+        fl.time = float(ls[SK.L_FLOW_TIME])
+        if ctrl is not None:
+            c, d = ctrl.controller, ctrl.drive
+            (c.time, c.filtered_speed, c.integrator, c.last_torque, c.last_pitch, c.last_time_vs,
+             c.last_time_pc) = (float(ls[i]) for i in (SK.L_C_TIME, SK.L_C_FILT, SK.L_C_INT, SK.L_C_TORQUE,
+                                                       SK.L_C_PITCH, SK.L_C_VS, SK.L_C_PC))
+            d.rotor_speed, d.azimuth, d.time, d.aero_torque, d.generator_torque = (
+                float(ls[i]) for i in (SK.L_D_OMEGA, SK.L_D_AZ, SK.L_D_TIME, SK.L_D_AERO, SK.L_D_GEN))
+        if self.blades:
+            bl = self.sim_blades
+            m = bl.model
+            m.u, m.v, m.a = self.bu.copy(), self.bvv.copy(), self.ba.copy()
+            m.time = float(ls[SK.L_B_TIME])
+            m.rotor_speed = float(ls[SK.L_OMEGA_N])
+            m.pitch = np.full(B, sim.pitch)
+            bl.root_oop, bl.root_ip = self.root[0].copy(), self.root[1].copy()
+            sim.deform = {name: dfm[i].copy() for i, name in enumerate(
+                ("flap", "edge", "torsion", "flap_rate", "edge_rate", "torsion_rate"))}
+            sim.tips = {"tip_flap": tips[0].copy(), "tip_edge": tips[1].copy(), "tip_torsion_deg": tips[2].copy()}
+        object.__setattr__(f.kin, "rotor_speed", float(ls[SK.L_OMEGA_N]))
+        rotor._rk.monitor = f.monitor.copy()
+        sim._last_vec = rows[k - 1]
+        self._t_last = t_last
+        if pl is not None:
+            pk = pl._packed[0]
+            if int(st[pk.S_STATUS]) == pk.OK:
+                pl._after_compiled_step(t_last, dt)
+        return k, why
+
+    def finish_platform(self, sim) -> None:
+        """After a chunk that stopped on a platform status: the slot's Python part of that step (raises on a
+        failed step, or solves the mooring in Python), as the per-step path does it."""
+        sim.platform._after_compiled_step(self._t_last, sim.dt)
+
 
 __all__ = ["FusedStep"]

@@ -50,6 +50,8 @@ try:
 except ImportError:  # pragma: no cover - numba missing
     _row_ok = None
 
+#: most steps of one fused compiled call (fowt.coupling.fused): rows buffered per call
+_CHUNK = 50
 _RPM = 30.0 / np.pi
 _DEG = 180.0 / np.pi
 _POSE_CHANNELS = tuple(f"platform_{n}" for n in ("surge_m", "sway_m", "heave_m", "roll_deg", "pitch_deg", "yaw_deg"))
@@ -526,14 +528,42 @@ def run_simulation(sim: Simulation, output: str | Path, *, checkpoint: str | Pat
         pass
     try:
         last_bar = sim.step_index
+        fz = sim._fused if sim.timing is None else None
+        block = np.empty((_CHUNK, width)) if fz is not None else None
+        if fz is not None:
+            from fowt.coupling import _step_kernel as _sk
         while sim.step_index < n_end:
             n = sim.step_index
-            sim.step_into(vec)
-            sim.check_vector(vec)
-            if n % every == 0:
-                writer.append_vector(vec)
-            vec, spare = spare, vec          # two row buffers: the one just filled is the last row
-            sim._last_vec = spare
+            k = 0
+            if fz is not None and fz.chunk_ready(sim):
+                # a chunk of steps in one compiled call, ending at the next guard, checkpoint or progress point
+                limit = min(n_end - n, _CHUNK)
+                for period in (guard_every, ck_steps):
+                    if period:
+                        limit = min(limit, period - n % period)
+                k, why = fz.advance(sim, block[:limit])
+            if k == 0:
+                sim.step_into(vec)
+                sim.check_vector(vec)
+                if n % every == 0:
+                    writer.append_vector(vec)
+                vec, spare = spare, vec          # two row buffers: the one just filled is the last row
+                sim._last_vec = spare
+                k = 1
+            else:
+                for i in range(k - 1):
+                    if (n + i) % every == 0:
+                        writer.append_vector(block[i])
+                last = block[k - 1]
+                if why == _sk.PLATFORM_STATUS:
+                    fz.finish_platform(sim)       # raises like the per-step path, or solves the mooring
+                if why != _sk.DONE:
+                    sim.check_vector(last)
+                if (n + k - 1) % every == 0:
+                    writer.append_vector(last)
+                spare[:] = last
+                sim._last_vec = spare
+            n = sim.step_index - 1
             if (n + 1) % guard_every == 0:
                 good = (sim.state(), writer.rows_total)
             if ck_steps and (n + 1) % ck_steps == 0:

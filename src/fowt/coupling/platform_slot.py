@@ -216,10 +216,17 @@ class FloatingPlatform:
             from fowt.errors import InputError
 
             raise InputError("dt", dt, "> 0 (s)")
+        self._seat_compiled()
+        aero = aero_load if type(aero_load) is np.ndarray else np.asarray(aero_load, dtype=float)
+        pk.platform_step(blob, iv, st, aero, float(t), float(dt))
+        self._after_compiled_step(t, dt)
+
+    def _seat_compiled(self) -> None:
+        """Make the slot's arrays views into the compiled step's state vector (again): re-seat any that was
+        rebound (RigidBody6DOF.load_state, set_spin, the Python mooring solve), cold-start the mooring."""
+        pk, blob, iv, st, _, _ = self._packed
         b = self.body
         m = int(iv[pk.I_M])
-        # the slot's arrays are views into the kernel's state vector; re-seat any that was rebound
-        # (RigidBody6DOF.load_state, set_spin, the Python mooring solve)
         v = self._views
         if b.x is not v["x"]:
             v["x"][:] = b.x
@@ -239,8 +246,14 @@ class FloatingPlatform:
             if g[0] is not v["H"] or g[1] is not v["V"]:
                 v["H"][:], v["V"][:] = g
                 mo._guess = (v["H"], v["V"])
-        aero = aero_load if type(aero_load) is np.ndarray else np.asarray(aero_load, dtype=float)
-        pk.platform_step(blob, iv, st, aero, float(t), float(dt))
+
+    def _after_compiled_step(self, t: float, dt: float) -> None:
+        """The slot's part after a compiled step: raise on a failed step, take the time, velocity, wave
+        elevation and tensions, or solve the mooring in Python (fallback statuses)."""
+        pk, blob, iv, st, _, _ = self._packed
+        b = self.body
+        m = int(iv[pk.I_M])
+        v = self._views
         status = int(st[pk.S_STATUS])
         if status == pk.SINGULAR or status == pk.DIVERGED:
             from fowt.errors import DivergenceError

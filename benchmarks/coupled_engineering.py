@@ -1,8 +1,10 @@
 """Real-time factor of the coupled engineering model (OC3 case 1 at dt = 0.01 s, one core) and the cost of each
 component, measured side by side in one run. Prints JSON.
 
-real_time_factor = simulated seconds / wall seconds of the whole loop (output writing included), and
-real_time_factor_cpu the same against the process's CPU time (robust on a shared, loaded machine);
+real_time_factor = simulated seconds / wall seconds of the whole loop (output writing included) on the default
+path -- the fused compiled step of :mod:`fowt.coupling.fused` (chunks of coupling steps in one numba call, the
+same output bit for bit) -- and real_time_factor_cpu the same against the process's CPU time (robust on a
+shared, loaded machine); ``fused_vs_per_step`` compares it with the per-step path (fused=False) side by side;
 per-component costs are wall milliseconds per coupling step from the loop's own timers (the slots that are
 part of the run: rotor kinematics and forces, flow sampling incl. the BEM induction update, controllers and
 drivetrain, blade beams, platform). Peak memory from tracemalloc. The target of issue 6 is >= 100.
@@ -182,10 +184,27 @@ def main(duration: float = 10.0) -> dict:
     warm = build_simulation(dataclasses.replace(case, duration=0.1))
     with tempfile.TemporaryDirectory() as d:
         run_simulation(warm, Path(d) / "run.h5", progress=False)
+        run_simulation(build_simulation(dataclasses.replace(case, duration=0.1), fused=False), Path(d) / "w.h5",
+                       progress=False)
+        # the default path (the fused compiled step where it applies) and the per-step path, alternately,
+        # twice each, best of two (a shared machine): whole runs incl. start-up and output
+        runs = {True: [], False: []}
+        n_fused = 0
+        for _ in range(2):
+            for fused in (True, False):
+                s_ = build_simulation(case, fused=fused)
+                t0, c0 = time.perf_counter(), time.process_time()
+                run_simulation(s_, Path(d) / "run.h5", progress=False)
+                runs[fused].append((time.perf_counter() - t0, time.process_time() - c0))
+                if fused and s_._fused is not None:
+                    n_fused = s_._fused.n_steps
+        wall, cpu = min(w for w, _ in runs[True]), min(c for _, c in runs[True])
+        wall_p, cpu_p = min(w for w, _ in runs[False]), min(c for _, c in runs[False])
+        # the per-slot costs: the per-step path with the loop's timers (the fused step has no slot boundaries)
         sim = build_simulation(case, timing=True)
         t0, c0 = time.perf_counter(), time.process_time()
         run_simulation(sim, Path(d) / "run.h5", progress=False)
-        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+        wall_t, cpu_t = time.perf_counter() - t0, time.process_time() - c0
         # peak memory in a separate short run (tracemalloc slows Python down several-fold)
         tracemalloc.start()
         run_simulation(build_simulation(dataclasses.replace(case, duration=1.0)), Path(d) / "m.h5",
@@ -197,17 +216,36 @@ def main(duration: float = 10.0) -> dict:
     if os.environ.get("FOWT_BENCH_COMPILE", "1") != "0":
         aero.update(compile_times())
     per = {k: 1e3 * v / steps for k, v in sorted(sim.timing.totals.items())}
-    per["loop_output_guard"] = 1e3 * wall / steps - sum(per.values())
+    per["loop_output_guard"] = 1e3 * wall_t / steps - sum(per.values())
     setup = dict(sim.timing.setup)
+    setup_total, setup_cpu_total = sum(setup.values()), sum(sim.timing.setup_cpu.values())
     per_cpu = {k: 1e3 * v / steps for k, v in sorted(sim.timing.cpu_totals.items())}
-    per_cpu["loop_output_guard_excl_setup"] = 1e3 * cpu / steps - sum(per_cpu.values()) - 1e3 * sum(
-        sim.timing.setup_cpu.values()) / steps
+    per_cpu["loop_output_guard_excl_setup"] = 1e3 * cpu_t / steps - sum(per_cpu.values()) - 1e3 * \
+        setup_cpu_total / steps
+    fused_vs_per_step = {
+        "note": "whole runs of the same case in this process, best of two each, alternating; the fused path "
+                "(fowt.coupling.fused: chunks of coupling steps in one compiled call, bit for bit the per-step "
+                "output) is the default; the per-step path is Simulation(fused=False). excl_setup: less the "
+                "one-off start-up equilibrium, output opening and final write (measured in the timed run)",
+        "fused_steps_share": n_fused / steps,
+        "fused_cpu_ms_per_step": 1e3 * cpu / steps, "per_step_cpu_ms_per_step": 1e3 * cpu_p / steps,
+        "cpu_ratio_per_step_over_fused": cpu_p / cpu,
+        "fused_wall_ms_per_step": 1e3 * wall / steps, "per_step_wall_ms_per_step": 1e3 * wall_p / steps,
+        "wall_ratio_per_step_over_fused": wall_p / wall,
+        "fused_real_time_factor_cpu": duration / cpu, "per_step_real_time_factor_cpu": duration / cpu_p,
+        "fused_real_time_factor_cpu_excl_setup": duration / max(cpu - setup_cpu_total, 1e-9),
+        "per_step_real_time_factor_cpu_excl_setup": duration / max(cpu_p - setup_cpu_total, 1e-9),
+        "fused_cpu_ms_per_step_excl_setup": 1e3 * (cpu - setup_cpu_total) / steps,
+        "per_step_cpu_ms_per_step_excl_setup": 1e3 * (cpu_p - setup_cpu_total) / steps,
+    }
     return {
         "case": case.name, "dt_s": case.dt, "simulated_s": duration, "wall_s": wall, "cpu_s": cpu,
         "real_time_factor": duration / wall, "real_time_factor_cpu": duration / cpu,
         "target_real_time_factor": 100.0, "load_average_1min": os.getloadavg()[0],
-        "ms_per_step": 1e3 * wall / steps, "component_ms_per_step": per,
-        "component_share": {k: v / (1e3 * wall / steps) for k, v in per.items()},
+        "ms_per_step": 1e3 * wall / steps, "fused_vs_per_step": fused_vs_per_step,
+        # per slot: the per-step path with timers (wall ms per step of that run)
+        "component_ms_per_step": per,
+        "component_share": {k: v / (1e3 * wall_t / steps) for k, v in per.items()},
         "slots": {"platform": sim.platform is not None, "blades": sim.blades is not None,
                   "controllers": sim.control is not None},
         "induction_update_s": case.wind.induction_update,
@@ -218,7 +256,7 @@ def main(duration: float = 10.0) -> dict:
         # time the process waited for a core
         "component_cpu_ms_per_step": per_cpu,
         "loop_output_guard_excl_setup_ms_per_step": per["loop_output_guard"] - 1e3 * sum(setup.values()) / steps,
-        "real_time_factor_excl_setup": duration / (wall - sum(setup.values())),
+        "real_time_factor_excl_setup": duration / (wall - setup_total),
         "peak_traced_memory_MB": peak / 2**20,
         "max_rss_MB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
         # the aero slots on the compiled kernels (fowt.alm._kernel, numba) and on the numpy path, side by side

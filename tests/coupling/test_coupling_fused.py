@@ -14,10 +14,11 @@ from fowt.coupling.loop import run_simulation  # noqa: E402
 from fowt.coupling.output import read_run  # noqa: E402
 
 
-def _case(number, duration, elastic=True):
+def _case(number, duration, elastic=True, platform="oc3hywind"):
     c = oc3_case(number, duration=duration)
     out = dataclasses.replace(c.output, checkpoint_every=0.5)
-    return dataclasses.replace(c, output=out, structure=dataclasses.replace(c.structure, elastic_blades=elastic))
+    return dataclasses.replace(c, output=out, structure=dataclasses.replace(c.structure, elastic_blades=elastic),
+                               platform=dataclasses.replace(c.platform, name=platform))
 
 
 def _run(case, path, fused, **kw):
@@ -26,10 +27,12 @@ def _run(case, path, fused, **kw):
     return sim
 
 
-@pytest.mark.parametrize("number, elastic", [(1, True), (2, True), (1, False)],
-                         ids=["controllers-on-elastic", "controllers-off-elastic", "controllers-on-rigid"])
-def test_fused_output_equals_the_per_step_output_bit_for_bit(tmp_path, number, elastic):
-    case = _case(number, 2.0, elastic)
+@pytest.mark.parametrize("number, elastic, platform", [
+    (1, True, "oc3hywind"), (2, True, "oc3hywind"), (1, False, "oc3hywind"), (2, False, "oc3hywind"),
+    (1, True, "fixed")], ids=["on-elastic-floating", "off-elastic-floating", "on-rigid-floating",
+                             "off-rigid-floating", "on-elastic-fixed"])
+def test_fused_output_equals_the_per_step_output_bit_for_bit(tmp_path, number, elastic, platform):
+    case = _case(number, 2.0, elastic, platform)
     per_step = _run(case, tmp_path / "a" / "run.h5", fused=False)
     fused = _run(case, tmp_path / "b" / "run.h5", fused=True)
     assert per_step._fused is None

@@ -18,6 +18,14 @@ import math
 import numpy as np
 
 
+_FLOW_METHODS = ("sample", "observe", "advance", "reference_wind", "spread", "free_wind")
+_ROTOR_METHODS = ("kinematics", "loads", "observation", "hub_velocity", "gravity_in_blade_frames",
+                  "balancing_generator_torque")
+_CONTROL_METHODS = ("command", "drivetrain")
+_BLADES_METHODS = ("advance",)
+_PLATFORM_METHODS = ("advance", "pose", "velocity", "wave_elevation", "tensions")
+
+
 class FusedStep:
     """Packed arguments of the fused aero step of one :class:`fowt.coupling.loop.Simulation`."""
 
@@ -37,6 +45,13 @@ class FusedStep:
         if type(rotor) is not ActuatorRotor or rotor._fast is None:
             return None
         if type(flow) is not EngineeringFlow or not flow._fast or not flow._own_wind:
+            return None
+        from fowt.coupling.components import BaselineControl
+        from fowt.coupling.platform_slot import FloatingPlatform
+
+        if sim.control is not None and type(sim.control) is not BaselineControl:
+            return None
+        if sim.platform is not None and type(sim.platform) is not FloatingPlatform:
             return None
         return cls(sim, SK)
 
@@ -81,6 +96,14 @@ class FusedStep:
         if not self.supported or fl._obs is None or fl._obs is not self.rotor._obs or \
                 "forces" in vars(self.rotor.line):
             return False
+        # a method replaced on an instance (a test's fault injection, a correction stage): per-step path
+        for obj, names in ((fl, _FLOW_METHODS), (self.rotor, _ROTOR_METHODS), (sim.control, _CONTROL_METHODS),
+                           (sim.blades, _BLADES_METHODS), (sim.platform, _PLATFORM_METHODS)):
+            if obj is not None:
+                d = vars(obj)
+                for name in names:
+                    if name in d:
+                        return False
         if fl.induction != "none" and (not fl._initialised or fl.time == 0.0
                                        or fl.time >= fl._next_solve - 1e-9):
             return False

@@ -105,8 +105,9 @@ L_SIZE = 24
 # constants ``cv``
 (C_DT, C_GB, C_GB_EFF, C_GEN_EFF, C_SPIN, C_RHO, C_AREA, C_TIP, C_LAG_K, C_LAG, C_D_INERTIA, C_D_GB, C_D_EFF,
  C_P_TOL, C_W_TOL, C_F_DT, C_F_OMEGA, C_F_PITCH, C_CONTROL, C_BLADES, C_PLATFORM, C_WAVES, C_BEM, C_RPM,
- C_DEG, C_BEM_ON) = range(26)
-C_SIZE = 26
+ C_DEG, C_BEM_ON, C_IND_UPDATE, C_COS_YAW, C_COS_TILT, C_COS_PRECONE, C_BEM_R, C_BEM_RH, C_BEM_TIP_MODE,
+ C_BEM_HUB, C_BEM_NB) = range(35)
+C_SIZE = 35
 #: why :func:`advance_steps` stopped
 DONE, STOP_BEFORE, BAD_ROW, PLATFORM_STATUS = 0, 1, 2, 3
 
@@ -116,7 +117,9 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value,
                   tower_z, tower_d, tip_radius, rotation_sign, r_sec, a, ap, F, a_t, ap_t, w_sec, w_sum, wind_dir,
                   airfoil, drag, fo, grid, bucket, bconst, polars, force, so, io,
                   kconst, fb, ib, dims, bu, bvv, ba, scal, pit, bout, uva, react, tips, root,
-                  blob, iv, st, pose6, vel6, tens, comp, ws, aero6):
+                  blob, iv, st, pose6, vel6, tens, comp, ws, aero6,
+                  bem_sc, bem_twist, bem_airfoil, bem_radius, bem_grid, bem_bucket, bem_bconst, bem_polars, scan,
+                  best_scan, bem_out, twist_w, vy_w):
     """Up to n_max coupling steps of the engineering model from step index step0, in the order of
     :meth:`fowt.coupling.loop.Simulation.step_into`, each output row into rows[k]. Stops before a step the
     per-step path must run (a BEM re-solve, a blade refactorisation, any bad input), after a row the guard
@@ -130,11 +133,13 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value,
     m_lines = tens.shape[0]
     for k in range(n_max):
         t = (step0 + k) * dt
-        # re-solve of the BEM induction due: the per-step path (observe) does it
+        # re-solve of the BEM induction due (EngineeringFlow.observe); at t = 0 the per-step path does it
+        solve = False
         if cv[C_BEM_ON] != 0.0:
             ft = ls[L_FLOW_TIME]
-            if ft == 0.0 or ft >= ls[L_NEXT_SOLVE] - 1e-9:
+            if ft == 0.0 or cv[C_BEM] == 0.0:
                 return k, STOP_BEFORE
+            solve = ft >= ls[L_NEXT_SOLVE] - 1e-9
         omega = ls[L_OMEGA]
         pitch_n = ls[L_PITCH]
         # 4. controllers (into locals; committed with the step)
@@ -171,6 +176,43 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value,
         if rc != 0:
             return k, STOP_BEFORE
         nb = bs.shape[1]
+        if solve:
+            # EngineeringFlow._solve_bem at the observation of this step (compiled path, same operations)
+            hub = rv[K.RV_APEX]
+            hv = rv[K.RV_HUB_VEL]
+            e = rv[K.RV_SHAFT]
+            z = max(hub[2], 0.0)
+            s_ = wind[0] * (z / wind[1]) ** wind[2] if wind[2] != 0.0 else wind[0]
+            un = ((s_ * wind[3] - hv[0]) * e[0] + (s_ * wind[4] - hv[1]) * e[1]) + (s_ * wind[5] - hv[2]) * e[2]
+            if un <= 0.1 or omega <= 1e-3:
+                for j in range(a_t.shape[0]):
+                    a_t[j] = 0.0
+                    ap_t[j] = 0.0
+            else:
+                V = un / cv[C_COS_TILT]
+                pc = min(max(pitch_n, -1.5), 1.5)
+                for j in range(twist_w.shape[0]):
+                    off = bs[3, j]
+                    if not math.isfinite(off):
+                        return k, STOP_BEFORE
+                    twist_w[j] = (bem_twist[j] + off) + pc
+                vx = V * cv[C_COS_YAW] * cv[C_COS_TILT] * cv[C_COS_PRECONE]
+                lo = 1e-9 * max(vx, 1.0)
+                for j in range(vy_w.shape[0]):
+                    vy_w[j] = max(omega * bem_radius[j], lo)
+                tsr = omega * cv[C_BEM_R] / V
+                K.bem_induction(bem_sc, twist_w, bem_airfoil, vx, vy_w, int(cv[C_BEM_NB]), cv[C_BEM_R], cv[C_BEM_RH],
+                                int(cv[C_BEM_TIP_MODE]), cv[C_BEM_HUB] != 0.0, tsr, bem_grid, bem_bucket, bem_bconst,
+                                bem_polars, scan, best_scan, 1e-10, 100, bem_out)
+                for j in range(a_t.shape[0]):
+                    a_t[j] = bem_out[0, j]
+                    ap_t[j] = bem_out[1, j]
+                    F[j] = bem_out[2, j]
+            if cv[C_LAG] == 0.0:
+                for j in range(a.shape[0]):
+                    a[j] = a_t[j]
+                    ap[j] = ap_t[j]
+            ls[L_NEXT_SOLVE] = ls[L_FLOW_TIME] + cv[C_IND_UPDATE]
         for j in range(N):
             pbuf[j, 0] = pts[2, j, 0]
             pbuf[j, 1] = pts[2, j, 1]

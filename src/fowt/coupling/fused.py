@@ -90,8 +90,9 @@ class FusedStep:
         #: steps run on the fused path (the others ran on the per-step path)
         self.n_steps = 0
 
-    def applies(self, sim) -> bool:
-        """False for a step the per-step path must run: the first, a BEM re-solve, a replaced force model."""
+    def applies(self, sim, solve: bool = False) -> bool:
+        """False for a step the per-step path must run: the first, a BEM re-solve (unless ``solve``: the
+        chunk kernel re-solves itself), a replaced force model."""
         fl = self.flow
         if not self.supported or fl._obs is None or fl._obs is not self.rotor._obs or \
                 "forces" in vars(self.rotor.line):
@@ -105,7 +106,7 @@ class FusedStep:
                     if name in d:
                         return False
         if fl.induction != "none" and (not fl._initialised or fl.time == 0.0
-                                       or fl.time >= fl._next_solve - 1e-9):
+                                       or (not solve and fl.time >= fl._next_solve - 1e-9)):
             return False
         return True
 
@@ -216,7 +217,7 @@ class FusedStep:
     # ------------------------------------------------------------------ chunks of steps in one compiled call
     def chunk_ready(self, sim) -> bool:
         """Whether :meth:`advance` can run the next steps (else the per-step path runs the next one)."""
-        if not self.applies(sim) or self.rotor._fast._pitch_rate_set:
+        if not self.applies(sim, solve=True) or self.rotor._fast._pitch_rate_set:
             return False
         ctrl = sim.control
         if ctrl is not None:
@@ -256,6 +257,28 @@ class FusedStep:
         tau = fl.wind.induction_time_constant
         cv[SK.C_LAG] = float(tau > 0.0)
         cv[SK.C_LAG_K] = sim.dt / (tau + sim.dt) if tau > 0.0 else 0.0
+        # the BEM induction re-solve (EngineeringFlow._solve_bem, compiled path)
+        if fl._bem:
+            from fowt.alm import compiled as ac
+
+            g = fl.turbine.geometry
+            cv[SK.C_IND_UPDATE] = fl.wind.induction_update
+            cv[SK.C_COS_YAW], cv[SK.C_COS_TILT], cv[SK.C_COS_PRECONE] = np.cos(0.0), np.cos(g.shaft_tilt), \
+                np.cos(g.precone)
+            cv[SK.C_BEM_R], cv[SK.C_BEM_RH], cv[SK.C_BEM_NB] = g.tip_radius, g.hub_radius, g.n_blades
+            cv[SK.C_BEM_TIP_MODE], cv[SK.C_BEM_HUB] = 1.0, 1.0
+            sec = fl._sections
+            tb = ac.PolarTable.of(fl._table)
+            self._bem_args = (fl._bem_sc, np.ascontiguousarray(sec.twist, dtype=float),
+                              np.ascontiguousarray(sec.airfoil, dtype=np.int64),
+                              np.ascontiguousarray(sec.radius, dtype=float), tb.grid, tb.bucket, tb.bconst,
+                              tb.polars, ac._SCAN, ac._BEST_SCAN, fl._bem_out, np.zeros(len(sec)),
+                              np.zeros(len(sec)))
+        else:
+            z = np.zeros(1)
+            t = f.table
+            self._bem_args = (np.zeros((11, 1)), z, np.zeros(1, dtype=np.int64), z, t.grid, t.bucket, t.bconst,
+                              t.polars, z, z, np.zeros((5, 1)), z, z)
         self.dfm = np.zeros((6, B, n))
         self.tips = np.zeros((3, B))
         self.root = np.zeros((2, B))
@@ -361,7 +384,7 @@ class FusedStep:
             fl._r, fl.a, fl.ap, fl._F, fl._a_target, fl._ap_target, fl._w_sec, fl._w_sum, self.wind_dir,
             f.airfoil, f.drag, f.fo, t_.grid, t_.bucket, t_.bconst, t_.polars, f.force, f.so, f.io,
             kconst, fb, ib, dims, self.bu, self.bvv, self.ba, scal, self.pit, self.bout, self.uva, self.react,
-            tips, self.root, blob, iv, st, self.pose6, self.vel6, tens, comp, ws, self.aero6)
+            tips, self.root, blob, iv, st, self.pose6, self.vel6, tens, comp, ws, self.aero6, *self._bem_args)
         if k == 0:
             return 0, why
         self.n_steps += k
@@ -372,6 +395,7 @@ class FusedStep:
         sim.azimuth, sim.rotor_speed, sim.pitch, sim.gen_torque = (
             float(ls[SK.L_AZ]), float(ls[SK.L_OMEGA]), float(ls[SK.L_PITCH]), float(ls[SK.L_GEN_TORQUE]))
         fl.time = float(ls[SK.L_FLOW_TIME])
+        fl._next_solve = float(ls[SK.L_NEXT_SOLVE])
         if ctrl is not None:
             c, d = ctrl.controller, ctrl.drive
             (c.time, c.filtered_speed, c.integrator, c.last_torque, c.last_pitch, c.last_time_vs,

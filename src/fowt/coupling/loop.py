@@ -544,7 +544,9 @@ def run_simulation(sim: Simulation, output: str | Path, *, checkpoint: str | Pat
                         limit = min(limit, period - n % period)
                 k, why = fz.advance(sim, block[:limit])
             if k == 0:
-                sim.step_into(vec)
+                # the per-step path for this step (the single-step fused call of step_into is not needed here:
+                # the chunk kernel resumes next step; saves compiling it on a first run)
+                (sim._step_into if fz is not None else sim.step_into)(vec)
                 sim.check_vector(vec)
                 if n % every == 0:
                     writer.append_vector(vec)

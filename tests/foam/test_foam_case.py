@@ -245,3 +245,32 @@ def test_fields_written_at_the_case_checkpoints_with_bounded_time_directories(tm
     # checkpoints only at the end: one write, at the end time
     only_end = spec_from_case(user.replace(output=dataclasses.replace(user.output, checkpoint_every=0.0)))
     assert only_end.write_interval == only_end.n_steps
+
+
+def test_bare_box_case_without_actuator_line(tmp_path):
+    """A flow-only box (the solver benchmark's): the given corners and cell counts, no rotor to fit, no
+    actuator-line fvOption and no adapter library; VOF keeps still water at z = 0 with the inlet waves'
+    depth reference at the box bottom."""
+    box = ((0.0, 0.0, -80.0), (256.0, 128.0, 48.0))
+    for variant in ("single", "vof"):
+        spec = FoamCaseSpec(variant=variant, domain_box=box, cell_size=4.0, actuator=False, rotor_refinement=0,
+                            surface_refinement=0, wave_height=7.32, wave_period=9.7)
+        assert spec.cells == (64, 32, 32)
+        root = write_foam_case(spec, tmp_path / variant)
+        bm = _read(root / "system/blockMeshDict")
+        v = np.array(bm["vertices"], float)
+        np.testing.assert_allclose([v.min(axis=0), v.max(axis=0)], box)
+        blocks = bm["blocks"]
+        assert sum(blocks[i + 2][2] for i in range(0, len(blocks), 5)) == 32    # z cells over the blocks
+        assert not (root / "constant/fvOptions").exists()
+        assert not _read(root / "system/controlDict").get("libs")
+        if variant == "vof":
+            waves = _read(root / "constant/waveProperties")
+            assert waves["inletWater"]["waterDepthRef"] == pytest.approx(80.0)
+            assert waves["inletWater"]["waveModel"] == "StokesII"
+    with pytest.raises(InputError, match="domain_box"):
+        FoamCaseSpec(variant="vof", domain_box=((0, 0, 0), (256, 128, 128)), actuator=False)
+    with pytest.raises(InputError, match="domain_box"):
+        FoamCaseSpec(domain_box=((0, 0, 0), (256, -1, 128)), actuator=False)
+    with pytest.raises(InputError, match="scale"):    # with the actuator line the rotor must still fit
+        FoamCaseSpec(domain_box=box, cell_size=4.0)

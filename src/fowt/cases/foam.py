@@ -92,6 +92,8 @@ class FoamCaseSpec:
     rotor_speed: float = 12.1 * math.pi / 30   # rad/s
     pitch: float = 0.0                 # rad
     scale: float = 1.0                 # multiplies the reference domain
+    domain_box: tuple = ()             # m, ((x0, y0, z0), (x1, y1, z1)); empty: the reference domain x scale
+    actuator: bool = True              # False: a bare flow case (no actuator-line fvOption, no adapter library)
     cell_size: float = 16.0            # m, background (blockMesh) cell size
     rotor_refinement: int = 1          # refineMesh levels in the rotor/wake box
     surface_refinement: int = 1        # refineMesh levels around the free surface (VOF)
@@ -146,8 +148,17 @@ class FoamCaseSpec:
             raise InputError("shear_exponent", self.shear_exponent, "between 0 and 1")
         if not 0.05 <= self.water_fraction <= 0.6:
             raise InputError("water_fraction", self.water_fraction, "between 0.05 and 0.6")
+        if self.domain_box:
+            box = np.asarray(self.domain_box, dtype=float)
+            if box.shape != (2, 3) or not np.all(box[1] > box[0]):
+                raise InputError("domain_box", self.domain_box, "((x0, y0, z0), (x1, y1, z1)) with x1 > x0, "
+                                 "y1 > y0, z1 > z0 (m)")
+            if self.variant == "vof" and not box[0][2] < 0.0 < box[1][2]:
+                raise InputError("domain_box", self.domain_box, "z0 < 0 < z1: still water at z = 0 inside")
         lo, hi = self.domain
-        if lo[2] > self.hub_height - self.rotor_radius - self.cell_size or (
+        if not self.actuator:
+            pass   # no rotor in the box: nothing to fit
+        elif lo[2] > self.hub_height - self.rotor_radius - self.cell_size or (
                 hi[2] < self.hub_height + self.rotor_radius + self.cell_size) or (
                 hi[1] < self.rotor_radius + self.cell_size):
             raise InputError("scale", self.scale, f"a domain that holds the rotor (radius {self.rotor_radius} m, "
@@ -162,6 +173,9 @@ class FoamCaseSpec:
     def domain(self) -> tuple[np.ndarray, np.ndarray]:
         """(lower, upper) corners: a quarter of the length upstream of the rotor, centred in y; single
         phase from the sea surface up, VOF with ``water_fraction`` of the height below still water."""
+        if self.domain_box:
+            box = np.asarray(self.domain_box, dtype=float)
+            return box[0].copy(), box[1].copy()
         lx, ly, lz = (self.scale * d for d in REFERENCE_DOMAIN)
         z0 = -self.water_fraction * lz if self.variant == "vof" else 0.0
         return np.array([-0.25 * lx, -0.5 * ly, z0]), np.array([0.75 * lx, 0.5 * ly, z0 + lz])
@@ -234,6 +248,12 @@ def spec_from_mapping(data: dict, file: str | None = None) -> FoamCaseSpec:
         data["pitch"] = math.radians(float(data.pop("pitch_deg")))
     if "monitor_point" in data:
         data["monitor_point"] = tuple(float(v) for v in data["monitor_point"])
+    if data.get("domain_box"):
+        try:
+            data["domain_box"] = tuple(tuple(float(v) for v in corner) for corner in data["domain_box"])
+        except (TypeError, ValueError):
+            raise InputError("domain_box", data["domain_box"], "two corners of three coordinates (m)",
+                             file=file) from None
     known = set(FoamCaseSpec.__dataclass_fields__)
     unknown = sorted(set(data) - known)
     if unknown:
@@ -466,7 +486,7 @@ def write_foam_case(spec: FoamCaseSpec, out: str | os.PathLike, overwrite: bool 
             "name": "inletWater", "operation": "areaIntegrate", "fields": [d.alpha_name], "writeFields": False,
             "writeControl": "timeStep", "writeInterval": 1, "log": False}
     _foamfile(root / "system/controlDict", "dictionary", "controlDict", {
-        "application": spec.solver, "libs": ['"libfowtFoamAdapter.so"'],
+        "application": spec.solver, "libs": ['"libfowtFoamAdapter.so"'] if spec.actuator else [],
         "startFrom": "latestTime", "startTime": 0, "stopAt": "endTime", "endTime": end, "deltaT": spec.dt,
         "writeControl": "timeStep", "writeInterval": spec.write_interval, "purgeWrite": spec.keep_writes,
         "writeFormat": "binary", "writePrecision": 17, "writeCompression": False, "timeFormat": "general",
@@ -566,8 +586,9 @@ def write_foam_case(spec: FoamCaseSpec, out: str | os.PathLike, overwrite: bool 
     coeffs = {"selectionMode": "all", "fields": ["U"], "transport": spec.transport,
               "directory": '"<case>/fowt_exchange"', "address": '"tcp:127.0.0.1:0"', "timeout": spec.timeout,
               "cutoff": spec.cutoff, "rhoRef": spec.rho_air, "normalise": True}
-    _foamfile(root / f"{d.fvoptions_location}/fvOptions", "dictionary", "fvOptions",
-              {"fowtActuatorLine": d.fvoption_entry(coeffs)}, location=d.fvoptions_location)
+    if spec.actuator:
+        _foamfile(root / f"{d.fvoptions_location}/fvOptions", "dictionary", "fvOptions",
+                  {"fowtActuatorLine": d.fvoption_entry(coeffs)}, location=d.fvoptions_location)
 
     # ---- initial and boundary fields
     _write_fields(spec, d, root / "0.orig")

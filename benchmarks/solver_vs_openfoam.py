@@ -1,15 +1,45 @@
-"""Built-in LES solver vs OpenFOAM pimpleFoam on the same uniform-inflow box, side by side, serial.
+"""Built-in LES/VOF solver vs OpenFOAM (pimpleFoam, interFoam) on the same boxes, side by side, serial.
 
-Case (issue 7): dx = 4 m cubes, 64 x 32 x 32 and 128 x 64 x 64 cells, inflow 10 m/s, dt at Courant 0.5
-(0.2 s), 50 and 20 steps, Smagorinsky (Cs 0.14 / OpenFOAM's default Smagorinsky coefficients), slip sides, top
-and bottom; fowt: RK3 + FFT pressure; OpenFOAM: PIMPLE 1 outer / 2 correctors, GAMG for p, Gauss linear.
-The flow starts from the free stream plus 1 m/s random noise so the LES model and the pressure solver work.
+Cases (issue 7), each at 64 x 32 x 32 cells (50 steps) and 128 x 64 x 64 cells (20 steps), dx = 4 m cubes:
 
-Reported per size: cell updates per second (cells x steps / CPU time of the time loop -- CPU rather than wall
-time because the shared machine is oversubscribed; OpenFOAM's own ExecutionTime is CPU time -- first step
-excluded on both sides: fowt's warm-up, OpenFOAM's mesh/field read), their ratio, peak memory (fowt: tracemalloc peak of
-the solver's arrays; OpenFOAM: VmHWM of the process) and bytes per cell. Prints JSON.
-Usage: python benchmarks/solver_vs_openfoam.py [--quick | --large-only] [--fowt-only]
+* ``les``: uniform inflow 10 m/s, Smagorinsky LES (fowt: Cs 0.14; OpenFOAM: its Smagorinsky, Ck 0.094, Ce 1.048,
+  i.e. Cs ~ 0.17), fixed-velocity inlet, convective (fowt) / inletOutlet + p = 0 (OpenFOAM) outlet, slip sides,
+  top and bottom, dt = 0.2 s (Courant 0.5). Both start from the same field: free stream plus +-1 m/s uniform
+  random noise, made divergence-free by fowt's projection and handed to OpenFOAM as its cell-centred 0/U.
+  fowt: RK3 + central convection + FFT pressure (3 exact solves per step). OpenFOAM: pimpleFoam, PIMPLE 1 outer
+  / 2 correctors, GAMG p (tolerance 1e-7 / relTol 0.01, final 1e-8), backward, Gauss linear convection.
+* ``wave``: the same box with still water at z = 0 (water depth 5/8 of the height: 80 m / 160 m, deep water for
+  the OC3 sea-state-5 wave: kh = 3.4 / 6.8), air at 10 m/s above, second-order Stokes waves at the inlet
+  (height 7.32 m = 2 x 3.66 m, period 9.7 s, ramped over one period). fowt: THINC/WY VOF, TVD convection,
+  Smagorinsky, RK3, Dodd-Ferrante split FFT pressure, inlet StokesWave2, convective outlet, sponge over the last
+  quarter. OpenFOAM: interFoam (MULES, 2 alpha correctors), PIMPLE 1 outer / 2 correctors, GAMG p_rgh, waves
+  library StokesII inlet (waveVelocity / waveAlpha) and shallowWaterAbsorption outlet, Smagorinsky LES, Euler.
+  dt: Courant 0.5 on the max velocity (1.5 x the wind, 15 m/s) with the gravity term of Kang, Fedkiw & Liu
+  (2000), fowt's two-phase stability limit: 0.116 s (0.2 s without gravity would be refused); the same dt
+  for both.
+
+Both OpenFOAM cases are written by :func:`fowt.cases.foam.write_foam_case` (a bare box: ``domain_box``,
+``actuator=False``); the benchmark then changes, through foamlib, only what a timing comparison needs: no
+function objects, no field writes during the run, nNonOrthogonalCorrectors 0 (the mesh is orthogonal), and
+for ``les`` the convection scheme (Gauss linear, as fowt's central scheme). Meshing (blockMesh, checkMesh) and
+setFields run before and are never timed.
+
+Timing: only the time loop, first step excluded on both sides (fowt's first-touch allocations; OpenFOAM's
+mesh/field read and first assembly). fowt: ``time.process_time`` / ``time.perf_counter`` around steps 2..N in a
+child process. OpenFOAM: CPU from its own ``ExecutionTime`` (elapsed CPU time) between the first and last
+time step; wall from time stamps the parent puts on the log lines as they arrive through a pipe. Cell updates
+per second = cells x timed steps / CPU seconds (the headline: the machine is shared, CPU time is what the
+solver itself costs; wall time is reported too).
+
+Memory: each solver runs as a child process and its max resident set (``os.wait4`` rusage ``ru_maxrss``) is
+read. fowt's headline is the RSS delta (max RSS minus the RSS after importing numpy/scipy/fowt, i.e. what
+building and running the solver adds); OpenFOAM's is the whole max RSS (and its delta over ``<solver> -help``,
+the same binary and libraries without a mesh, is given too). tracemalloc's peak of fowt's arrays (the state
+plus the transient peak of one step) is also reported.
+
+Prints JSON (and writes it atomically with ``-o FILE``); progress goes to stderr.
+Usage: python benchmarks/solver_vs_openfoam.py [--quick | --large-only] [--les-only | --wave-only]
+       [--fowt-only] [-o FILE]
 """
 
 from __future__ import annotations
@@ -22,197 +52,300 @@ import subprocess
 import sys
 import tempfile
 import time
-import tracemalloc
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "src"))
 
-from fowt.solver.boundary import Boundaries, Inlet, Outlet, Slip  # noqa: E402
-from fowt.solver.flow import FlowSolver  # noqa: E402
-from fowt.solver.grid import Grid  # noqa: E402
+DX, U0, NU_AIR = 4.0, 10.0, 1.5e-5
+DT_LES = 0.5 * DX / U0                     # Courant 0.5 on the inflow speed
+SIZES = [((64, 32, 32), 50), ((128, 64, 64), 20)]
+WAVE_HEIGHT, WAVE_PERIOD = 2 * 3.66, 9.7   # OC3 sea state 5 as a regular wave: amplitude 3.66 m, T 9.7 s
+WATER_PART = 5.0 / 8.0                     # water depth / box height
+RHO_WATER, NU_WATER, RHO_AIR = 1025.0, 1.0e-6, 1.225
+SPONGE_PART, SPONGE_RATE = 0.25, 1.0       # fowt's sponge: last quarter of the box, 1/s
+U_MARGIN = 1.5                             # wave case: max velocity / wind speed assumed for dt
 
-DX, U0, NU = 4.0, 10.0, 1.5e-5
-DT = 0.5 * DX / U0
-CASES = [((64, 32, 32), 50), ((128, 64, 64), 20)]
 
-
-def run_fowt(shape, steps):
+def _box(shape, kind):
     nx, ny, nz = shape
-    g = Grid.uniform(nx, ny, nz, DX * nx, DX * ny, DX * nz)
-    bc = Boundaries(g, **{"x-": Inlet(lambda t, x, y, z: (U0 + 0 * z, 0.0, 0.0)), "x+": Outlet(),
-                          "y-": Slip(), "y+": Slip(), "z-": Slip(), "z+": Slip()})
-    s = FlowSolver(g, bc, nu=NU, rho=1.225, smagorinsky=0.14)
-    rng = np.random.default_rng(0)
-    s.set_velocity(u=lambda x, y, z: U0 + rng.uniform(-1, 1, np.broadcast(x, y, z).shape),
-                   v=lambda x, y, z: rng.uniform(-1, 1, np.broadcast(x, y, z).shape),
-                   w=lambda x, y, z: rng.uniform(-1, 1, np.broadcast(x, y, z).shape))
-    s.advance(DT)                       # warm-up (first-touch allocations)
+    lz = DX * nz
+    z0 = -WATER_PART * lz if kind == "wave" else 0.0
+    return (0.0, 0.0, z0), (DX * nx, DX * ny, z0 + lz)
+
+
+def _rss_now() -> int:
+    m = re.search(r"VmRSS:\s+(\d+) kB", Path("/proc/self/status").read_text())
+    return int(m.group(1)) * 1024 if m else 0
+
+
+# ------------------------------------------------------------------------------------------------ fowt (child)
+def _fowt_solver(shape, kind):
+    from fowt.solver.boundary import Boundaries, Inlet, Outlet, Slip
+    from fowt.solver.flow import FlowSolver, Sponge, TwoPhase
+    from fowt.solver.grid import Grid
+    from fowt.solver.inflow import StokesWave2
+
+    nx, ny, nz = shape
+    lo, hi = _box(shape, kind)
+    g = Grid.uniform(nx, ny, nz, hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], x0=lo[0], y0=lo[1], z0=lo[2])
+    sides = {"x+": Outlet(), "y-": Slip(), "y+": Slip(), "z-": Slip(), "z+": Slip()}
+    if kind == "les":
+        bc = Boundaries(g, **{"x-": Inlet(lambda t, x, y, z: (U0 + 0 * z, 0.0, 0.0)), **sides})
+        s = FlowSolver(g, bc, nu=NU_AIR, rho=RHO_AIR, smagorinsky=0.14)
+        rng = np.random.default_rng(0)
+        noise = lambda x, y, z: rng.uniform(-1, 1, np.broadcast(x, y, z).shape)  # noqa: E731
+        s.set_velocity(u=lambda x, y, z: U0 + noise(x, y, z), v=noise, w=noise)
+        return s, DT_LES
+    depth = -lo[2]
+    wave = StokesWave2(height=WAVE_HEIGHT, period=WAVE_PERIOD, depth=depth, ramp_time=WAVE_PERIOD)
+    bc = Boundaries(g, **{"x-": wave.inlet(air_velocity=U0), **sides})
+    lx = hi[0] - lo[0]
+
+    def wind_above(t, x, y, z):
+        return np.where(z > 0.0, U0, 0.0), 0.0, 0.0
+
+    sponge = Sponge(x_start=lo[0] + (1 - SPONGE_PART) * lx, x_end=hi[0], rate=SPONGE_RATE,
+                    velocity=wind_above, still_water_level=0.0)
+    tp = TwoPhase(rho_liquid=RHO_WATER, rho_gas=RHO_AIR, mu_liquid=RHO_WATER * NU_WATER, mu_gas=RHO_AIR * NU_AIR)
+    s = FlowSolver(g, bc, two_phase=tp, smagorinsky=0.14, gravity=(0.0, 0.0, -9.81), sponge=sponge)
+    s.set_fraction(lambda x, y, z: z < 0.0)
+    s.set_velocity(u=lambda x, y, z: np.where(z > 0.0, U0, 0.0) + 0 * x)
+    s.hydrostatic_pressure()
+    return s, dt_wave()
+
+
+def dt_wave() -> float:
+    """Courant 0.5 per direction on the max velocity (taken as U_MARGIN x the wind: the air speeds up over the
+    crests) with the gravity term of Kang, Fedkiw & Liu (2000), dt (c + sqrt(c^2 + 4 g / dx)) / 2 = 0.5 with
+    c = u_max / dx: fowt's two-phase stability limit (without gravity it would be 0.5 dx / u_max)."""
+    c = U_MARGIN * U0 / DX
+    return min(DT_LES, 0.5 / (0.5 * (c + np.sqrt(c * c + 4 * 9.81 / DX))))
+
+
+def child_fowt(kind, shape, steps, out_dir):
+    """Run in the child process: build, one warm-up step, time steps 2..N, one traced step; print JSON."""
+    import tracemalloc
+
+    import fowt.solver.flow  # noqa: F401  (imports counted in the baseline)
+
+    rss0 = _rss_now()
+    s, dt = _fowt_solver(shape, kind)
+    if kind == "les":   # the initial field, cell-centred, for OpenFOAM's 0/U
+        np.save(Path(out_dir) / "U0.npy", s.cell_velocity()[:, 1:-1, 1:-1, 1:-1])
+    s.advance(dt)                                    # warm-up, not timed
     t0, c0 = time.perf_counter(), time.process_time()
     for _ in range(steps - 1):
-        s.advance(DT)
-    wall = time.perf_counter() - t0
-    cpu = time.process_time() - c0
-    # peak memory: one more step under tracemalloc (numpy reports its buffers to it), plus the stored state
+        s.advance(dt)
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     tracemalloc.start()
-    base = sum(a.nbytes for a in s.state().values()) + s.poisson._inv_lam3.nbytes \
-        if s.poisson._ztype is not None else sum(a.nbytes for a in s.state().values())
+    state = sum(a.nbytes for a in s.state().values())
     tracemalloc.reset_peak()
-    s.advance(DT)
-    _, peak_step = tracemalloc.get_traced_memory()
+    s.advance(dt)
+    _, step_peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
-    peak = base + peak_step
-    cells = nx * ny * nz
-    return {"cells": cells, "steps_timed": steps - 1, "wall_s": wall, "cpu_s": cpu,
-            "cell_updates_per_s": cells * (steps - 1) / cpu, "peak_bytes": peak, "bytes_per_cell": peak / cells,
-            "peak_note": "persistent state + transient peak of one step (tracemalloc)", "courant": s.stability_numbers(DT)["courant"], "max_divergence": s.divergence_max()}
+    cells = int(np.prod(shape))
+    res = {"cells": cells, "dt": dt, "steps_timed": steps - 1, "cpu_s": cpu, "wall_s": wall,
+           "cell_updates_per_cpu_s": cells * (steps - 1) / cpu, "cell_updates_per_wall_s": cells * (steps - 1) / wall,
+           "rss_after_imports_bytes": rss0, "tracemalloc_peak_bytes": state + step_peak,
+           "courant": s.stability_numbers(dt)["courant_axis"], "max_divergence": s.divergence_max(),
+           "max_velocity": float(max(np.abs(s.u).max(), np.abs(s.v).max(), np.abs(s.w).max())),
+           "solver": {"scheme": s.scheme, "convection": s.convection,
+                      "pressure": s.pressure if s.two_phase else "FFT direct"}}
+    if s.two_phase:
+        a = s.alpha[1:-1, 1:-1, 1:-1]
+        res["alpha_min"], res["alpha_max"] = float(a.min()), float(a.max())
+    print(json.dumps(res))
 
 
-# ---------------------------------------------------------------------------------------------- OpenFOAM
-def _foam(path: Path, cls: str, entries: dict) -> None:
-    from foamlib import FoamFile
-
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with FoamFile(path) as f:
-        f["FoamFile"] = {"version": 2.0, "format": "ascii", "class": cls, "object": path.name}
-        for k, v in entries.items():
-            f[k] = v
-
-
-def _field(path: Path, cls: str, dims: dict, internal, boundary: dict) -> None:
-    from foamlib import DimensionSet, FoamFieldFile
-
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with FoamFieldFile(path) as f:
-        f["FoamFile"] = {"version": 2.0, "format": "ascii", "class": cls, "object": path.name}
-        f.dimensions = DimensionSet(**dims)
-        f.internal_field = internal
-        f.boundary_field = boundary
-
-
-def write_foam_case(root: Path, shape, steps) -> None:
-    nx, ny, nz = shape
-    lx, ly, lz = DX * nx, DX * ny, DX * nz
-    _foam(root / "system" / "blockMeshDict", "dictionary", {
-        "convertToMeters": 1,
-        "vertices": [[0, 0, 0], [lx, 0, 0], [lx, ly, 0], [0, ly, 0],
-                     [0, 0, lz], [lx, 0, lz], [lx, ly, lz], [0, ly, lz]],
-        "blocks": ["hex", [0, 1, 2, 3, 4, 5, 6, 7], [nx, ny, nz], "simpleGrading", [1, 1, 1]],
-        "boundary": [
-            ("inlet", {"type": "patch", "faces": [[0, 4, 7, 3]]}),
-            ("outlet", {"type": "patch", "faces": [[1, 2, 6, 5]]}),
-            ("sides", {"type": "patch", "faces": [[0, 1, 5, 4], [3, 7, 6, 2]]}),
-            ("bottom", {"type": "patch", "faces": [[0, 3, 2, 1]]}),
-            ("top", {"type": "patch", "faces": [[4, 5, 6, 7]]}),
-        ],
-    })
-    _foam(root / "system" / "controlDict", "dictionary", {
-        "application": "pimpleFoam", "startFrom": "startTime", "startTime": 0, "stopAt": "endTime",
-        "endTime": steps * DT, "deltaT": DT, "writeControl": "timeStep", "writeInterval": 100000,
-        "purgeWrite": 0, "writeFormat": "binary", "writePrecision": 8, "timeFormat": "general",
-        "runTimeModifiable": False, "adjustTimeStep": False})
-    _foam(root / "system" / "fvSchemes", "dictionary", {
-        "ddtSchemes": {"default": "backward"},
-        "gradSchemes": {"default": ("Gauss", "linear")},
-        "divSchemes": {"default": "none", "div(phi,U)": ("Gauss", "linear"),
-                       "div((nuEff*dev2(T(grad(U)))))": ("Gauss", "linear")},
-        "laplacianSchemes": {"default": ("Gauss", "linear", "corrected")},
-        "interpolationSchemes": {"default": "linear"},
-        "snGradSchemes": {"default": "corrected"}})
-    _foam(root / "system" / "fvSolution", "dictionary", {
-        "solvers": {
-            "p": {"solver": "GAMG", "smoother": "GaussSeidel", "tolerance": 1e-6, "relTol": 0.05},
-            "pFinal": {"solver": "GAMG", "smoother": "GaussSeidel", "tolerance": 1e-6, "relTol": 0},
-            '"(U|UFinal)"': {"solver": "smoothSolver", "smoother": "symGaussSeidel", "tolerance": 1e-6,
-                             "relTol": 0}},
-        "PIMPLE": {"nOuterCorrectors": 1, "nCorrectors": 2, "nNonOrthogonalCorrectors": 0,
-                   "pRefCell": 0, "pRefValue": 0}})
-    _foam(root / "constant" / "transportProperties", "dictionary",
-          {"transportModel": "Newtonian", "nu": NU})
-    _foam(root / "constant" / "turbulenceProperties", "dictionary", {
-        "simulationType": "LES",
-        "LES": {"LESModel": "Smagorinsky", "turbulence": True, "printCoeffs": True, "delta": "cubeRootVol",
-                "cubeRootVolCoeffs": {"deltaCoeff": 1}}})
-    vel = {"length": 1, "time": -1}
-    _field(root / "0" / "U", "volVectorField", vel, [U0, 0.0, 0.0], {
-        "inlet": {"type": "fixedValue", "value": [U0, 0.0, 0.0]},
-        "outlet": {"type": "inletOutlet", "inletValue": [0, 0, 0], "value": [U0, 0, 0]},
-        '"(sides|top|bottom)"': {"type": "slip"}})
-    _field(root / "0" / "p", "volScalarField", {"length": 2, "time": -2}, 0.0, {
-        "inlet": {"type": "zeroGradient"}, "outlet": {"type": "fixedValue", "value": 0.0},
-        '"(sides|top|bottom)"': {"type": "zeroGradient"}})
-    _field(root / "0" / "nut", "volScalarField", {"length": 2, "time": -1}, 0.0, {
-        '".*"': {"type": "calculated", "value": 0.0}})
+def run_fowt(kind, shape, steps, workdir: Path):
+    cmd = [sys.executable, str(Path(__file__).resolve()), "--child", kind, *map(str, shape), str(steps),
+           str(workdir)]
+    env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1",
+               PYTHONPATH=str(ROOT / "src"))
+    with open(workdir / "fowt.out", "w") as fo, open(workdir / "fowt.err", "w") as fe:
+        proc = subprocess.Popen(cmd, stdout=fo, stderr=fe, env=env)
+        _, status, ru = os.wait4(proc.pid, 0)      # rusage of this child alone
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    out, err = (workdir / "fowt.out").read_text(), (workdir / "fowt.err").read_text()
+    if proc.returncode != 0:
+        return {"error": "fowt child failed: " + err[-800:]}
+    res = json.loads(out.strip().splitlines()[-1])
+    res["max_rss_bytes"] = ru.ru_maxrss * 1024
+    res["rss_delta_bytes"] = res["max_rss_bytes"] - res["rss_after_imports_bytes"]
+    res["bytes_per_cell"] = res["rss_delta_bytes"] / res["cells"]
+    res["bytes_per_cell_whole_process"] = res["max_rss_bytes"] / res["cells"]
+    res["memory_note"] = ("bytes_per_cell: RSS delta (child max RSS minus its RSS after imports); "
+                          "tracemalloc_peak_bytes: state arrays + transient peak of one step")
+    return res
 
 
-def _run_peak(cmd, cwd, log):
-    """Run ``cmd``; return (returncode, wall seconds, peak resident set in bytes from /proc VmHWM)."""
-    t0 = time.perf_counter()
+# ------------------------------------------------------------------------------------------------ OpenFOAM
+def _foam_env():
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    if not env.get("WM_PROJECT_DIR") and Path("/usr/share/openfoam/etc/controlDict").exists():
+        env["WM_PROJECT_DIR"] = "/usr/share/openfoam"   # Debian's binaries need it to find etc/
+    return env
+
+
+def _run_timed(cmd, cwd: Path, log: Path):
+    """Run ``cmd`` with stdout through a pipe; returns (rc, [(t_wall, line)], rusage of that child)."""
+    lines = []
     with open(log, "w") as fh:
-        env = dict(os.environ)
-        if not env.get("WM_PROJECT_DIR") and Path("/usr/share/openfoam/etc/controlDict").exists():
-            env["WM_PROJECT_DIR"] = "/usr/share/openfoam"   # Debian's binaries need it to find etc/
-        proc = subprocess.Popen(cmd, cwd=cwd, stdout=fh, stderr=subprocess.STDOUT, env=env)
-        peak = 0
-        while proc.poll() is None:
-            try:
-                text = Path(f"/proc/{proc.pid}/status").read_text()
-                m = re.search(r"VmHWM:\s+(\d+) kB", text)
-                if m:
-                    peak = max(peak, int(m.group(1)) * 1024)
-            except OSError:
-                pass
-            time.sleep(0.05)
-    return proc.returncode, time.perf_counter() - t0, peak
+        proc = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=_foam_env(),
+                                text=True, bufsize=1)
+        for line in proc.stdout:
+            lines.append((time.perf_counter(), line))
+            fh.write(line)
+        _, status, ru = os.wait4(proc.pid, 0)
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    return proc.returncode, lines, ru
 
 
-def run_openfoam(shape, steps, workdir: Path):
-    root = workdir / ("box_%dx%dx%d" % shape)
-    write_foam_case(root, shape, steps)
-    rc, _, _ = _run_peak(["blockMesh"], root, root / "log.blockMesh")
-    if rc != 0:
-        return {"error": "blockMesh failed: " + (root / "log.blockMesh").read_text()[-400:]}
-    rc, wall, peak = _run_peak(["pimpleFoam"], root, root / "log.pimpleFoam")
-    log = (root / "log.pimpleFoam").read_text()
-    if rc != 0:
-        return {"error": "pimpleFoam failed: " + log[-600:]}
-    exec_times = [float(x) for x in re.findall(r"ExecutionTime = ([0-9.eE+-]+) s", log)]
-    cells = shape[0] * shape[1] * shape[2]
-    timed = exec_times[-1] - exec_times[0]   # CPU time (OpenFOAM's ExecutionTime), start-up and step 1 excluded
-    return {"cells": cells, "steps_timed": len(exec_times) - 1, "cpu_s": timed, "process_wall_s": wall,
-            "cell_updates_per_s": cells * (len(exec_times) - 1) / timed, "peak_bytes": peak,
-            "bytes_per_cell": peak / cells}
+def write_openfoam_case(kind, shape, steps, dt, root: Path, u0_file: Path | None):
+    from foamlib import FoamFieldFile, FoamFile
+
+    from fowt.cases.foam import FoamCaseSpec, write_foam_case
+
+    lo, hi = _box(shape, kind)
+    spec = FoamCaseSpec(variant="single" if kind == "les" else "vof", domain_box=(lo, hi), cell_size=DX,
+                        actuator=False, rotor_refinement=0, surface_refinement=0, wind_speed=U0, dt=dt,
+                        n_steps=steps, write_interval=10 * steps, keep_writes=1, nu_air=NU_AIR, rho_air=RHO_AIR,
+                        rho_water=RHO_WATER, nu_water=NU_WATER, wave_height=WAVE_HEIGHT, wave_period=WAVE_PERIOD,
+                        wave_ramp=WAVE_PERIOD)
+    assert spec.cells == tuple(shape), (spec.cells, shape)
+    write_foam_case(spec, root, overwrite=True)
+    with FoamFile(root / "system/controlDict") as f:   # timing run: no function objects, no writes
+        del f["functions"]
+    with FoamFile(root / "system/fvSolution") as f:
+        f["PIMPLE"]["nNonOrthogonalCorrectors"] = 0      # orthogonal mesh
+    if kind == "les":
+        with FoamFile(root / "system/fvSchemes") as f:
+            f["divSchemes"]["div(phi,U)"] = ("Gauss", "linear")   # central, as fowt's
+    rc = subprocess.run(["bash", "./Allrun.pre"], cwd=root, env=_foam_env(), capture_output=True, text=True)
+    if rc.returncode != 0:
+        return "Allrun.pre (blockMesh/setFields/checkMesh) failed: " + (rc.stdout + rc.stderr)[-600:]
+    if u0_file is not None:    # the same initial field as fowt's; blockMesh numbers cells x fastest, then y, z
+        u = np.load(u0_file)
+        with FoamFieldFile(root / "0/U") as f:
+            f.internal_field = np.ascontiguousarray(u.transpose(3, 2, 1, 0).reshape(-1, 3))
+    return None
+
+
+def _parse_steps(lines):
+    """(wall stamps, ExecutionTime CPU seconds) of each 'ExecutionTime = ... s' line."""
+    stamps, cpu = [], []
+    for t, line in lines:
+        m = re.match(r"ExecutionTime = ([0-9.eE+-]+) s", line.strip())
+        if m:
+            stamps.append(t)
+            cpu.append(float(m.group(1)))
+    return stamps, cpu
+
+
+def run_openfoam(kind, shape, steps, dt, workdir: Path, u0_file):
+    solver = "pimpleFoam" if kind == "les" else "interFoam"
+    root = workdir / f"{kind}_{shape[0]}x{shape[1]}x{shape[2]}"
+    err = write_openfoam_case(kind, shape, steps, dt, root, u0_file)
+    if err:
+        return {"error": err}
+    rc, lines, ru = _run_timed([solver], root, root / f"log.{solver}")
+    text = "".join(line for _, line in lines)
+    if rc != 0 or "\nEnd" not in text:
+        return {"error": f"{solver} failed (rc {rc}): " + text[-800:]}
+    stamps, cpu = _parse_steps(lines)
+    n = len(stamps) - 1
+    if n != steps - 1:
+        return {"error": f"{solver} ran {n + 1} steps, expected {steps}"}
+    cells = int(np.prod(shape))
+    cpu_s, wall_s = cpu[-1] - cpu[0], stamps[-1] - stamps[0]
+    _, _, ru_help = _run_timed([solver, "-help"], root, root / "log.help")
+    courants = [float(x) for x in re.findall(r"Courant Number mean: \S+ max: ([0-9.eE+-]+)", text)]
+    res = {"solver": solver, "cells": cells, "dt": dt, "steps_timed": n, "cpu_s": cpu_s, "wall_s": wall_s,
+           "cell_updates_per_cpu_s": cells * n / cpu_s, "cell_updates_per_wall_s": cells * n / wall_s,
+           "process_cpu_s": ru.ru_utime + ru.ru_stime, "max_rss_bytes": ru.ru_maxrss * 1024,
+           "bytes_per_cell": ru.ru_maxrss * 1024 / cells,
+           "rss_delta_over_help_bytes": (ru.ru_maxrss - ru_help.ru_maxrss) * 1024,
+           "max_courant": max(courants) if courants else None,
+           "memory_note": "bytes_per_cell: the solver's whole max RSS (os.wait4 ru_maxrss)"}
+    res["bytes_per_cell_delta"] = res["rss_delta_over_help_bytes"] / cells
+    if kind == "wave":
+        amin = [float(x) for x in re.findall(r"Min\(alpha\.water\) = ([0-9.eE+-]+)", text)]
+        amax = [float(x) for x in re.findall(r"Max\(alpha\.water\) = ([0-9.eE+-]+)", text)]
+        if amin:
+            res["alpha_min"], res["alpha_max"] = min(amin), max(amax)
+    return res
+
+
+# ------------------------------------------------------------------------------------------------ driver
+def _verdict(row):
+    f, o = row["fowt"], row.get("openfoam", {})
+    out = {"memory_le_1kB_per_cell": f.get("bytes_per_cell", np.inf) <= 1000.0}
+    if "cell_updates_per_cpu_s" in o and "cell_updates_per_cpu_s" in f:
+        row["speed_ratio_cpu"] = f["cell_updates_per_cpu_s"] / o["cell_updates_per_cpu_s"]
+        row["speed_ratio_wall"] = f["cell_updates_per_wall_s"] / o["cell_updates_per_wall_s"]
+        row["memory_ratio_fowt_over_openfoam"] = f["rss_delta_bytes"] / o["max_rss_bytes"]
+        out["speed_ge_3x_cpu"] = row["speed_ratio_cpu"] >= 3.0
+    row["targets_met"] = out
 
 
 def main(argv=None):
-    argv = sys.argv[1:] if argv is None else argv
-    cases = CASES[:1] if "--quick" in argv else CASES
-    have_foam = shutil.which("pimpleFoam") is not None and shutil.which("blockMesh") is not None
-    skip_foam = "--fowt-only" in argv
-    out = {"case": "uniform-inflow LES box, dx = 4 m, U = 10 m/s, dt = 0.2 s (Courant 0.5), serial",
-           "openfoam_installed": have_foam, "results": []}
-    if not have_foam:
-        out["note"] = "OpenFOAM (pimpleFoam) not installed: fowt alone is reported"
-    elif skip_foam:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["--child"]:
+        _, kind, nx, ny, nz, steps, out_dir = argv
+        child_fowt(kind, (int(nx), int(ny), int(nz)), int(steps), out_dir)
+        return 0
+    out_file = None
+    if "-o" in argv:
+        out_file = Path(argv[argv.index("-o") + 1])
+    sizes = SIZES[:1] if "--quick" in argv else SIZES[1:] if "--large-only" in argv else SIZES
+    kinds = ["les"] if "--les-only" in argv else ["wave"] if "--wave-only" in argv else ["les", "wave"]
+    have = {k: shutil.which(k) is not None for k in ("blockMesh", "pimpleFoam", "interFoam", "setFields")}
+    run_foam = all(have.values()) and "--fowt-only" not in argv
+    t_start = time.perf_counter()
+    out = {"benchmark": "fowt built-in solver vs OpenFOAM, same boxes, serial, side by side",
+           "dx_m": DX, "inflow_m_s": U0, "openfoam_installed": all(have.values()),
+           "openfoam_version": _foam_version() if all(have.values()) else None,
+           "load_average_start": os.getloadavg(), "results": []}
+    if not all(have.values()):
+        out["note"] = "OpenFOAM not installed (" + ", ".join(k for k, v in have.items() if not v) + \
+                      " missing): fowt alone is reported"
+    elif not run_foam:
         out["note"] = "--fowt-only: OpenFOAM not run"
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
-    if "--large-only" in argv:
-        cases = CASES[1:]
     with tempfile.TemporaryDirectory(prefix="fowt_bench_") as tmp:
-        for shape, steps in cases:
-            row = {"shape": list(shape), "steps": steps, "fowt": run_fowt(shape, steps)}
-            if have_foam and not skip_foam:
-                row["openfoam"] = run_openfoam(shape, steps, Path(tmp))
-                of = row["openfoam"]
-                if "cell_updates_per_s" in of:
-                    row["speed_ratio_fowt_over_openfoam"] = (row["fowt"]["cell_updates_per_s"]
-                                                             / of["cell_updates_per_s"])
-                    row["memory_ratio_fowt_over_openfoam"] = row["fowt"]["peak_bytes"] / of["peak_bytes"]
-            out["results"].append(row)
-    out["two_phase_vs_interFoam"] = "not yet implemented (see docs/solver.md)"
-    print(json.dumps(out, indent=2))
+        for kind in kinds:
+            for shape, steps in sizes:
+                work = Path(tmp) / f"fowt_{kind}_{shape[0]}"
+                work.mkdir()
+                print(f"[bench] {kind} {shape} {steps} steps: fowt ...", file=sys.stderr, flush=True)
+                row = {"case": kind, "shape": list(shape), "steps": steps,
+                       "fowt": run_fowt(kind, shape, steps, work)}
+                if run_foam and "dt" in row["fowt"]:
+                    print(f"[bench] {kind} {shape}: OpenFOAM ...", file=sys.stderr, flush=True)
+                    u0 = work / "U0.npy" if kind == "les" else None
+                    row["openfoam"] = run_openfoam(kind, shape, steps, row["fowt"]["dt"], Path(tmp), u0)
+                _verdict(row)
+                row["load_average"] = os.getloadavg()
+                out["results"].append(row)
+                print(f"[bench]   -> ratio (CPU) {row.get('speed_ratio_cpu')}", file=sys.stderr, flush=True)
+    out["benchmark_wall_s"] = time.perf_counter() - t_start
+    text = json.dumps(out, indent=2, default=float)
+    if out_file:
+        tmpf = out_file.with_name(out_file.name + ".tmp")
+        tmpf.write_text(text + "\n")
+        os.replace(tmpf, out_file)
+    print(text)
     return 0
+
+
+def _foam_version():
+    try:
+        r = subprocess.run(["dpkg-query", "-W", "-f=${Version}", "openfoam"], capture_output=True, text=True)
+        return "OpenFOAM (Debian openfoam " + r.stdout.strip() + ")" if r.returncode == 0 else "OpenFOAM"
+    except OSError:
+        return "OpenFOAM"
 
 
 if __name__ == "__main__":

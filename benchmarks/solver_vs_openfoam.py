@@ -11,8 +11,10 @@ Cases (issue 7), each at 64 x 32 x 32 cells (50 steps) and 128 x 64 x 64 cells (
 * ``wave``: the same box with still water at z = 0 (water depth 5/8 of the height: 80 m / 160 m, deep water for
   the OC3 sea-state-5 wave: kh = 3.4 / 6.8), air at 10 m/s above, second-order Stokes waves at the inlet
   (height 7.32 m = 2 x 3.66 m, period 9.7 s, ramped over one period). fowt: THINC/WY VOF, TVD convection,
-  Smagorinsky, RK3, Dodd-Ferrante split FFT pressure, inlet StokesWave2, convective outlet, sponge over the last
-  quarter. OpenFOAM: interFoam (MULES, 2 alpha correctors), PIMPLE 1 outer / 2 correctors, GAMG p_rgh, waves
+  Smagorinsky, RK3, Dodd-Ferrante split FFT pressure (``fowt``; one FFT solve per substep), inlet StokesWave2,
+  convective outlet, sponge over the last quarter; at the small size also with ``pressure='pcg'`` (``fowt_pcg``:
+  the variable-coefficient equation by FFT-preconditioned CG, the mode the solver documents as needed for
+  gravity waves, where the split alone over-damps them; skip with --no-pcg). OpenFOAM: interFoam (MULES, 2 alpha correctors), PIMPLE 1 outer / 2 correctors, GAMG p_rgh, waves
   library StokesII inlet (waveVelocity / waveAlpha) and shallowWaterAbsorption outlet, Smagorinsky LES, Euler.
   dt: Courant 0.5 on the max velocity (1.5 x the wind, 15 m/s) with the gravity term of Kang, Fedkiw & Liu
   (2000), fowt's two-phase stability limit: 0.116 s (0.2 s without gravity would be refused); the same dt
@@ -31,15 +33,16 @@ time step; wall from time stamps the parent puts on the log lines as they arrive
 per second = cells x timed steps / CPU seconds (the headline: the machine is shared, CPU time is what the
 solver itself costs; wall time is reported too).
 
-Memory: each solver runs as a child process and its max resident set (``os.wait4`` rusage ``ru_maxrss``) is
-read. fowt's headline is the RSS delta (max RSS minus the RSS after importing numpy/scipy/fowt, i.e. what
-building and running the solver adds); OpenFOAM's is the whole max RSS (and its delta over ``<solver> -help``,
-the same binary and libraries without a mesh, is given too). tracemalloc's peak of fowt's arrays (the state
-plus the transient peak of one step) is also reported.
+Memory: each solver runs as a child process; its peak resident set is the VmHWM of that process (fowt's child
+reads its own at the end; OpenFOAM's is polled from /proc every 20 ms -- not the child's ru_maxrss, which on
+Linux inherits the forking parent's resident set). fowt's headline is the RSS delta (peak minus the RSS after
+importing numpy/scipy/fowt, i.e. what building and running the solver adds); OpenFOAM's is the whole peak (its
+delta over ``<solver> -help``, the same binary and libraries without a mesh, is given too). tracemalloc's peak
+of fowt's arrays (the state plus the transient peak of one step) is also reported.
 
 Prints JSON (and writes it atomically with ``-o FILE``); progress goes to stderr.
 Usage: python benchmarks/solver_vs_openfoam.py [--quick | --large-only] [--les-only | --wave-only]
-       [--fowt-only] [-o FILE]
+       [--fowt-only] [--no-pcg] [-o FILE]
 """
 
 from __future__ import annotations
@@ -76,13 +79,17 @@ def _box(shape, kind):
     return (0.0, 0.0, z0), (DX * nx, DX * ny, z0 + lz)
 
 
-def _rss_now() -> int:
-    m = re.search(r"VmRSS:\s+(\d+) kB", Path("/proc/self/status").read_text())
+def _proc_status(key: str, pid="self") -> int:
+    """``VmRSS`` / ``VmHWM`` (bytes) of a process from /proc (0 when unavailable)."""
+    try:
+        m = re.search(key + r":\s+(\d+) kB", Path(f"/proc/{pid}/status").read_text())
+    except OSError:
+        return 0
     return int(m.group(1)) * 1024 if m else 0
 
 
 # ------------------------------------------------------------------------------------------------ fowt (child)
-def _fowt_solver(shape, kind):
+def _fowt_solver(shape, kind, pressure="split"):
     from fowt.solver.boundary import Boundaries, Inlet, Outlet, Slip
     from fowt.solver.flow import FlowSolver, Sponge, TwoPhase
     from fowt.solver.grid import Grid
@@ -110,7 +117,8 @@ def _fowt_solver(shape, kind):
     sponge = Sponge(x_start=lo[0] + (1 - SPONGE_PART) * lx, x_end=hi[0], rate=SPONGE_RATE,
                     velocity=wind_above, still_water_level=0.0)
     tp = TwoPhase(rho_liquid=RHO_WATER, rho_gas=RHO_AIR, mu_liquid=RHO_WATER * NU_WATER, mu_gas=RHO_AIR * NU_AIR)
-    s = FlowSolver(g, bc, two_phase=tp, smagorinsky=0.14, gravity=(0.0, 0.0, -9.81), sponge=sponge)
+    s = FlowSolver(g, bc, two_phase=tp, smagorinsky=0.14, gravity=(0.0, 0.0, -9.81), sponge=sponge,
+                   pressure=pressure)
     s.set_fraction(lambda x, y, z: z < 0.0)
     s.set_velocity(u=lambda x, y, z: np.where(z > 0.0, U0, 0.0) + 0 * x)
     s.hydrostatic_pressure()
@@ -125,14 +133,14 @@ def dt_wave() -> float:
     return min(DT_LES, 0.5 / (0.5 * (c + np.sqrt(c * c + 4 * 9.81 / DX))))
 
 
-def child_fowt(kind, shape, steps, out_dir):
+def child_fowt(kind, shape, steps, out_dir, pressure="split"):
     """Run in the child process: build, one warm-up step, time steps 2..N, one traced step; print JSON."""
     import tracemalloc
 
     import fowt.solver.flow  # noqa: F401  (imports counted in the baseline)
 
-    rss0 = _rss_now()
-    s, dt = _fowt_solver(shape, kind)
+    rss0 = _proc_status("VmRSS")
+    s, dt = _fowt_solver(shape, kind, pressure)
     if kind == "les":   # the initial field, cell-centred, for OpenFOAM's 0/U
         np.save(Path(out_dir) / "U0.npy", s.cell_velocity()[:, 1:-1, 1:-1, 1:-1])
     s.advance(dt)                                    # warm-up, not timed
@@ -147,7 +155,7 @@ def child_fowt(kind, shape, steps, out_dir):
     _, step_peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     cells = int(np.prod(shape))
-    res = {"cells": cells, "dt": dt, "steps_timed": steps - 1, "cpu_s": cpu, "wall_s": wall,
+    res = {"cells": cells, "dt": dt, "max_rss_bytes": _proc_status("VmHWM"), "steps_timed": steps - 1, "cpu_s": cpu, "wall_s": wall,
            "cell_updates_per_cpu_s": cells * (steps - 1) / cpu, "cell_updates_per_wall_s": cells * (steps - 1) / wall,
            "rss_after_imports_bytes": rss0, "tracemalloc_peak_bytes": state + step_peak,
            "courant": s.stability_numbers(dt)["courant_axis"], "max_divergence": s.divergence_max(),
@@ -160,24 +168,23 @@ def child_fowt(kind, shape, steps, out_dir):
     print(json.dumps(res))
 
 
-def run_fowt(kind, shape, steps, workdir: Path):
+def run_fowt(kind, shape, steps, workdir: Path, pressure="split"):
     cmd = [sys.executable, str(Path(__file__).resolve()), "--child", kind, *map(str, shape), str(steps),
-           str(workdir)]
+           str(workdir), pressure]
     env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1",
                PYTHONPATH=str(ROOT / "src"))
     with open(workdir / "fowt.out", "w") as fo, open(workdir / "fowt.err", "w") as fe:
         proc = subprocess.Popen(cmd, stdout=fo, stderr=fe, env=env)
-        _, status, ru = os.wait4(proc.pid, 0)      # rusage of this child alone
-    proc.returncode = os.waitstatus_to_exitcode(status)
+        proc.wait()
     out, err = (workdir / "fowt.out").read_text(), (workdir / "fowt.err").read_text()
     if proc.returncode != 0:
         return {"error": "fowt child failed: " + err[-800:]}
     res = json.loads(out.strip().splitlines()[-1])
-    res["max_rss_bytes"] = ru.ru_maxrss * 1024
     res["rss_delta_bytes"] = res["max_rss_bytes"] - res["rss_after_imports_bytes"]
     res["bytes_per_cell"] = res["rss_delta_bytes"] / res["cells"]
     res["bytes_per_cell_whole_process"] = res["max_rss_bytes"] / res["cells"]
-    res["memory_note"] = ("bytes_per_cell: RSS delta (child max RSS minus its RSS after imports); "
+    res["memory_note"] = ("bytes_per_cell: RSS delta (the child's peak RSS, VmHWM, minus its RSS after "
+                          "importing numpy/scipy/fowt); "
                           "tracemalloc_peak_bytes: state arrays + transient peak of one step")
     return res
 
@@ -191,17 +198,31 @@ def _foam_env():
 
 
 def _run_timed(cmd, cwd: Path, log: Path):
-    """Run ``cmd`` with stdout through a pipe; returns (rc, [(t_wall, line)], rusage of that child)."""
-    lines = []
+    """Run ``cmd`` with stdout through a pipe; returns (rc, [(t_wall, line)], peak resident set in bytes).
+
+    The peak is the VmHWM of the solver process (its own address space after exec; polled every 20 ms by a
+    thread, and it is monotonic). Not ``ru_maxrss`` of the child: Linux carries the forking parent's resident
+    set into the child's ru_maxrss across exec, so a large parent would inflate it."""
+    import threading
+
+    lines, peak = [], [0]
     with open(log, "w") as fh:
         proc = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=_foam_env(),
                                 text=True, bufsize=1)
+
+        def poll():
+            while proc.poll() is None:
+                peak[0] = max(peak[0], _proc_status("VmHWM", proc.pid))
+                time.sleep(0.02)
+
+        th = threading.Thread(target=poll, daemon=True)
+        th.start()
         for line in proc.stdout:
             lines.append((time.perf_counter(), line))
             fh.write(line)
-        _, status, ru = os.wait4(proc.pid, 0)
-    proc.returncode = os.waitstatus_to_exitcode(status)
-    return proc.returncode, lines, ru
+        proc.wait()
+        th.join()
+    return proc.returncode, lines, peak[0]
 
 
 def write_openfoam_case(kind, shape, steps, dt, root: Path, u0_file: Path | None):
@@ -251,7 +272,9 @@ def run_openfoam(kind, shape, steps, dt, workdir: Path, u0_file):
     err = write_openfoam_case(kind, shape, steps, dt, root, u0_file)
     if err:
         return {"error": err}
-    rc, lines, ru = _run_timed([solver], root, root / f"log.{solver}")
+    t_proc = os.times()
+    rc, lines, peak = _run_timed([solver], root, root / f"log.{solver}")
+    t_proc = os.times()[2:4], t_proc[2:4]
     text = "".join(line for _, line in lines)
     if rc != 0 or "\nEnd" not in text:
         return {"error": f"{solver} failed (rc {rc}): " + text[-800:]}
@@ -261,15 +284,14 @@ def run_openfoam(kind, shape, steps, dt, workdir: Path, u0_file):
         return {"error": f"{solver} ran {n + 1} steps, expected {steps}"}
     cells = int(np.prod(shape))
     cpu_s, wall_s = cpu[-1] - cpu[0], stamps[-1] - stamps[0]
-    _, _, ru_help = _run_timed([solver, "-help"], root, root / "log.help")
+    _, _, peak_help = _run_timed([solver, "-help"], root, root / "log.help")
     courants = [float(x) for x in re.findall(r"Courant Number mean: \S+ max: ([0-9.eE+-]+)", text)]
     res = {"solver": solver, "cells": cells, "dt": dt, "steps_timed": n, "cpu_s": cpu_s, "wall_s": wall_s,
            "cell_updates_per_cpu_s": cells * n / cpu_s, "cell_updates_per_wall_s": cells * n / wall_s,
-           "process_cpu_s": ru.ru_utime + ru.ru_stime, "max_rss_bytes": ru.ru_maxrss * 1024,
-           "bytes_per_cell": ru.ru_maxrss * 1024 / cells,
-           "rss_delta_over_help_bytes": (ru.ru_maxrss - ru_help.ru_maxrss) * 1024,
+           "process_cpu_s": sum(t_proc[0]) - sum(t_proc[1]), "max_rss_bytes": peak, "bytes_per_cell": peak / cells,
+           "rss_delta_over_help_bytes": peak - peak_help,
            "max_courant": max(courants) if courants else None,
-           "memory_note": "bytes_per_cell: the solver's whole max RSS (os.wait4 ru_maxrss)"}
+           "memory_note": "bytes_per_cell: the solver process's whole peak RSS (VmHWM)"}
     res["bytes_per_cell_delta"] = res["rss_delta_over_help_bytes"] / cells
     if kind == "wave":
         amin = [float(x) for x in re.findall(r"Min\(alpha\.water\) = ([0-9.eE+-]+)", text)]
@@ -288,14 +310,20 @@ def _verdict(row):
         row["speed_ratio_wall"] = f["cell_updates_per_wall_s"] / o["cell_updates_per_wall_s"]
         row["memory_ratio_fowt_over_openfoam"] = f["rss_delta_bytes"] / o["max_rss_bytes"]
         out["speed_ge_3x_cpu"] = row["speed_ratio_cpu"] >= 3.0
+        p = row.get("fowt_pcg", {})
+        if "cell_updates_per_cpu_s" in p:
+            row["speed_ratio_cpu_pcg"] = p["cell_updates_per_cpu_s"] / o["cell_updates_per_cpu_s"]
+            row["speed_ratio_wall_pcg"] = p["cell_updates_per_wall_s"] / o["cell_updates_per_wall_s"]
+            out["speed_ge_3x_cpu_pcg"] = row["speed_ratio_cpu_pcg"] >= 3.0
+            out["memory_le_1kB_per_cell_pcg"] = p["bytes_per_cell"] <= 1000.0
     row["targets_met"] = out
 
 
 def main(argv=None):
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv[:1] == ["--child"]:
-        _, kind, nx, ny, nz, steps, out_dir = argv
-        child_fowt(kind, (int(nx), int(ny), int(nz)), int(steps), out_dir)
+        _, kind, nx, ny, nz, steps, out_dir, pressure = argv
+        child_fowt(kind, (int(nx), int(ny), int(nz)), int(steps), out_dir, pressure)
         return 0
     out_file = None
     if "-o" in argv:
@@ -326,6 +354,9 @@ def main(argv=None):
                     print(f"[bench] {kind} {shape}: OpenFOAM ...", file=sys.stderr, flush=True)
                     u0 = work / "U0.npy" if kind == "les" else None
                     row["openfoam"] = run_openfoam(kind, shape, steps, row["fowt"]["dt"], Path(tmp), u0)
+                if kind == "wave" and shape == SIZES[0][0] and "--no-pcg" not in argv:
+                    print(f"[bench] {kind} {shape}: fowt with pressure='pcg' ...", file=sys.stderr, flush=True)
+                    row["fowt_pcg"] = run_fowt(kind, shape, steps, work, pressure="pcg")
                 _verdict(row)
                 row["load_average"] = os.getloadavg()
                 out["results"].append(row)

@@ -37,7 +37,7 @@ Memory: each solver runs as a child process; its peak resident set is the VmHWM 
 reads its own at the end; OpenFOAM's is polled from /proc every 20 ms -- not the child's ru_maxrss, which on
 Linux inherits the forking parent's resident set). fowt's headline is the RSS delta (peak minus the RSS after
 importing numpy/scipy/fowt, i.e. what building and running the solver adds); OpenFOAM's is the whole peak (its
-delta over ``<solver> -help``, the same binary and libraries without a mesh, is given too). tracemalloc's peak
+delta over the resident set at "Create mesh" -- libraries loaded, no mesh yet -- is given too). tracemalloc's peak
 of fowt's arrays (the state plus the transient peak of one step) is also reported.
 
 Prints JSON (and writes it atomically with ``-o FILE``); progress goes to stderr.
@@ -198,14 +198,15 @@ def _foam_env():
 
 
 def _run_timed(cmd, cwd: Path, log: Path):
-    """Run ``cmd`` with stdout through a pipe; returns (rc, [(t_wall, line)], peak resident set in bytes).
+    """Run ``cmd`` with stdout through a pipe; returns (rc, [(t_wall, line)], peak resident set in bytes,
+    resident set when the solver starts reading the mesh ("Create mesh": libraries loaded, no mesh yet)).
 
     The peak is the VmHWM of the solver process (its own address space after exec; polled every 20 ms by a
     thread, and it is monotonic). Not ``ru_maxrss`` of the child: Linux carries the forking parent's resident
     set into the child's ru_maxrss across exec, so a large parent would inflate it."""
     import threading
 
-    lines, peak = [], [0]
+    lines, peak, base = [], [0], 0
     with open(log, "w") as fh:
         proc = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=_foam_env(),
                                 text=True, bufsize=1)
@@ -219,10 +220,12 @@ def _run_timed(cmd, cwd: Path, log: Path):
         th.start()
         for line in proc.stdout:
             lines.append((time.perf_counter(), line))
+            if not base and line.startswith("Create mesh"):
+                base = _proc_status("VmRSS", proc.pid)
             fh.write(line)
         proc.wait()
         th.join()
-    return proc.returncode, lines, peak[0]
+    return proc.returncode, lines, peak[0], base
 
 
 def write_openfoam_case(kind, shape, steps, dt, root: Path, u0_file: Path | None):
@@ -273,7 +276,7 @@ def run_openfoam(kind, shape, steps, dt, workdir: Path, u0_file):
     if err:
         return {"error": err}
     t_proc = os.times()
-    rc, lines, peak = _run_timed([solver], root, root / f"log.{solver}")
+    rc, lines, peak, base = _run_timed([solver], root, root / f"log.{solver}")
     t_proc = os.times()[2:4], t_proc[2:4]
     text = "".join(line for _, line in lines)
     if rc != 0 or "\nEnd" not in text:
@@ -284,15 +287,14 @@ def run_openfoam(kind, shape, steps, dt, workdir: Path, u0_file):
         return {"error": f"{solver} ran {n + 1} steps, expected {steps}"}
     cells = int(np.prod(shape))
     cpu_s, wall_s = cpu[-1] - cpu[0], stamps[-1] - stamps[0]
-    _, _, peak_help = _run_timed([solver, "-help"], root, root / "log.help")
     courants = [float(x) for x in re.findall(r"Courant Number mean: \S+ max: ([0-9.eE+-]+)", text)]
     res = {"solver": solver, "cells": cells, "dt": dt, "steps_timed": n, "cpu_s": cpu_s, "wall_s": wall_s,
            "cell_updates_per_cpu_s": cells * n / cpu_s, "cell_updates_per_wall_s": cells * n / wall_s,
            "process_cpu_s": sum(t_proc[0]) - sum(t_proc[1]), "max_rss_bytes": peak, "bytes_per_cell": peak / cells,
-           "rss_delta_over_help_bytes": peak - peak_help,
+           "rss_before_mesh_bytes": base, "rss_delta_bytes": peak - base,
            "max_courant": max(courants) if courants else None,
            "memory_note": "bytes_per_cell: the solver process's whole peak RSS (VmHWM)"}
-    res["bytes_per_cell_delta"] = res["rss_delta_over_help_bytes"] / cells
+    res["bytes_per_cell_delta"] = res["rss_delta_bytes"] / cells
     if kind == "wave":
         amin = [float(x) for x in re.findall(r"Min\(alpha\.water\) = ([0-9.eE+-]+)", text)]
         amax = [float(x) for x in re.findall(r"Max\(alpha\.water\) = ([0-9.eE+-]+)", text)]

@@ -274,3 +274,9 @@ def test_bare_box_case_without_actuator_line(tmp_path):
         FoamCaseSpec(domain_box=((0, 0, 0), (256, -1, 128)), actuator=False)
     with pytest.raises(InputError, match="scale"):    # with the actuator line the rotor must still fit
         FoamCaseSpec(domain_box=box, cell_size=4.0)
+    from fowt.cases.foam import spec_from_mapping   # the same from a foam.yaml mapping (lists of lists)
+
+    spec = spec_from_mapping({"domain_box": [list(c) for c in box], "actuator": False, "cell_size": 4.0})
+    assert spec.domain_box == box and spec.cells == (64, 32, 32)
+    with pytest.raises(InputError, match="domain_box"):
+        spec_from_mapping({"domain_box": [[0, 0], "x"], "actuator": False})

@@ -102,6 +102,10 @@ class FlowSolver:
         self.pressure = pressure
         self.pcg_tol, self.pcg_maxiter = pcg_tol, pcg_maxiter
         self.pcg_iterations = 0
+        self._lu, self._lu_step, self._pinned = None, -1, False
+        # density of the momentum step: 'new' (fraction after this step's advection; the scheme) or 'mid'
+        # (mean of old and new, the earlier choice, kept only so benchmarks/solver_wave_energy.py can compare)
+        self._alpha_time = "new"
         self._conv = ops.convection if self.convection == "central" else ops.convection_tvd
         self.courant_max = courant_max if courant_max is not None else (1.3 if scheme == "rk3" else 0.4)
         self.rho0 = two_phase.rho_gas if two_phase else self.rho
@@ -335,11 +339,16 @@ class FlowSolver:
         t0 = self.time
         m, bc = self.m, self.bc
         if self.two_phase:
-            a_old = self.alpha.copy()
+            # time-staggered (leapfrog) coupling: the fraction is advected with u^n first, and the momentum
+            # step uses the density of the NEW fraction. Read as a fraction living half a step ahead of the
+            # velocity, this is Stormer-Verlet for the gravity-wave exchange of kinetic and potential energy
+            # (no growth); the old choice, the mean of old and new fractions, amplifies a linear wave by
+            # (1 + (omega dt)^2 / 4) per step (measured: +9 % amplitude per period at 115 steps per period).
+            a_old = self.alpha.copy() if self._alpha_time == "mid" else None
             self._advect_fraction(dt)
-            a_mid = 0.5 * (a_old + self.alpha)
-            rho_c = self._density_cells(a_mid)
-            mu_c = self._viscosity_cells(a_mid)
+            a_mom = self.alpha if a_old is None else 0.5 * (a_old + self.alpha)
+            rho_c = self._density_cells(a_mom)
+            mu_c = self._viscosity_cells(a_mom)
             rho_f = ops.face_average(rho_c, m)
         else:
             rho_c = np.full(self.grid.padded, self.rho) if self.cs is not None else None
@@ -395,20 +404,20 @@ class FlowSolver:
         if self.two_phase:
             r = 1.0 if self.h_old <= 0 else min(h / self.h_old, 1.0)
             p_hat = self.p + r * (self.p - self.p_prev)
-            gp = ops.gradient(p_hat, m)
-            for c in range(3):
-                new[c][I, I, I] -= h * (1.0 / rho_f[c] - 1.0 / self.rho0) * gp[c]
+            if self.pressure == "split":
+                gp = ops.gradient(p_hat, m)
+                for c in range(3):
+                    new[c][I, I, I] -= h * (1.0 / rho_f[c] - 1.0 / self.rho0) * gp[c]
         bc.set_normal_faces(new, old, t, h)
         if self.two_phase and self.pressure in ("pcg", "direct"):
-            # undo the split term: solve div(1/rho grad p) = div(u*)/h exactly, warm-started from p_hat
-            for c in range(3):
-                new[c][I, I, I] += h * (1.0 / rho_f[c] - 1.0 / self.rho0) * gp[c]
+            # solve div(1/rho grad p) = div(u*)/h exactly (PCG warm-started from p_hat)
             if self.pressure == "pcg":
                 p = self._pcg_pressure(new, h, rho_f, p_hat)
             else:
                 p = self._direct_pressure(new, h, rho_f)
             for q, gq, rf in zip(new, ops.gradient(p, m), rho_f):
                 q[I, I, I] -= (h / rf) * gq
+            self._periodic_faces(new)
         else:
             p = np.zeros(self.grid.padded)
         # constant-coefficient projection: the whole pressure (single-phase / split) or the round-off
@@ -470,9 +479,25 @@ class FlowSolver:
 
     def _direct_pressure(self, vel, h, rho_f):
         """Variable-coefficient pressure by a sparse direct solve (SuperLU) of the volume-weighted
-        div(1/rho grad p) = div(u*)/h, assembled vectorised from the face densities (small grids)."""
+        div(1/rho grad p) = div(u*)/h, assembled vectorised from the face densities (small grids). The density
+        is fixed over a time step, so the factorisation is computed once per step and reused by the RK3
+        substeps (only the right-hand side changes)."""
+        g = self.grid
+        if self._lu_step != self.step:
+            self._lu = self._factorise_variable_poisson(rho_f)
+            self._lu_step = self.step
+        b = (ops.divergence(*vel, self.m) / h * g.cell_volumes()).ravel()
+        x = self._lu.solve(b)
+        p = np.zeros(g.padded)
+        p[I, I, I] = x.reshape(g.shape)
+        self.bc.fill_pressure(p)
+        return p
+
+    def _factorise_variable_poisson(self, rho_f):
+        """Sparse LU (SuperLU, minimum-degree ordering on A + A^T for this symmetric matrix) of the
+        volume-weighted variable-coefficient Laplacian div(1/rho grad .) with the pressure boundary conditions."""
         import scipy.sparse as sp
-        from scipy.sparse.linalg import spsolve
+        from scipy.sparse.linalg import splu
 
         g, bc = self.grid, self.bc
         nx, ny, nz = g.shape
@@ -482,45 +507,49 @@ class FlowSolver:
         rows, cols, vals = [], [], []
         diag = np.zeros(g.shape)
 
-        def couple(a, b, t):
+        def couple(a, b, t, sl_a, sl_b):
             rows.extend([a.ravel(), b.ravel()])
             cols.extend([b.ravel(), a.ravel()])
             vals.extend([t.ravel(), t.ravel()])
-            np.add.at(diag, np.unravel_index(a.ravel(), g.shape), -t.ravel())
-            np.add.at(diag, np.unravel_index(b.ravel(), g.shape), -t.ravel())
+            diag[sl_a] -= t
+            diag[sl_b] -= t
 
         ru, rv, rw = (np.broadcast_to(r, g.shape) for r in rho_f)
         tx = g.dy * dz[None, None, :] / g.dx / ru          # face east of each cell
         ty = g.dx * dz[None, None, :] / g.dy / rv
         tz = g.dx * g.dy / g.dzc[None, None, 1:] / rw       # face above each cell (1..nz)
+        s_ = np.s_
         if nx > 1:
-            couple(idx[:-1], idx[1:], tx[:-1])
+            couple(idx[:-1], idx[1:], tx[:-1], s_[:-1], s_[1:])
             if bc.periodic[0]:
-                couple(idx[-1:], idx[:1], tx[-1:])
+                couple(idx[-1:], idx[:1], tx[-1:], s_[-1:], s_[:1])
         if ny > 1:
-            couple(idx[:, :-1], idx[:, 1:], ty[:, :-1])
+            couple(idx[:, :-1], idx[:, 1:], ty[:, :-1], s_[:, :-1], s_[:, 1:])
             if bc.periodic[1]:
-                couple(idx[:, -1:], idx[:, :1], ty[:, -1:])
+                couple(idx[:, -1:], idx[:, :1], ty[:, -1:], s_[:, -1:], s_[:, :1])
         if nz > 1:
-            couple(idx[:, :, :-1], idx[:, :, 1:], tz[:, :, :-1])
+            couple(idx[:, :, :-1], idx[:, :, 1:], tz[:, :, :-1], s_[:, :, :-1], s_[:, :, 1:])
         if bc.open_top:
             diag[:, :, -1] -= 2.0 * tz[:, :, -1]
+        self._pinned = not bc.open_top
+        if self._pinned:
+            # pure Neumann: one extra diagonal term c in cell 0; summing all equations gives c p_0 = sum(b) = 0
+            # for a compatible right-hand side, so p_0 = 0 and every original equation holds
+            diag.flat[0] -= abs(diag.flat[0])
         rows.append(idx.ravel())
         cols.append(idx.ravel())
         vals.append(diag.ravel())
-        A = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
-        b = (ops.divergence(*vel, self.m) / h * g.cell_volumes()).ravel()
-        if not bc.open_top:       # pure Neumann: pin cell 0
-            A = A.tolil()
-            A[0, :] = 0.0
-            A[0, 0] = 1.0
-            A = A.tocsr()
-            b[0] = 0.0
-        x = spsolve(A.tocsc(), b)
-        p = np.zeros(g.padded)
-        p[I, I, I] = x.reshape(g.shape)
-        self.bc.fill_pressure(p)
-        return p
+        A = sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
+        return splu(A, permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True})
+
+    def _periodic_faces(self, vel):
+        """Copy the last interior face of a periodic axis onto face 0 (the west/south face of the first cell),
+        which the interior corrections do not update."""
+        g, bc = self.grid, self.bc
+        if bc.periodic[0]:
+            vel[0][0] = vel[0][g.nx]
+        if bc.periodic[1]:
+            vel[1][:, 0] = vel[1][:, g.ny]
 
     def _zero_wall_fluxes(self, fx, fy, fz):
         """Homogeneous Neumann pressure: no gradient flux through non-periodic, non-open boundary faces."""
@@ -528,9 +557,13 @@ class FlowSolver:
         if not bc.periodic[0]:
             fx[0] = 0.0
             fx[g.nx] = 0.0
+        else:
+            fx[0] = fx[g.nx]
         if not bc.periodic[1]:
             fy[:, 0] = 0.0
             fy[:, g.ny] = 0.0
+        else:
+            fy[:, 0] = fy[:, g.ny]
         fz[:, :, 0] = 0.0
         if not bc.open_top:
             fz[:, :, g.nz] = 0.0

@@ -28,6 +28,14 @@ from fowt.solver.grid import Grid
 from fowt.solver.poisson import PoissonSolver
 
 I = slice(1, -1)
+
+
+def _sl(ax: int, i) -> tuple:
+    s = [slice(None)] * 3
+    s[ax] = i
+    return tuple(s)
+
+
 RK3_GAMMA = (8.0 / 15.0, 5.0 / 12.0, 3.0 / 4.0)
 RK3_ZETA = (0.0, -17.0 / 60.0, -5.0 / 12.0)
 
@@ -93,8 +101,11 @@ class FlowSolver:
         self.sponge = sponge
         self.scheme = scheme
         self.convection = convection or ("tvd" if two_phase else "central")
-        if self.convection not in ("central", "tvd"):
-            raise InputError("convection", convection, "'central' or 'tvd'")
+        if self.convection not in ("central", "tvd", "consistent"):
+            raise InputError("convection", convection, "'central', 'tvd' or 'consistent' (two-phase: momentum "
+                             "transported by the VOF mass fluxes)")
+        if self.convection == "consistent" and not two_phase:
+            self.convection = "tvd"
         if pressure not in ("pcg", "split", "direct"):
             raise InputError("pressure", pressure, "'pcg' (variable-coefficient, FFT-preconditioned CG), "
                              "'direct' (variable-coefficient, sparse LU; small grids) or "
@@ -107,6 +118,7 @@ class FlowSolver:
         # (mean of old and new, the earlier choice, kept only so benchmarks/solver_wave_energy.py can compare)
         self._alpha_time = "new"
         self._conv = ops.convection if self.convection == "central" else ops.convection_tvd
+        self._mass_flux = None
         self.courant_max = courant_max if courant_max is not None else (1.3 if scheme == "rk3" else 0.4)
         self.rho0 = two_phase.rho_gas if two_phase else self.rho
         self.poisson = PoissonSolver(grid, *boundaries.poisson_bcs())
@@ -248,7 +260,12 @@ class FlowSolver:
         """Explicit terms (no pressure): -div(u u) + div(tau)/rho + f/rho + g + sponge."""
         m = self.m
         self.bc.fill_velocity([u, v, w], t)
-        au, av, aw = self._conv(u, v, w, m)
+        if self.convection == "consistent" and self.two_phase:
+            ru, rv, rw = rho_f
+            cu, cv, cw = ops.convection_mass_consistent(u, v, w, *self._mass_flux, m)
+            au, av, aw = cu / ru, cv / rv, cw / rw
+        else:
+            au, av, aw = self._conv(u, v, w, m)
         if self.cs is None and not self.two_phase:
             du, dv, dw = (self.nu * self.rho * q for q in ops.laplacian(u, v, w, m))
         else:
@@ -580,11 +597,21 @@ class FlowSolver:
         order = (0, 1, 2) if self.step % 2 == 0 else (2, 1, 0)
         vel = (self.u, self.v, self.w)
         widths = (np.full(g.nx + 2, g.dx), np.full(g.ny + 2, g.dy), g.dz_g)
+        # mass fluxes of the step through every cell face, laid out like u, v, w (kg/m^2/s): the air moves
+        # with the face velocity, the liquid with the THINC flux; the WY compression terms sum to c div(u) = 0
+        tp = self.two_phase
+        mflux = [tp.rho_gas * q for q in vel]
         for ax in order:
             if (g.nx, g.ny, g.nz)[ax] == 1 and not np.any(vel[ax]):
                 continue
             bc.fill_fraction(a, self.time)
-            a[I, I, I] = vof.sweep(a, vel[ax], ax, dt, widths[ax], c)
+            a[I, I, I], vol = vof.sweep(a, vel[ax], ax, dt, widths[ax], c, return_flux=True,
+                                        periodic=ax < 2 and bc.periodic[ax])
+            sl = [I, I, I]
+            sl[ax] = slice(0, -1)
+            mflux[ax][tuple(sl)] += ((tp.rho_liquid - tp.rho_gas) / dt) * vol
+        self._fill_flux_ghosts(mflux)
+        self._mass_flux = mflux
         sp = self.sponge
         if sp is not None and sp.still_water_level is not None:
             zf = g.zf
@@ -592,6 +619,22 @@ class FlowSolver:
             sc = self._sig[1]
             a[I, I, I] -= dt * sc * (a[I, I, I] - target)
         bc.fill_fraction(a, self.time + dt)
+
+    def _fill_flux_ghosts(self, f):
+        """Ghost values of staggered face fluxes: periodic copies, else zero-gradient copies (the boundary faces
+        themselves are the VOF's fluxes and stay)."""
+        g = self.grid
+        for ax in range(3):
+            n = (g.nx, g.ny, g.nz)[ax]
+            for c, q in enumerate(f):
+                if ax < 2 and self.bc.periodic[ax]:
+                    q[_sl(ax, 0)] = q[_sl(ax, n)]
+                    q[_sl(ax, n + 1)] = q[_sl(ax, 1)]
+                elif c == ax:
+                    q[_sl(ax, n + 1)] = q[_sl(ax, n)]
+                else:
+                    q[_sl(ax, 0)] = q[_sl(ax, 1)]
+                    q[_sl(ax, n + 1)] = q[_sl(ax, n)]
 
     def advance_to(self, t_end: float, courant: float = 0.8, dt_max: float = np.inf,
                    progress: bool = False) -> int:

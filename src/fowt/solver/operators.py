@@ -194,3 +194,70 @@ def gradient(p: np.ndarray, m: Metrics):
     """Pressure gradient at the interior u, v, w faces (p padded, ghosts filled)."""
     return ((p[2:, I, I] - p[1:-1, I, I]) / m.dx, (p[I, 2:, I] - p[I, 1:-1, I]) / m.dy,
             (p[I, I, 2:] - p[I, I, 1:-1]) / m.dzc_in)
+
+
+def _zavg_volume(q: np.ndarray, m: Metrics) -> np.ndarray:
+    """Cell-centred (in z) quantity averaged to the z-faces 0..nz weighted by the adjacent half-cell heights
+    (the flux through the side of a w control volume, which spans the upper half of cell k and the lower half
+    of cell k+1)."""
+    dzg = m.dz_g
+    return (q[..., :-1] * dzg[..., :-1] + q[..., 1:] * dzg[..., 1:]) / (dzg[..., :-1] + dzg[..., 1:])
+
+
+def convection_mass_consistent(u, v, w, mx, my, mz, m: Metrics, limited: bool = True):
+    """Momentum convection transported by the VOF mass fluxes (consistent mass-momentum transport on the
+    staggered grid, the approach of Rudman 1998 and Arrufat et al. 2021): returns, at the u, v, w points,
+    ``div(M u_i) - u_i div(M)`` per unit volume, where ``M`` are the mass fluxes (kg/m^2/s) of the cell faces
+    ``mx, my, mz`` (padded, laid out like u, v, w) averaged onto the faces of each momentum control volume.
+
+    Divided by the new face density, this is the velocity-form convection for which the conservative update
+    ``(rho u)^{n+1} = (rho u)^n - dt div(M u)`` holds with ``rho^{n+1} = rho^n - dt div(M)``: the momentum moves
+    with exactly the mass the VOF moved, so no kinetic energy is created where the density jumps by 1000.
+    ``limited``: van Leer-limited upwind-biased transported velocities (TVD), else central."""
+    dx, dy = m.dx, m.dy
+
+    def face(q, a, axis):
+        if limited:
+            return _tvd_face(q, a, axis)
+        s_ = [slice(None)] * q.ndim
+        lo, hi = list(s_), list(s_)
+        lo[axis], hi[axis] = slice(None, -1), slice(1, None)
+        return 0.5 * (q[tuple(lo)] + q[tuple(hi)])
+
+    def zface(q, a):       # transported value at the z-faces on the stretched grid
+        if limited:
+            return _tvd_face(q, a, 2)
+        return zinterp(q, m)
+
+    # u control volume: x-faces at cell centres, y-faces on xy-edges, z-faces on xz-edges
+    mxc = 0.5 * (mx[:-1, I, I] + mx[1:, I, I])
+    my_u = 0.5 * (my[1:, :-1, I] + my[:-1, :-1, I])
+    mz_u = 0.5 * (mz[1:, I, :-1] + mz[:-1, I, :-1])
+    fx = mxc * face(u[:, I, I], mxc, 0)
+    fy = my_u * face(u[:-1, :, I], my_u, 1)
+    fz = mz_u * zface(u[:-1, I, :], mz_u)
+    cu = ((fx[1:] - fx[:-1]) / dx + (fy[1:, 1:] - fy[1:, :-1]) / dy + (fz[1:, :, 1:] - fz[1:, :, :-1]) / m.dz)
+    du = ((mxc[1:] - mxc[:-1]) / dx + (my_u[1:, 1:] - my_u[1:, :-1]) / dy
+          + (mz_u[1:, :, 1:] - mz_u[1:, :, :-1]) / m.dz)
+    # v control volume
+    mx_v = 0.5 * (mx[:-1, 1:, I] + mx[:-1, :-1, I])
+    myc = 0.5 * (my[I, :-1, I] + my[I, 1:, I])
+    mz_v = 0.5 * (mz[I, 1:, :-1] + mz[I, :-1, :-1])
+    gx = mx_v * face(v[:, :-1, I], mx_v, 0)
+    gy = myc * face(v[I, :, I], myc, 1)
+    gz = mz_v * zface(v[I, :-1, :], mz_v)
+    cv = ((gx[1:, 1:] - gx[:-1, 1:]) / dx + (gy[:, 1:] - gy[:, :-1]) / dy + (gz[:, 1:, 1:] - gz[:, 1:, :-1]) / m.dz)
+    dv = ((mx_v[1:, 1:] - mx_v[:-1, 1:]) / dx + (myc[:, 1:] - myc[:, :-1]) / dy
+          + (mz_v[:, 1:, 1:] - mz_v[:, 1:, :-1]) / m.dz)
+    # w control volume (spans half of each of the two cells it joins: volume-weighted side fluxes)
+    mx_w = _zavg_volume(mx[:-1, I, :], m)
+    my_w = _zavg_volume(my[I, :-1, :], m)
+    mzc = 0.5 * (mz[I, I, :-1] + mz[I, I, 1:])
+    hx = mx_w * face(w[:, I, :-1], mx_w, 0)
+    hy = my_w * face(w[I, :, :-1], my_w, 1)
+    hz = mzc * face(w[I, I, :], mzc, 2)
+    cw = ((hx[1:, :, 1:] - hx[:-1, :, 1:]) / dx + (hy[:, 1:, 1:] - hy[:, :-1, 1:]) / dy
+          + (hz[..., 1:] - hz[..., :-1]) / m.dzc_in)
+    dw = ((mx_w[1:, :, 1:] - mx_w[:-1, :, 1:]) / dx + (my_w[:, 1:, 1:] - my_w[:, :-1, 1:]) / dy
+          + (mzc[..., 1:] - mzc[..., :-1]) / m.dzc_in)
+    return (cu - u[I, I, I] * du, cv - v[I, I, I] * dv, cw - w[I, I, I] * dw)

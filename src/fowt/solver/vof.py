@@ -45,12 +45,16 @@ def _thinc_fluxes(a_m, a_0, a_p, s_right, s_left, beta=BETA):
     return f_right, f_left
 
 
-def sweep(a: np.ndarray, vel: np.ndarray, axis: int, dt: float, h: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """One directional THINC/WY update of the padded fraction ``a`` (ghosts filled); returns the new interior.
+def sweep(a: np.ndarray, vel: np.ndarray, axis: int, dt: float, h: np.ndarray, c: np.ndarray,
+          return_flux: bool = False, periodic: bool = False):
+    """One directional THINC/WY update of the padded fraction ``a`` (ghosts filled); returns the new interior
+    (and, with ``return_flux``, the liquid volume per face area that crossed faces 0..n along ``axis`` during
+    ``dt``, positive along the axis, shape of the interior with n+1 along ``axis``).
 
     ``vel``: padded face-velocity component normal to ``axis`` (``vel[m]`` on the face between cells m and m+1);
     ``h``: padded cell widths along ``axis`` (1-D); ``c``: interior Weymouth-Yue indicator (nx, ny, nz).
-    Ghost donors (inflow through a boundary) are advected by donor-cell upwinding.
+    Ghost donors (inflow through a boundary) are advected by donor-cell upwinding; on a ``periodic`` axis face 0
+    is face n, and takes its (THINC) flux, so the volume is conserved across the periodic boundary.
     """
     am = np.moveaxis(a, axis, 0)[:, 1:-1, 1:-1]
     uf = np.moveaxis(vel, axis, 0)[:-1, 1:-1, 1:-1]          # faces 0..n
@@ -67,5 +71,9 @@ def sweep(a: np.ndarray, vel: np.ndarray, axis: int, dt: float, h: np.ndarray, c
     fneg[:-1] = fl * hi
     fneg[-1] = am[-1] * s[-1]
     flux = np.where(uf >= 0.0, fpos, -fneg)
+    if periodic:
+        flux[0] = flux[-1]
     new = am[1:-1] - (flux[1:] - flux[:-1]) / hi + dt * cc * (uf[1:] - uf[:-1]) / hi
+    if return_flux:
+        return np.moveaxis(new, 0, axis), np.moveaxis(flux, 0, axis)
     return np.moveaxis(new, 0, axis)

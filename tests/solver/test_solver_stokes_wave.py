@@ -1,6 +1,10 @@
 """Regular-wave propagation in the numerical wave tank: a second-order Stokes wave generated at the inlet
 (Dean & Dalrymple 1991 kinematics) travels three wavelengths at ~20 cells per wavelength and 8 cells per wave
-height; its phase speed must match the dispersion relation within 2 % and it may lose < 5 % of its height."""
+height; its phase speed must match the dispersion relation within 2 % and its height may change by less than
+5 % (loss or gain) between the probes at 1 and 4 wavelengths.
+
+The 1.5-wavelength sponge begins 2 wavelengths past the far probe: its reflection (~7 % of the height with this
+sponge) then reaches the probe only after the measurement window, so the height change is the propagation's."""
 
 import numpy as np
 import pytest
@@ -22,11 +26,11 @@ def wave_tank(cells_per_length=20, cells_per_height=8):
     dx = lam / cells_per_length
     dz = H / cells_per_height
     zf = stretched_faces(-DEPTH, 0.5 * lam, dz, -1.0 * H, 1.0 * H, ratio=1.15, dz_max=dx)
-    nx = int(round(6.5 * lam / dx))
+    nx = int(round(7.5 * lam / dx))
     g = Grid(nx, 1, nx * dx, dx, zf)
     bc = Boundaries(g, **{"x-": wave.inlet(), "x+": Wall(), "y-": Periodic(), "y+": Periodic(),
                           "z-": Slip(), "z+": OpenTop()})
-    sponge = Sponge(x_start=5.0 * lam, x_end=6.5 * lam, rate=10.0, still_water_level=0.0)
+    sponge = Sponge(x_start=6.0 * lam, x_end=7.5 * lam, rate=10.0, still_water_level=0.0)
     s = FlowSolver(g, bc, two_phase=TwoPhase(), gravity=(0.0, 0.0, -9.81), sponge=sponge, pressure=PRESSURE)
     s.set_fraction(lambda x, y, z: z < 0.0)
     s.hydrostatic_pressure()
@@ -47,7 +51,14 @@ def _crossings(t, eta):
     return t[idx] - e[idx] * (t[idx + 1] - t[idx]) / (e[idx + 1] - e[idx])
 
 
-def run_wave(t_end=15.0):
+def mean_wave_height(t, eta):
+    """Mean zero-up-crossing wave height (crest-to-trough of each complete wave)."""
+    e = eta - eta.mean()
+    idx = np.nonzero((e[:-1] < 0) & (e[1:] >= 0))[0]
+    return float(np.mean([eta[a:b + 1].max() - eta[a:b + 1].min() for a, b in zip(idx[:-1], idx[1:])]))
+
+
+def run_wave(t_end=14.5):
     s, wave = wave_tank()
     lam = wave.wavelength
     x1, x2 = 1.0 * lam, 4.0 * lam
@@ -61,24 +72,21 @@ def run_wave(t_end=15.0):
 
 
 @pytest.mark.slow
-@pytest.mark.skip(reason="fails, not yet fixed: with pressure='direct' (2100 steps, ~13 min) the phase speed is "
-                  "within 0.5 % but the height GROWS from 1.12 H at 1 wavelength to ~1.5 H at 4 wavelengths "
-                  "(numerical energy gain of the two-phase scheme and/or sponge reflection, see docs/solver.md); "
-                  "with the Dodd-Ferrante split alone the wave is over-damped")
 def test_stokes_wave_phase_speed_and_height():
-    s, wave, t, e1, e2 = run_wave(15.0)
+    s, wave, t, e1, e2 = run_wave(14.5)
     lam = wave.wavelength
-    win = t >= 11.0 * PERIOD          # both probes in the fully developed train (group velocity ~0.53 c)
+    # both probes in the fully developed train (group velocity ~0.54 c: the front passes 4 wavelengths at
+    # ~8.5 periods) and before the sponge's reflection returns to the far probe (~16 periods)
+    win = t >= 10.5 * PERIOD
     c1 = _crossings(t[win], e1[win])
     c2 = _crossings(t[win], e2[win])
-    # travel time over 3 wavelengths = lag of up-crossings modulo the period
     # travel time over 3 wavelengths: phase lag of the up-crossings (mod one period) plus whole periods,
     # the whole number taken from the dispersion relation's estimate (3 periods +- half a period)
     frac = np.angle(np.mean(np.exp(2j * np.pi * (c2[:, None] - c1[None, :]).ravel() / PERIOD))) / (2 * np.pi)
     lag = PERIOD * (3 + ((frac + 0.5) % 1.0 - 0.5))
     speed = 3 * lam / lag
     assert abs(speed - wave.celerity) / wave.celerity < 0.02, (speed, wave.celerity)
-    h1 = e1[win].max() - e1[win].min()
-    h2 = e2[win].max() - e2[win].min()
+    h1 = mean_wave_height(t[win], e1[win])
+    h2 = mean_wave_height(t[win], e2[win])
     assert abs(h1 - wave.height) / wave.height < 0.10, (h1, wave.height)
-    assert 1 - h2 / h1 < 0.05, (h1, h2)
+    assert abs(h2 / h1 - 1.0) < 0.05, (h1, h2)

@@ -109,6 +109,7 @@ class Boundaries:
         self.open_top = isinstance(self.sides["z+"], OpenTop)
         self.has_outlet = isinstance(self.sides["x+"], Outlet)
         self.has_inlet = isinstance(self.sides["x-"], Inlet)
+        self._inlet_cache: tuple | None = None     # (t, values): the inlet callable is evaluated once per time
         if self.has_inlet and not (self.has_outlet or self.open_top):
             raise InputError("boundary x+", type(self.sides["x+"]).__name__,
                              "an Outlet (or an OpenTop) so the inflow can leave the domain")
@@ -156,7 +157,9 @@ class Boundaries:
                     q[_sl(ax, n + 1)] = q[_sl(ax, n)]
 
     def _inlet_values(self, t: float) -> list[np.ndarray]:
-        """Inlet velocity components at their boundary positions, shape (ny+2, nz+2) each."""
+        """Inlet velocity components at their boundary positions, shape (ny+2, nz+2) each (read-only)."""
+        if self._inlet_cache is not None and self._inlet_cache[0] == t:
+            return self._inlet_cache[1]
         g = self.grid
         f = self.sides["x-"].velocity
         x = np.full(1, g.x0)
@@ -166,6 +169,7 @@ class Boundaries:
         for c, (yy, zz) in enumerate(pos):
             val = f(t, x[0], yy, zz)[c]
             out.append(np.broadcast_to(np.asarray(val, dtype=float), (g.ny + 2, g.nz + 2)))
+        self._inlet_cache = (t, out)
         return out
 
     def set_normal_faces(self, vel: list[np.ndarray], vel_old: list[np.ndarray], t: float,

@@ -113,10 +113,12 @@ class FlowSolver:
         self.pressure = pressure
         self.pcg_tol, self.pcg_maxiter = pcg_tol, pcg_maxiter
         self.pcg_iterations = 0
-        self._lu, self._lu_step, self._pinned = None, -1, False
+        self._lu, self._pinned = None, False    # variable-coefficient LU of the current step (pressure='direct')
         # density of the momentum step: 'new' (fraction after this step's advection; the scheme) or 'mid'
         # (mean of old and new, the earlier choice, kept only so benchmarks/solver_wave_energy.py can compare)
         self._alpha_time = "new"
+        self._wlic = True
+        self._hf = True
         self._conv = ops.convection if self.convection == "central" else ops.convection_tvd
         self._mass_flux = None
         self.courant_max = courant_max if courant_max is not None else (1.3 if scheme == "rk3" else 0.4)
@@ -367,6 +369,7 @@ class FlowSolver:
             rho_c = self._density_cells(a_mom)
             mu_c = self._viscosity_cells(a_mom)
             rho_f = ops.face_average(rho_c, m)
+            self._lu = None                   # new densities: refactorise on first use
         else:
             rho_c = np.full(self.grid.padded, self.rho) if self.cs is not None else None
             mu_c = np.full(self.grid.padded, self.rho * self.nu)
@@ -500,9 +503,8 @@ class FlowSolver:
         is fixed over a time step, so the factorisation is computed once per step and reused by the RK3
         substeps (only the right-hand side changes)."""
         g = self.grid
-        if self._lu_step != self.step:
+        if self._lu is None:
             self._lu = self._factorise_variable_poisson(rho_f)
-            self._lu_step = self.step
         b = (ops.divergence(*vel, self.m) / h * g.cell_volumes()).ravel()
         x = self._lu.solve(b)
         p = np.zeros(g.padded)
@@ -594,24 +596,31 @@ class FlowSolver:
         g, bc = self.grid, self.bc
         a = self.alpha
         c = (a[I, I, I] >= 0.5).astype(float)
+        wlic = self._wlic_weights(a) if self._wlic else [None] * 3
+        slopes = self._height_function_slopes(a) if self._wlic and self._hf else [None] * 3
         order = (0, 1, 2) if self.step % 2 == 0 else (2, 1, 0)
         vel = (self.u, self.v, self.w)
         widths = (np.full(g.nx + 2, g.dx), np.full(g.ny + 2, g.dy), g.dz_g)
         # mass fluxes of the step through every cell face, laid out like u, v, w (kg/m^2/s): the air moves
         # with the face velocity, the liquid with the THINC flux; the WY compression terms sum to c div(u) = 0
+        # (recorded only for convection='consistent')
         tp = self.two_phase
-        mflux = [tp.rho_gas * q for q in vel]
+        record = self.convection == "consistent"
+        mflux = [tp.rho_gas * q for q in vel] if record else None
         for ax in order:
             if (g.nx, g.ny, g.nz)[ax] == 1 and not np.any(vel[ax]):
                 continue
             bc.fill_fraction(a, self.time)
             a[I, I, I], vol = vof.sweep(a, vel[ax], ax, dt, widths[ax], c, return_flux=True,
-                                        periodic=ax < 2 and bc.periodic[ax])
-            sl = [I, I, I]
-            sl[ax] = slice(0, -1)
-            mflux[ax][tuple(sl)] += ((tp.rho_liquid - tp.rho_gas) / dt) * vol
-        self._fill_flux_ghosts(mflux)
-        self._mass_flux = mflux
+                                        periodic=ax < 2 and bc.periodic[ax], weight=wlic[ax],
+                                        tangent_slope=slopes[ax])
+            if record:
+                sl = [I, I, I]
+                sl[ax] = slice(0, -1)
+                mflux[ax][tuple(sl)] += ((tp.rho_liquid - tp.rho_gas) / dt) * vol
+        if record:
+            self._fill_flux_ghosts(mflux)
+            self._mass_flux = mflux
         sp = self.sponge
         if sp is not None and sp.still_water_level is not None:
             zf = g.zf
@@ -619,6 +628,37 @@ class FlowSolver:
             sc = self._sig[1]
             a[I, I, I] -= dt * sc * (a[I, I, I] - target)
         bc.fill_fraction(a, self.time + dt)
+
+    def _wlic_weights(self, a):
+        """WLIC weights |n_d| / (|n_x| + |n_y| + |n_z|) of the interface normal n = grad(alpha) (central
+        differences; Yokoi 2007), one interior array per direction; 1 where alpha is locally uniform."""
+        g = self.grid
+        self.bc.fill_fraction(a, self.time)
+        zc = g.zc_g
+        nx = np.abs(a[2:, I, I] - a[:-2, I, I]) / (2.0 * g.dx)
+        ny = np.abs(a[I, 2:, I] - a[I, :-2, I]) / (2.0 * g.dy)
+        nz = np.abs(a[I, I, 2:] - a[I, I, :-2]) / (zc[2:] - zc[:-2])[None, None, :]
+        tot = nx + ny + nz
+        safe = np.where(tot > 0.0, tot, 1.0)
+        return [np.where(tot > 0.0, q / safe, 1.0) for q in (nx, ny, nz)]
+
+    def _height_function_slopes(self, a, half_width: int = 3):
+        """Interface slopes for the horizontal sweeps from local height functions (Cummins, Francois & Kothe
+        2005): heights h = sum of alpha dz over the cells k-3..k+3 of each column, slope dh/dx by central
+        differences, in unit-cell form (dh/dx) dx / dz for the x sweep (and likewise y); None for z."""
+        g = self.grid
+        self.bc.fill_fraction(a, self.time)
+        nz = g.nz
+        col = a[:, :, I] * g.dz[None, None, :]
+        cs = np.concatenate([np.zeros(col.shape[:2] + (1,)), np.cumsum(col, axis=2)], axis=2)
+        k = np.arange(nz)
+        lo = np.clip(k - half_width, 0, nz)
+        hi = np.clip(k + half_width + 1, 0, nz)
+        hgt = cs[:, :, hi] - cs[:, :, lo]              # (nx+2, ny+2, nz): local heights with x/y ghosts
+        dz = g.dz[None, None, :]
+        sx = (hgt[2:, I] - hgt[:-2, I]) / (2.0 * g.dx) * (g.dx / dz)
+        sy = (hgt[I, 2:] - hgt[I, :-2]) / (2.0 * g.dy) * (g.dy / dz)
+        return [sx, sy, None]
 
     def _fill_flux_ghosts(self, f):
         """Ghost values of staggered face fluxes: periodic copies, else zero-gradient copies (the boundary faces

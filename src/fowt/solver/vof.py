@@ -45,14 +45,68 @@ def _thinc_fluxes(a_m, a_0, a_p, s_right, s_left, beta=BETA):
     return f_right, f_left
 
 
+def _slope_fluxes(a_m, a_0, a_p, s_right, s_left):
+    """Liquid volume (units of the donor width) leaving through the right / left face over the swept
+    fractions for a linear profile with the van Leer (1974) limited slope: the non-compressive, second-order
+    flux used for the part of the interface lying along the sweep direction."""
+    d1, d2 = a_0 - a_m, a_p - a_0
+    den = d1 + d2
+    slope = np.where(d1 * d2 > 0.0, 2.0 * d1 * d2 / np.where(den == 0.0, 1.0, den), 0.0)
+    return s_right * (a_0 + 0.5 * (1.0 - s_right) * slope), s_left * (a_0 - 0.5 * (1.0 - s_left) * slope)
+
+
+def _clip_antiderivative(y):
+    """G(y) = integral of clip(t, 0, 1) dt from -inf to y."""
+    yc = np.clip(y, 0.0, 1.0)
+    return 0.5 * yc * yc + np.maximum(y - 1.0, 0.0)
+
+
+def _line_integral(c, b, x1, x2):
+    """Integral over [x1, x2] of clip(c + b (x - 1/2), 0, 1): the liquid under a straight interface of
+    (unit-cell) slope b at height c in the cell centre."""
+    small = np.abs(b) < 1e-6
+    bs = np.where(small, 1.0, b)
+    val = (_clip_antiderivative(c + bs * (x2 - 0.5)) - _clip_antiderivative(c + bs * (x1 - 0.5))) / bs
+    mid = np.clip(c + b * (0.5 * (x1 + x2) - 0.5), 0.0, 1.0) * (x2 - x1)
+    return np.where(small, mid, val)
+
+
+def _line_fluxes(a_0, b, s_right, s_left, iterations=30):
+    """Swept liquid volumes (units of the donor width) through the right / left faces for a straight interface
+    of unit-cell slope ``b`` (rise over the cell height per cell width, from height functions) placed so the
+    cell holds ``a_0`` (bisection on the line height; the fraction is monotone in it): the geometric
+    (PLIC-like) flux of a gently sloping interface swept along itself."""
+    f_right, f_left = a_0 * s_right, a_0 * s_left            # exact for full and empty cells
+    cut = (a_0 > EPS) & (a_0 < 1.0 - EPS)
+    if not cut.any():
+        return f_right, f_left
+    a0, bb, sr, sl = a_0[cut], b[cut], s_right[cut], s_left[cut]
+    hb = 0.5 * np.abs(bb)
+    lo, hi = -hb, 1.0 + hb
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        low = _line_integral(mid, bb, 0.0, 1.0) < a0
+        lo = np.where(low, mid, lo)
+        hi = np.where(low, hi, mid)
+    c = 0.5 * (lo + hi)
+    f_right[cut] = _line_integral(c, bb, 1.0 - sr, 1.0)
+    f_left[cut] = _line_integral(c, bb, 0.0, sl)
+    return f_right, f_left
+
+
 def sweep(a: np.ndarray, vel: np.ndarray, axis: int, dt: float, h: np.ndarray, c: np.ndarray,
-          return_flux: bool = False, periodic: bool = False):
+          return_flux: bool = False, periodic: bool = False, weight: np.ndarray | None = None,
+          tangent_slope: np.ndarray | None = None):
     """One directional THINC/WY update of the padded fraction ``a`` (ghosts filled); returns the new interior
     (and, with ``return_flux``, the liquid volume per face area that crossed faces 0..n along ``axis`` during
     ``dt``, positive along the axis, shape of the interior with n+1 along ``axis``).
 
     ``vel``: padded face-velocity component normal to ``axis`` (``vel[m]`` on the face between cells m and m+1);
     ``h``: padded cell widths along ``axis`` (1-D); ``c``: interior Weymouth-Yue indicator (nx, ny, nz).
+    ``weight`` (interior, optional): the WLIC weight |n_axis| / sum|n| of the interface normal (Yokoi 2007);
+    the flux is ``weight`` times the THINC flux plus ``1 - weight`` times a limited linear-profile flux, so an
+    interface lying along the sweep is transported without the along-interface compression of a 1-D THINC
+    (which anti-diffuses a gently sloping free surface: standing waves grew ~1 % per period).
     Ghost donors (inflow through a boundary) are advected by donor-cell upwinding; on a ``periodic`` axis face 0
     is face n, and takes its (THINC) flux, so the volume is conserved across the periodic boundary.
     """
@@ -62,8 +116,17 @@ def sweep(a: np.ndarray, vel: np.ndarray, axis: int, dt: float, h: np.ndarray, c
     hm = np.asarray(h, dtype=float).reshape(-1, 1, 1)
     hi = hm[1:-1]
     s = np.abs(uf) * dt
-    fr, fl = _thinc_fluxes(am[:-2], am[1:-1], am[2:], np.minimum(s[1:] / hi, 1.0),
-                           np.minimum(s[:-1] / hi, 1.0))
+    sr, sl = np.minimum(s[1:] / hi, 1.0), np.minimum(s[:-1] / hi, 1.0)
+    fr, fl = _thinc_fluxes(am[:-2], am[1:-1], am[2:], sr, sl)
+    if weight is not None:
+        wt = np.moveaxis(weight, axis, 0)
+        if tangent_slope is None:
+            gr, gl = _slope_fluxes(am[:-2], am[1:-1], am[2:], sr, sl)
+        else:
+            gr, gl = _line_fluxes(am[1:-1], np.moveaxis(tangent_slope, axis, 0), sr, sl)
+        a0 = am[1:-1]
+        fr = wt * fr + (1.0 - wt) * np.clip(gr, np.maximum(sr - (1.0 - a0), 0.0), np.minimum(sr, a0))
+        fl = wt * fl + (1.0 - wt) * np.clip(gl, np.maximum(sl - (1.0 - a0), 0.0), np.minimum(sl, a0))
     fpos = np.empty_like(uf)     # u >= 0: donor is the cell on the left of the face
     fpos[1:] = fr * hi
     fpos[0] = am[0] * s[0]

@@ -215,6 +215,13 @@ def _meta_for_frame(src: Source, runs: list[ts.Run], fld: RectField | None) -> d
     for k, v in list(meta.items()):
         if "." in k:
             meta.setdefault(k.rsplit(".", 1)[1], v)
+    # fowt foam's fowt_case.json: eps = 0 means twice the finest cell, cell_size / 2^rotor_refinement
+    if all(k in meta for k in ("eps", "cell_size", "rotor_refinement")) and "eps_m" not in meta:
+        try:
+            e = float(meta["eps"])
+            meta["eps_m"] = e if e > 0 else 2.0 * float(meta["cell_size"]) / 2 ** int(meta["rotor_refinement"])
+        except (TypeError, ValueError):
+            pass
     for key in ("rotor_radius_m", "rotor_radius"):  # fowt foam's fowt_case.json states the radius
         if key in meta and "rotor_diameter_m" not in meta:
             meta["rotor_diameter_m"] = 2.0 * float(np.asarray(meta[key]).ravel()[0])
@@ -223,9 +230,14 @@ def _meta_for_frame(src: Source, runs: list[ts.Run], fld: RectField | None) -> d
     if name is not None:
         from fowt.cases.presets import turbine
 
+        from fowt.post.wake import _HUB_HEIGHT_KEYS, _HUB_KEYS, _lookup
+
         t = turbine(name)
         meta.setdefault("rotor_diameter_m", 2.0 * t.rotor_radius)
         meta.setdefault("hub_height_m", t.geometry.hub_height)
+        if _lookup(meta, _HUB_KEYS) is None:   # the rotor apex sits the overhang upwind of the tower axis
+            zh = float(np.asarray(_lookup(meta, _HUB_HEIGHT_KEYS)).ravel()[0])
+            meta["hub_position_m"] = np.array([float(t.geometry.hub_centre[0]), 0.0, zh])
         # the chord at 75 % of the tip radius, for eps/c (the ALM resolution measure of e.g. Troldborg 2008)
         r = t.blade_aero.span + t.geometry.hub_radius
         meta.setdefault("_chord_075R_m", float(np.interp(0.75 * t.rotor_radius, r, t.blade_aero.chord)))
@@ -253,6 +265,8 @@ def resolution_rows(fld: RectField | None, meta: dict[str, Any]) -> list[list[st
         if key in meta:
             rows.append([key, _fmt(meta[key])])
     eps_keys = sorted(k for k in meta if re.search(r"(^|[._])eps", k) and "." not in k and not k.startswith("_"))
+    if "eps_m" in meta and "eps" in eps_keys and isinstance(meta["eps"], (int, float)) and meta["eps"] == 0:
+        eps_keys.remove("eps")        # fowt foam's "0: derived", replaced by the derived eps_m
     eps_m = next((float(np.asarray(meta[k]).ravel()[0]) for k in ("eps_m", "epsilon_m", "eps") if k in meta
                   and isinstance(meta[k], (int, float, np.ndarray, list))), None)
     if eps_m is not None and not eps_m > 0:  # 0: not fixed by the case (the actuator source derives it)
@@ -372,13 +386,24 @@ def build_report(path: str | Path, out: str | Path, vs: str | Path | None = None
         compare = [run] + runs_b[:1]
         sec = Section("Time histories")
         groups = ts.group_channels(list(run.channels))
+        constant = []
         for key, title, names in groups:
             names = [n for n in names if run.channels[n].ndim == 1 or run.channels[n].shape[1] <= 8]
             if not names:
                 continue
+            # a group that is constant in every run (a fixed platform's motions, rigid blades' deflections) is
+            # a table row, not a figure of flat lines
+            flat = [n for n in names if all(_is_constant(r.channels[n]) for r in compare if n in r.channels)]
+            if len(flat) == len(names):
+                constant.append([title, ", ".join(f"{n} = {_fmt(float(np.ravel(run.channels[n])[0]))}"
+                                                  for n in names)])
+                continue
             p = plots.plot_time_histories(compare, names, title, fig(f"time_{key}.png"), t_start=t_start,
                                           labels=[la, lb][: len(compare)])
             sec.figure(p.relative_to(out).as_posix(), title)
+        if constant:
+            sec.table(["constant over the run (not plotted)", "value"], constant,
+                      "channel groups without any variation in " + (f"{la} and {lb}" if runs_b else la))
         sections.append(sec)
 
         sec = Section("Statistics")
@@ -404,7 +429,7 @@ def build_report(path: str | Path, out: str | Path, vs: str | Path | None = None
 
         spec_names = [n for n in run.channels if re.search(
             r"^platform_(surge|sway|heave|roll|pitch|yaw)_(m|deg)$|root_oop|mooring_tension|rotor_thrust|"
-            r"rotor_torque|tip_flap|wave_elev", n)]
+            r"rotor_torque|tip_flap|wave_elev", n) and not _is_constant(run.channels[n][run.window(t_start)])]
         if spec_names:
             sec = Section("Spectra")
             f1p = ts.rotor_frequency(run, t_start)
@@ -490,14 +515,15 @@ def build_report(path: str | Path, out: str | Path, vs: str | Path | None = None
             if a.mean_is_snapshot:
                 warnings.append("wake: no time-averaged field (UMean / UPrime2Mean) found; the wake figures show "
                                 "the instantaneous U of " + str(mean_a.source))
+            from fowt.post.wake import inflow_profile
+
             sec.text(f"Rotor diameter D = {frame.diameter:g} m, hub at ({', '.join(f'{v:g}' for v in frame.hub)}) m. "
-                     f"Deficit u_d = (u_in - u_w)/u_in; {TI_KINDS[ti_kind]}; u_in = "
-                     + (f"{u_in:g} m/s (given)" if u_in is not None else
-                        "the metadata inflow speed, else the upstream profile at x_hub - 2D") + ".")
+                     f"Deficit u_d = (u_in - u_w)/u_in with u_w the time-averaged streamwise velocity; "
+                     f"{TI_KINDS[ti_kind]}; {inflow_profile(mean_a, frame, u_in, meta=meta_a)[1]}.")
             meta_b = _meta_for_frame(b, runs_b, mean_b) if mean_b is not None else None
             for plane in ("hub", "vertical"):
                 try:
-                    wa = wake_plane(mean_a, frame, plane, u_in, ti_kind)
+                    wa = wake_plane(mean_a, frame, plane, u_in, ti_kind, meta=meta_a)
                 except InputError as exc:
                     warnings.append(f"wake {plane}: {exc}")
                     continue
@@ -506,7 +532,7 @@ def build_report(path: str | Path, out: str | Path, vs: str | Path | None = None
                 if mean_b is not None:
                     try:
                         fb = rotor_frame(meta_b, diameter, hub)
-                        wb = wake_plane(mean_b, fb, plane, u_in, ti_kind)
+                        wb = wake_plane(mean_b, fb, plane, u_in, ti_kind, meta=meta_b)
                         planes.append((lb, wb))
                     except InputError as exc:
                         warnings.append(f"wake {plane} (--vs): {exc}")
@@ -563,6 +589,15 @@ def build_report(path: str | Path, out: str | Path, vs: str | Path | None = None
     md_path = _write_atomic(out / "report.md", _render_markdown(title, sections, warnings))
     return {"html": str(html_path), "markdown": str(md_path), "figures": figures,
             "sections": [s.title for s in sections], "warnings": warnings}
+
+
+def _is_constant(arr: np.ndarray) -> bool:
+    """No variation over time in any column (exactly, or at round-off of its magnitude)."""
+    a = np.asarray(arr, dtype=float)
+    if a.size == 0 or not np.all(np.isfinite(a)):
+        return False
+    scale = max(float(np.max(np.abs(a))), 1e-300)
+    return bool(np.all(np.ptp(a, axis=0) <= 1e-12 * scale))
 
 
 def _plot_probes(probe, path: Path, label: str) -> Path:

@@ -48,7 +48,8 @@ class Inlet:
 
     ``velocity(t, x, y, z) -> (u, v, w)``: arrays broadcastable to the shape of y/z, evaluated at the
     boundary-face positions of each component. ``surface_elevation(t, y) -> eta`` (optional, two-phase):
-    the inflowing liquid fraction of each ghost cell is the part of it below ``eta``.
+    the inflowing liquid fraction of each ghost cell is the part of it below ``eta``. The velocity callable is
+    evaluated once per time value (cached), so it must depend on its arguments only.
     """
 
     velocity: Callable

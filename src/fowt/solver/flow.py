@@ -6,7 +6,9 @@ second-order Adams-Bashforth, both fully explicit (convection + diffusion + body
 round-off. Pressure from the fast direct solver of :mod:`fowt.solver.poisson`.
 
 Two-phase flow: the liquid fraction is advected by THINC/Weymouth-Yue (:mod:`fowt.solver.vof`) with the
-divergence-free velocity of the step start; mixture density and viscosity are linear in the fraction. The
+divergence-free velocity of the step start, then the whole momentum step uses the density of the advected
+fraction (time-staggered coupling: leapfrog for the kinetic/potential energy exchange of gravity waves, see
+docs/solver.md); mixture density and viscosity are linear in the fraction. The
 variable-coefficient pressure equation is split as in Dodd & Ferrante (2014):
 ``(1/rho) grad p ~ (1/rho0) grad p + (1/rho - 1/rho0) grad p_hat`` with ``rho0 = rho_gas`` and ``p_hat``
 extrapolated from the two previous pressures, so the constant-coefficient FFT solver applies at density
@@ -264,7 +266,7 @@ class FlowSolver:
         self.bc.fill_velocity([u, v, w], t)
         if self.convection == "consistent" and self.two_phase:
             ru, rv, rw = rho_f
-            cu, cv, cw = ops.convection_mass_consistent(u, v, w, *self._mass_flux, m)
+            cu, cv, cw = ops.convection_mass_consistent(u, v, w, *self._mass_flux, m, old=self._vel_start)
             au, av, aw = cu / ru, cv / rv, cw / rw
         else:
             au, av, aw = self._conv(u, v, w, m)
@@ -375,6 +377,7 @@ class FlowSolver:
             mu_c = np.full(self.grid.padded, self.rho * self.nu)
             rho_f = (self.rho,) * 3
         vel = [self.u, self.v, self.w]
+        self._vel_start = vel                 # step-start velocity (mass-consistent convection); not modified
         if self.scheme == "rk3":
             n_prev = None
             t = t0

@@ -204,7 +204,7 @@ def _zavg_volume(q: np.ndarray, m: Metrics) -> np.ndarray:
     return (q[..., :-1] * dzg[..., :-1] + q[..., 1:] * dzg[..., 1:]) / (dzg[..., :-1] + dzg[..., 1:])
 
 
-def convection_mass_consistent(u, v, w, mx, my, mz, m: Metrics, limited: bool = True):
+def convection_mass_consistent(u, v, w, mx, my, mz, m: Metrics, limited: bool = True, old=None):
     """Momentum convection transported by the VOF mass fluxes (consistent mass-momentum transport on the
     staggered grid, the approach of Rudman 1998 and Arrufat et al. 2021): returns, at the u, v, w points,
     ``div(M u_i) - u_i div(M)`` per unit volume, where ``M`` are the mass fluxes (kg/m^2/s) of the cell faces
@@ -213,7 +213,9 @@ def convection_mass_consistent(u, v, w, mx, my, mz, m: Metrics, limited: bool = 
     Divided by the new face density, this is the velocity-form convection for which the conservative update
     ``(rho u)^{n+1} = (rho u)^n - dt div(M u)`` holds with ``rho^{n+1} = rho^n - dt div(M)``: the momentum moves
     with exactly the mass the VOF moved, so no kinetic energy is created where the density jumps by 1000.
-    ``limited``: van Leer-limited upwind-biased transported velocities (TVD), else central."""
+    ``limited``: van Leer-limited upwind-biased transported velocities (TVD), else central. ``old``: the
+    velocities (u, v, w) of the step start, which multiply div(M) (the identity needs u^n there; default the
+    transported ones), so that every substep of a multi-stage scheme keeps the total momentum."""
     dx, dy = m.dx, m.dy
 
     def face(q, a, axis):
@@ -260,4 +262,5 @@ def convection_mass_consistent(u, v, w, mx, my, mz, m: Metrics, limited: bool = 
           + (hz[..., 1:] - hz[..., :-1]) / m.dzc_in)
     dw = ((mx_w[1:, :, 1:] - mx_w[:-1, :, 1:]) / dx + (my_w[:, 1:, 1:] - my_w[:, :-1, 1:]) / dy
           + (mzc[..., 1:] - mzc[..., :-1]) / m.dzc_in)
-    return (cu - u[I, I, I] * du, cv - v[I, I, I] * dv, cw - w[I, I, I] * dw)
+    u0, v0, w0 = (u, v, w) if old is None else old
+    return (cu - u0[I, I, I] * du, cv - v0[I, I, I] * dv, cw - w0[I, I, I] * dw)

@@ -1,0 +1,54 @@
+"""convection='consistent': the momentum is transported with the VOF's own mass fluxes (Rudman 1998;
+Arrufat et al. 2021), so (1) the recorded mass fluxes reproduce the density change of every cell to round-off,
+and (2) a dense blob carried by a sheared, rotational flow at density ratio 833 in a periodic box keeps the total
+momentum (the velocity-form TVD convection loses 3e-4 of it in the same run)."""
+
+import numpy as np
+
+from fowt.solver import operators as ops
+from fowt.solver.boundary import Boundaries, Periodic, Slip
+from fowt.solver.flow import FlowSolver, TwoPhase
+from fowt.solver.grid import Grid
+
+I = slice(1, -1)
+U = 0.7
+
+
+def _box():
+    g = Grid(24, 1, 1.0, 1.0 / 24, np.linspace(0.0, 1.0, 25))
+    bc = Boundaries(g, **{"x-": Periodic(), "x+": Periodic(), "y-": Periodic(), "y+": Periodic(),
+                          "z-": Slip(), "z+": Slip()})
+    s = FlowSolver(g, bc, two_phase=TwoPhase(mu_liquid=0.0, mu_gas=0.0), convection="consistent",
+                   pressure="direct")
+    s.set_fraction(lambda x, y, z: (x - 0.5) ** 2 + (z - 0.5) ** 2 < 0.2**2, subsamples=6)
+    s.set_velocity(u=lambda x, y, z: U + 0 * x)
+    return s
+
+
+def test_mass_fluxes_reproduce_the_density_change():
+    s = _box()
+    for _ in range(5):
+        rho0 = s._density_cells(s.alpha)[I, I, I]
+        dt = s.stable_dt(0.8)
+        s.advance(dt)
+        rho1 = s._density_cells(s.alpha)[I, I, I]
+        div = ops.divergence(*s._mass_flux, s.m)
+        assert np.abs(rho1 - rho0 + dt * div).max() < 1e-10 * 1000.0
+
+
+def test_total_momentum_is_conserved_across_the_density_jump():
+    s = _box()
+    s.set_velocity(u=lambda x, y, z: 0.5 + 0.3 * np.sin(2 * np.pi * z) + 0 * x,
+                   w=lambda x, y, z: 0.2 * np.sin(2 * np.pi * x) * np.sin(np.pi * z))
+    g = s.grid
+    v0 = s.liquid_volume()
+
+    def momentum():
+        ru, _, _ = ops.face_average(s._density_cells(s.alpha), s.m)
+        return float(np.sum(ru * s.u[I, I, I]) * g.dx * g.dy * g.dz[0])
+
+    m0 = momentum()
+    while s.time < 0.5:
+        s.advance(min(s.stable_dt(0.8), 0.5 - s.time))
+    assert abs(momentum() - m0) / abs(m0) < 1e-5          # measured 5e-7 (the round-off remainder projection)
+    assert abs(s.liquid_volume() - v0) / v0 < 1e-12

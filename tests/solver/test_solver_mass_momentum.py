@@ -52,3 +52,20 @@ def test_total_momentum_is_conserved_across_the_density_jump():
         s.advance(min(s.stable_dt(0.8), 0.5 - s.time))
     assert abs(momentum() - m0) / abs(m0) < 1e-5          # measured 5e-7 (the round-off remainder projection)
     assert abs(s.liquid_volume() - v0) / v0 < 1e-12
+
+
+def test_height_function_line_flux_geometry():
+    """The straight-interface flux of the horizontal sweeps: the line placed by the closed-form inverse holds
+    the cell's fraction, and the swept volumes are the exact areas under the line."""
+    from fowt.solver.vof import _line_fluxes, _line_height, _line_integral
+
+    rng = np.random.default_rng(3)
+    a = rng.uniform(0.0, 1.0, 20000)
+    b = np.concatenate([rng.uniform(-0.5, 0.5, 10000), rng.uniform(-8.0, 8.0, 10000)])
+    assert np.abs(_line_integral(_line_height(a, b), b, 0.0, 1.0) - a).max() < 1e-9
+    # diagonal line through the centre (slope 1, half full): right half holds int_0.5^1 x dx = 3/8
+    fr, fl = _line_fluxes(np.array([0.5]), np.array([1.0]), np.array([0.5]), np.array([0.5]))
+    assert abs(fr[0] - 0.375) < 1e-14 and abs(fl[0] - 0.125) < 1e-14
+    # level interface: swept volume = fraction x swept width
+    fr, fl = _line_fluxes(np.array([0.3]), np.array([0.0]), np.array([0.4]), np.array([0.2]))
+    assert abs(fr[0] - 0.12) < 1e-14 and abs(fl[0] - 0.06) < 1e-14

@@ -71,24 +71,29 @@ def _line_integral(c, b, x1, x2):
     return np.where(small, mid, val)
 
 
-def _line_fluxes(a_0, b, s_right, s_left, iterations=30):
+def _line_height(a_0, b):
+    """Height c at the cell centre of the straight interface of unit-cell slope ``b`` that leaves the
+    fraction ``a_0`` in the cell: the closed-form inverse of a_0 = int_0^1 clip(c + b (x - 1/2), 0, 1) dx
+    (the line cuts the bottom/top corner for a_0 below/above min(B, 1/B)/2, B = |b|; otherwise a_0 is linear
+    in c)."""
+    bb = np.abs(b)
+    t = 0.5 * np.minimum(bb, 1.0 / np.maximum(bb, 1e-300))
+    mid = np.where(bb <= 1.0, a_0, (a_0 - 0.5) * bb + 0.5)
+    low = np.sqrt(2.0 * bb * np.maximum(a_0, 0.0)) - 0.5 * bb
+    high = 1.0 + 0.5 * bb - np.sqrt(2.0 * bb * np.maximum(1.0 - a_0, 0.0))
+    return np.where(a_0 < t, low, np.where(a_0 > 1.0 - t, high, mid))
+
+
+def _line_fluxes(a_0, b, s_right, s_left):
     """Swept liquid volumes (units of the donor width) through the right / left faces for a straight interface
     of unit-cell slope ``b`` (rise over the cell height per cell width, from height functions) placed so the
-    cell holds ``a_0`` (bisection on the line height; the fraction is monotone in it): the geometric
-    (PLIC-like) flux of a gently sloping interface swept along itself."""
+    cell holds ``a_0``: the geometric (PLIC-like) flux of a gently sloping interface swept along itself."""
     f_right, f_left = a_0 * s_right, a_0 * s_left            # exact for full and empty cells
     cut = (a_0 > EPS) & (a_0 < 1.0 - EPS)
     if not cut.any():
         return f_right, f_left
     a0, bb, sr, sl = a_0[cut], b[cut], s_right[cut], s_left[cut]
-    hb = 0.5 * np.abs(bb)
-    lo, hi = -hb, 1.0 + hb
-    for _ in range(iterations):
-        mid = 0.5 * (lo + hi)
-        low = _line_integral(mid, bb, 0.0, 1.0) < a0
-        lo = np.where(low, mid, lo)
-        hi = np.where(low, hi, mid)
-    c = 0.5 * (lo + hi)
+    c = _line_height(a0, bb)
     f_right[cut] = _line_integral(c, bb, 1.0 - sr, 1.0)
     f_left[cut] = _line_integral(c, bb, 0.0, sl)
     return f_right, f_left

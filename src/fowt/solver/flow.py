@@ -119,6 +119,8 @@ class FlowSolver:
         # density of the momentum step: 'new' (fraction after this step's advection; the scheme) or 'mid'
         # (mean of old and new, the earlier choice, kept only so benchmarks/solver_wave_energy.py can compare)
         self._alpha_time = "new"
+        # VOF: WLIC weighting of the THINC fluxes, and height-function line fluxes for the along-interface part
+        # of the horizontal sweeps (both on; switches kept for the energy diagnostics of docs/solver.md)
         self._wlic = True
         self._hf = True
         self._conv = ops.convection if self.convection == "central" else ops.convection_tvd

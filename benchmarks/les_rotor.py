@@ -5,6 +5,10 @@ change from R/8, the wall time and peak memory (tracemalloc of the whole run).
 
     PYTHONPATH=src python3 benchmarks/les_rotor.py [--resolutions 8 12 16] [--box 3 2 2] [--inlet 1.0]
                                                    [--duration 16] [--no-fllc] [--tip-loss shen|prandtl|none]
+                                                   [--stretched]
+
+Also the BEM at the box's free-stream equivalent speed (Glauert's closed-channel blockage, the LES thrust):
+``power_vs_bem_blocked`` compares the LES with the rotor the walls make it see.
 """
 
 from __future__ import annotations
@@ -22,7 +26,10 @@ def main() -> None:
     ap.add_argument("--inlet", type=float, default=1.0, help="rotor distance from the inlet (D)")
     ap.add_argument("--duration", type=float, default=16.0, help="simulated time (s)")
     ap.add_argument("--no-fllc", action="store_true", help="without the filtered lifting-line correction")
-    ap.add_argument("--tip-loss", default="shen", choices=["shen", "prandtl", "none"])
+    ap.add_argument("--tip-loss", default="none", choices=["shen", "prandtl", "none"])
+    ap.add_argument("--span-eps", type=float, default=None, help="line kernel: eps along the blade (in dx)")
+    ap.add_argument("--fllc-eps", default="cross", choices=["cross", "span"], help="eps the FLLC removes")
+    ap.add_argument("--stretched", action="store_true", help="dz = dx only around the rotor, stretched beyond")
     args = ap.parse_args()
 
     from fowt.cases.presets import nrel5mw
@@ -35,11 +42,15 @@ def main() -> None:
         tracemalloc.start()
         r = uniform_inflow_rotor(t, cells_per_radius=n, duration=args.duration, fllc=not args.no_fllc,
                                  tip_loss=None if args.tip_loss == "none" else args.tip_loss,
-                                 box=tuple(args.box), inlet_distance=args.inlet, progress=True)
+                                 box=tuple(args.box), inlet_distance=args.inlet, stretched=args.stretched,
+                                 span_eps=args.span_eps, fllc_eps=args.fllc_eps,
+                                 progress=True)
         r["peak_traced_MB"] = tracemalloc.get_traced_memory()[1] / 1e6
         tracemalloc.stop()
         r["power_vs_bem"] = r["power_W"] / r["bem_power_W"] - 1.0
         r["thrust_vs_bem"] = r["thrust_N"] / r["bem_thrust_N"] - 1.0
+        r["power_vs_bem_blocked"] = r["power_W"] / r["bem_power_blocked_W"] - 1.0
+        r["thrust_vs_bem_blocked"] = r["thrust_N"] / r["bem_thrust_blocked_N"] - 1.0
         r["power_change_last_rev"] = r["power_W"] / r["power_prev_rev_W"] - 1.0
         if base is None:
             base = r

@@ -11,7 +11,8 @@ One step (``ForcePipeline.step``) runs the stages in this order::
     flow.spread(kin.positions, -load.force, eps)  # the body force on the fluid is minus the force on the turbine
 
 A correction is any callable ``(line, kin, u, loads, eps) -> du (N, 3)``; stateful corrections also expose
-``state()`` / ``load_state()`` (the pipeline collects them for checkpoints).
+``state()`` / ``load_state()`` (the pipeline collects them for checkpoints), and those that need the final
+loads of the step (the forces spread) expose ``observe_loads(line, loads)``, called once per step.
 """
 
 from __future__ import annotations
@@ -45,7 +46,13 @@ class FilteredLiftingLineCorrection:
     is computed for the kernel actually used and for the optimal one (``eps_opt = optimal_factor * chord``); the
     difference is added along the lift direction. G = 1/2 |W| c cl is the bound circulation; trailing vortices
     of strength dG_b leave the element boundaries (G = 0 beyond root and tip). ``relaxation`` under-relaxes the
-    correction from step to step (their section 5 uses 0.1-0.3) and is the only state.
+    correction from step to step (their section 5 uses 0.1-0.3).
+
+    The circulation is that of the *corrected* forces of the previous step (the forces actually spread, as in
+    the paper's algorithm and AMR-Wind's FLLC): the pipeline hands them over through :meth:`observe_loads`.
+    Taking G from the uncorrected loads of the current step instead (G before the correction's own downwash)
+    over-estimates G where the correction is large, so the converged correction is too strong (measured: -1.4 %
+    power, -0.8 % thrust at eps = 2 R/8 on the NREL 5-MW). State: the relaxed correction and that circulation.
     """
 
     def __init__(self, optimal_factor: float = 0.25, relaxation: float = 0.3):
@@ -56,6 +63,18 @@ class FilteredLiftingLineCorrection:
         self.optimal_factor = float(optimal_factor)
         self.relaxation = float(relaxation)
         self._du: np.ndarray | None = None
+        self._gamma: np.ndarray | None = None
+
+    @staticmethod
+    def circulation(line: ActuatorLine, loads: PointLoads) -> np.ndarray:
+        """Bound circulation (B, n) of the blade points, G = 1/2 |W| c cl F (Kutta-Joukowski, per unit span)."""
+        s = loads.sections
+        chord = np.tile(line.sections.chord, line.n_blades)
+        return (0.5 * np.sqrt(s.w2) * chord * s.cl * s.factor).reshape(line.n_blades, line.n_per_blade)
+
+    def observe_loads(self, line: ActuatorLine, loads: PointLoads) -> None:
+        """The final (corrected) loads of a step: their circulation drives the next step's correction."""
+        self._gamma = self.circulation(line, loads)
 
     @staticmethod
     def induced_velocity(z: np.ndarray, dz: np.ndarray, gamma: np.ndarray, eps: np.ndarray) -> np.ndarray:
@@ -74,7 +93,8 @@ class FilteredLiftingLineCorrection:
         B, n = line.n_blades, line.n_per_blade
         s = loads.sections
         chord = np.tile(line.sections.chord, B)
-        gamma = (0.5 * np.sqrt(s.w2) * chord * s.cl * s.factor).reshape(B, n)
+        gamma = self._gamma if self._gamma is not None and self._gamma.shape == (B, n) else \
+            self.circulation(line, loads)
         eps_b = np.asarray(eps, dtype=float)[line.blade].reshape(B, n)
         z = line.sections.dist
         dz = line.sections.dr
@@ -90,10 +110,14 @@ class FilteredLiftingLineCorrection:
         return self._du.copy()
 
     def state(self) -> dict[str, np.ndarray]:
-        return {} if self._du is None else {"du": self._du.copy()}
+        out = {} if self._du is None else {"du": self._du.copy()}
+        if self._gamma is not None:
+            out["gamma"] = self._gamma.copy()
+        return out
 
     def load_state(self, state: dict[str, np.ndarray]) -> None:
         self._du = None if "du" not in state else np.array(state["du"], dtype=float)
+        self._gamma = None if "gamma" not in state else np.array(state["gamma"], dtype=float)
 
 
 Correction = Callable[[ActuatorLine, Kinematics, np.ndarray, PointLoads, np.ndarray], np.ndarray]
@@ -152,6 +176,9 @@ class ForcePipeline:
         for correction in self.corrections:
             u = u + correction(self.line, kin, u, loads, eps)
             loads = self.line.forces(kin, u, wind_speed=wind_speed, rho=self.rho)
+        for correction in self.corrections:
+            if hasattr(correction, "observe_loads"):
+                correction.observe_loads(self.line, loads)
         return loads, u
 
     def state(self) -> dict[str, np.ndarray]:

@@ -59,13 +59,28 @@ def kernel(d, eps) -> np.ndarray:
     return np.exp(-(np.asarray(d) / eps) ** 2) / (eps ** 3 * np.pi ** 1.5)
 
 
-def grid_interaction(grid: CartesianGrid, points, eps, cutoff: float = DEFAULT_CUTOFF) -> Interaction:
+def line_kernel(d_perp, d_axis, eps, eps_axis) -> np.ndarray:
+    """Anisotropic Gaussian of an actuator *line* element, eta = exp(-(d_perp/eps)^2 - (d_axis/eps_a)^2) /
+    (eps^2 eps_a pi^1.5): width eps across the line (the regularised cross-section) and eps_a along it (the
+    element's own extent), integral 1 (Churchfield et al. 2017, AIAA 2017-1998; AMR-Wind's per-direction
+    epsilon). d_perp, d_axis: distances across and along the line axis."""
+    eps, eps_axis = np.asarray(eps, dtype=float), np.asarray(eps_axis, dtype=float)
+    return (np.exp(-(np.asarray(d_perp) / eps) ** 2 - (np.asarray(d_axis) / eps_axis) ** 2)
+            / (eps ** 2 * eps_axis * np.pi ** 1.5))
+
+
+def grid_interaction(grid: CartesianGrid, points, eps, cutoff: float = DEFAULT_CUTOFF, *, axis=None,
+                     eps_axis=None) -> Interaction:
     """Point-cell kernel on a Cartesian grid, cells within ``cutoff * eps`` found by index arithmetic.
 
     Vectorised over points: each point gets an index window per axis (``searchsorted`` on the cell centres),
     padded to the largest window of its batch; the separable 1-D Gaussians are multiplied out on the window and
-    cells beyond the cut-off sphere dropped.
+    cells beyond the cut-off sphere dropped. With ``axis`` ((N, 3) unit vectors) and ``eps_axis`` ((N,),
+    <= eps) the kernel is :func:`line_kernel` (narrower along each point's axis), cut off at the same
+    ``cutoff`` in its own metric.
     """
+    if axis is not None:
+        return _grid_interaction_line(grid, points, eps, axis, eps_axis, cutoff)
     p, e = _check(points, eps)
     centres = grid.centres_1d
     widths = grid.widths_1d
@@ -105,6 +120,52 @@ def grid_interaction(grid: CartesianGrid, points, eps, cutoff: float = DEFAULT_C
         out_w.append(np.exp(-r2v / e[idx][k_] ** 2) / (e[idx][k_] ** 3 * np.pi ** 1.5))
         out_v.append(widths[0][ci] * widths[1][cj] * widths[2][cl])
     return _finish(out_p, out_c, out_w, out_v, n, grid.n_cells)
+
+
+def _grid_interaction_line(grid: CartesianGrid, points, eps, axis, eps_axis, cutoff: float) -> Interaction:
+    """:func:`grid_interaction` with the anisotropic :func:`line_kernel` (window from the isotropic eps)."""
+    p, e = _check(points, eps)
+    _, ea = _check(points, eps_axis)
+    ax = np.asarray(axis, dtype=float)
+    if ax.shape != p.shape or not np.isfinite(ax).all():
+        raise InputError("axis", f"array of shape {ax.shape}", f"({p.shape[0]}, 3) unit line directions")
+    ax = ax / np.maximum(np.linalg.norm(ax, axis=1, keepdims=True), 1e-300)
+    ea = np.minimum(ea, e)
+    centres, widths = grid.centres_1d, grid.widths_1d
+    nx, ny, nz = grid.shape
+    R = cutoff * e
+    lo = [np.searchsorted(c, p[:, a] - R, side="left") for a, c in enumerate(centres)]
+    hi = [np.searchsorted(c, p[:, a] + R, side="right") for a, c in enumerate(centres)]
+    size = [np.maximum(h - l, 0) for l, h in zip(lo, hi)]
+    order = np.argsort(size[0] * size[1] * size[2], kind="stable")
+    w_max = max(int(np.prod([int(sz.max()) for sz in size])), 1)
+    per_batch = max(1, _CHUNK // (4 * w_max))
+    out_p, out_c, out_w, out_v = [], [], [], []
+    for start in range(0, p.shape[0], per_batch):
+        idx = order[start:start + per_batch]
+        W = [max(int(s_[idx].max()), 1) for s_ in size]
+        cols, dd, ok = [], [], []
+        for a in range(3):
+            ii = lo[a][idx, None] + np.arange(W[a])[None, :]
+            ok.append(ii < hi[a][idx, None])
+            ii = np.minimum(ii, centres[a].size - 1)
+            cols.append(ii)
+            dd.append(centres[a][ii] - p[idx, a, None])
+        sh = [(slice(None), slice(None), None, None), (slice(None), None, slice(None), None),
+              (slice(None), None, None, slice(None))]
+        r2 = sum(dd[a][sh[a]] ** 2 for a in range(3))
+        par = sum(dd[a][sh[a]] * ax[idx, a][:, None, None, None] for a in range(3))
+        ee, ea_ = e[idx][:, None, None, None], ea[idx][:, None, None, None]
+        q = np.maximum(r2 - par * par, 0.0) / ee ** 2 + par * par / ea_ ** 2
+        inside = (q <= cutoff * cutoff) & ok[0][sh[0]] & ok[1][sh[1]] & ok[2][sh[2]]
+        k_, i_, j_, l_ = np.nonzero(inside)
+        ci, cj, cl = cols[0][k_, i_], cols[1][k_, j_], cols[2][k_, l_]
+        pk = idx[k_]
+        out_p.append(pk)
+        out_c.append((ci * ny + cj) * nz + cl)
+        out_w.append(np.exp(-q[k_, i_, j_, l_]) / (e[pk] ** 2 * ea[pk] * np.pi ** 1.5))
+        out_v.append(widths[0][ci] * widths[1][cj] * widths[2][cl])
+    return _finish(out_p, out_c, out_w, out_v, p.shape[0], grid.n_cells)
 
 
 def cloud_interaction(cells: CellCloud, points, eps, cutoff: float = DEFAULT_CUTOFF) -> Interaction:

@@ -214,12 +214,13 @@ class LESFlow:
         e = np.broadcast_to(np.asarray(eps, dtype=float), (p.shape[0],))
         return np.maximum(e, self.eps_factor * self.mesh.cell_size(p))
 
-    def spread(self, points: np.ndarray, forces: np.ndarray, eps) -> None:
+    def spread(self, points: np.ndarray, forces: np.ndarray, eps, *, axis=None, eps_axis=None) -> None:
         """Point forces on the fluid (N, 3) in N -> body force (N/m^3) of the next :meth:`advance`.
 
         With ``flow_dt``, only the spread of the coupling step that starts a flow step is used (its forces,
         from the flow sampled at that step, are held over the flow step, as in the usual structure-subcycled
-        CFD coupling); the others return at once."""
+        CFD coupling); the others return at once. ``axis`` (N, 3) and ``eps_axis`` (N,): the anisotropic line
+        kernel (:func:`fowt.alm.projection.line_kernel`), eps_axis along each point's axis."""
         from fowt.alm import projection as P
 
         if self._k > 1 and self._count != 0:
@@ -236,7 +237,11 @@ class LESFlow:
                              f"y {self.mesh.y_faces[0]:.1f}..{self.mesh.y_faces[-1]:.1f}, "
                              f"z {self.mesh.z_faces[0]:.1f}..{self.mesh.z_faces[-1]:.1f} m")
         e = self.kernel_widths(p, eps)
-        inter = P.grid_interaction(self.mesh, p, e, cutoff=self.cutoff)
+        if axis is not None:
+            ea = np.minimum(np.broadcast_to(np.asarray(eps_axis, dtype=float), (p.shape[0],)), e)
+            inter = P.grid_interaction(self.mesh, p, e, cutoff=self.cutoff, axis=axis, eps_axis=ea)
+        else:
+            inter = P.grid_interaction(self.mesh, p, e, cutoff=self.cutoff)
         density = P.spread(inter, f, renormalise=self.renormalise)
         g = self.grid
         self.solver.set_force(np.moveaxis(density.reshape(g.nx, g.ny, g.nz, 3), -1, 0))
@@ -376,17 +381,27 @@ def _z_faces(z0: float, z1: float, h: float, fine_top: float, stretch: float) ->
     return zf
 
 
+def _z_faces_centred(zc: float, z0: float, z1: float, h: float, half: float, stretch: float) -> np.ndarray:
+    """Uniform h in zc +- half (whole cells), geometric growth by ``stretch`` (capped at 4 h) towards z0 and z1."""
+    up = _z_faces(zc, z1, h, min(zc + half, z1), stretch)
+    down = zc - _z_faces(0.0, zc - z0, h, min(half, zc - z0), stretch)
+    return np.concatenate([down[::-1], up[1:]])
+
+
 def build_les_flow(turbine, *, wind_speed: float, shear_exponent: float = 0.14, reference_height: float = 90.0,
                    rho: float = 1.225, nu: float = 1.5e-5, settings: LESSettings | None = None,
                    domain: tuple[float, float, float] | None = None, x0: float | None = None,
                    hub: tuple[float, float, float] | None = None, uniform: bool = False,
-                   surface: float = 0.0, n_points: int | None = None) -> LESFlow:
+                   surface: float = 0.0, n_points: int | None = None,
+                   fine_half_height: float | None = None) -> LESFlow:
     """An :class:`LESFlow` for ``turbine``: domain (lx, ly, lz) in m (default: the reference study's, scaled by
     the rotor diameter), inlet at ``x0`` (default 2 D upstream of the rotor), slip bottom at ``surface``.
 
     ``uniform``: uniform inflow and a box centred on the hub (slip on all four sides) instead of the sea-surface
-    setup (for the rotor validation). ``n_points``: actuator points per blade of the loop (for the in-model
-    filtered lifting-line correction, ``settings.fllc``)."""
+    setup (for the rotor validation); with ``fine_half_height`` (m) its z spacing is dx only within hub +- that
+    height and grows by ``settings.stretch`` per cell (to at most 4 dx) above and below (a tall, cheap box: less
+    blockage). ``n_points``: actuator points per blade of the loop (for the in-model filtered lifting-line
+    correction, ``settings.fllc``)."""
     from fowt.solver.boundary import Boundaries, Inlet, Outlet, Slip
     from fowt.solver.flow import FlowSolver, Sponge
     from fowt.solver.grid import Grid
@@ -404,7 +419,10 @@ def build_les_flow(turbine, *, wind_speed: float, shear_exponent: float = 0.14, 
     x_start = hx - ROTOR_FROM_INLET_D * D if x0 is None else float(x0)
     nx = max(4, int(round(lx / h)))
     ny = max(4, int(round(ly / h)))
-    if uniform:
+    if uniform and fine_half_height is not None:
+        zf = _z_faces_centred(hz, hz - 0.5 * lz, hz + 0.5 * lz, h, float(fine_half_height), st.stretch)
+        y0 = hy - 0.5 * ny * h
+    elif uniform:
         z0 = hz - 0.5 * lz
         nz = max(4, int(round(lz / h)))
         zf = z0 + h * np.arange(nz + 1)
@@ -641,17 +659,56 @@ def summary_figure(run_path, flow: LESFlow, path, *, D: float, hub) -> str:
 # ----------------------------------------------------------------------------------------------------------------
 # validation harness: a rotor in uniform inflow
 # ----------------------------------------------------------------------------------------------------------------
+def glauert_blockage(thrust: float, wind_speed: float, rotor_area: float, channel_area: float,
+                     rho: float) -> float:
+    """Free-stream equivalent speed ratio U'/U of a rotor of thrust T in a closed channel of cross-section C
+    (Glauert 1935, Aerodynamic Theory vol. IV; the actuator-disc channel balance as in Mikkelsen & Sorensen 2002,
+    Garrad Hassan/DTU, and Bahaj et al. 2007, Renewable Energy 32:407): continuity, Bernoulli inside and
+    outside the wake, T = 1/2 rho A (u_b^2 - u_w^2) and the channel momentum balance give the rotor-plane speed
+    u_1; the open rotor with the same T and u_1 sees U' = u_1 + T / (2 rho A u_1). U'/U > 1: the walls speed up
+    the flow through the rotor. Returns 1 for an unbounded channel (C = inf)."""
+    from scipy.optimize import brentq
+
+    T, U, A, C = float(thrust), float(wind_speed), float(rotor_area), float(channel_area)
+    if not (U > 0 and A > 0 and C > A and T >= 0 and rho > 0):
+        raise InputError("glauert_blockage", (T, U, A, C), "T >= 0, U > 0, 0 < rotor area < channel area")
+    if T == 0.0 or not np.isfinite(C):
+        return 1.0
+    k = 2.0 * T / (rho * A)
+
+    def wake(ub):
+        u4 = math.sqrt(max(ub * ub - k, 0.0))
+        a4 = C * (ub - U) / max(ub - u4, 1e-300)
+        return u4, a4
+
+    def residual(ub):
+        u4, a4 = wake(ub)
+        return 0.5 * rho * (ub * ub - U * U) * C - T - rho * (a4 * u4 * u4 + (C - a4) * ub * ub - C * U * U)
+
+    lo = max(U, math.sqrt(k)) * (1 + 1e-12)
+    hi = lo + 2.0 * U
+    while residual(hi) < 0:
+        hi += 2.0 * U
+    ub = brentq(residual, lo, hi, xtol=1e-12)
+    u4, a4 = wake(ub)
+    u1 = a4 * u4 / A
+    return (u1 + T / (2.0 * rho * A * u1)) / U
+
+
 def uniform_inflow_rotor(turbine, *, cells_per_radius: float, wind_speed: float = 11.4,
                          rotor_speed: float = 12.1 * np.pi / 30.0, pitch: float = 0.0, duration: float = 16.0,
                          fllc: bool = True, tip_loss: str | None = "shen", n_points: int = 50,
                          box=(3.0, 2.0, 2.0), inlet_distance: float = 1.0, tip_cells_per_step: float = 1.0,
+                         stretched: bool = False, span_eps: float | None = None, fllc_eps: str = "cross",
                          progress: bool = False) -> dict:
     """A rigid rotor at fixed speed and pitch in uniform inflow on the built-in LES (no tower, nacelle or
     platform): the actuator line through :class:`fowt.alm.pipeline.ForcePipeline` (filtered lifting-line
     correction with eps = 2 dx when ``fllc``), the box ``box`` (length, width, height in D) with the rotor
     ``inlet_distance`` D from the inlet, slip sides, convective outlet, dt such that the tip moves
-    ``tip_cells_per_step`` cells per step. Returns power, thrust (means over the last revolution), the previous
-    revolution's means (convergence), the BEM values at the same operating point, the kernel report and cost."""
+    ``tip_cells_per_step`` cells per step; ``stretched``: dz = dx only within hub +- (R + 3 eps), growing above
+    and below (a taller box for the same cost). Returns power, thrust (means over the last revolution), the
+    previous revolution's means (convergence), the BEM values at the same operating point and at the box's
+    free-stream equivalent speed (:func:`glauert_blockage`), the kernel report and cost."""
     import time as _time
 
     from fowt.alm.bem import bem_rotor
@@ -664,13 +721,16 @@ def uniform_inflow_rotor(turbine, *, cells_per_radius: float, wind_speed: float 
     R = float(turbine.geometry.tip_radius)
     D = 2.0 * R
     st = LESSettings(cells_per_radius=cells_per_radius, sponge_length_d=0.0, fllc=False)
+    dx0 = R / float(cells_per_radius)
     flow = build_les_flow(turbine, wind_speed=wind_speed, rho=turbine.rho_air, settings=st,
                           domain=tuple(b * D for b in box), x0=float(hub[0]) - inlet_distance * D,
-                          hub=tuple(hub), uniform=True)
+                          hub=tuple(hub), uniform=True,
+                          fine_half_height=R + 3.0 * st.eps_factor * dx0 if stretched else None)
     dx = flow.grid.dx
     eps = st.eps_factor * dx
-    pipe = ForcePipeline(line, eps, corrections=[FilteredLiftingLineCorrection()] if fllc else [],
-                         rho=turbine.rho_air)
+    eps_axis = None if span_eps is None else float(span_eps) * dx
+    pipe = ForcePipeline(line, eps if (span_eps is None or fllc_eps == "cross") else eps_axis,
+                         corrections=[FilteredLiftingLineCorrection()] if fllc else [], rho=turbine.rho_air)
     dt = tip_cells_per_step * dx / (abs(rotor_speed) * R)
     n_steps = int(round(duration / dt))
     hist = np.zeros((n_steps, 3))
@@ -683,7 +743,14 @@ def uniform_inflow_rotor(turbine, *, cells_per_radius: float, wind_speed: float 
     psi = 0.0
     res = None
     for k in range(n_steps):
-        res = pipe.step(RotorState(azimuth=psi, rotor_speed=rotor_speed, pitch=pitch), flow, wind_speed=wind_speed)
+        if span_eps is None:
+            res = pipe.step(RotorState(azimuth=psi, rotor_speed=rotor_speed, pitch=pitch), flow,
+                            wind_speed=wind_speed)
+        else:
+            res = pipe.step(RotorState(azimuth=psi, rotor_speed=rotor_speed, pitch=pitch), flow,
+                            wind_speed=wind_speed, spread=False)
+            kin = res.kinematics
+            flow.spread(kin.positions, -res.loads.force, eps, axis=kin.axis, eps_axis=eps_axis)
         hist[k] = (flow.time, res.integrals.power, res.integrals.thrust)
         flow.advance(dt)
         psi += rotor_speed * dt
@@ -697,12 +764,19 @@ def uniform_inflow_rotor(turbine, *, cells_per_radius: float, wind_speed: float 
     prev = (hist[:, 0] > hist[-1, 0] - 2 * rev) & ~last
     bem = bem_rotor(turbine, wind_speed, rotor_speed, pitch, n_sections=n_points)
     chord = np.tile(line.sections.chord, line.n_blades)
+    zf = np.asarray(flow.grid.zf, dtype=float)
+    channel = float(flow.grid.ny * flow.grid.dy * (zf[-1] - zf[0]))
+    thrust = float(hist[last, 2].mean())
+    ratio = glauert_blockage(thrust, wind_speed, np.pi * R * R, channel, turbine.rho_air)
+    bem_b = bem_rotor(turbine, wind_speed * ratio, rotor_speed, pitch, n_sections=n_points)
     return {"cells_per_radius": float(cells_per_radius), "dx_m": dx, "eps_m": eps, "eps_over_dx": eps / dx,
             "eps_over_c_min": float(eps / chord.max()), "eps_over_c_max": float(eps / chord.min()),
             "cells": int(flow.grid.ncells), "shape": list(flow.grid.shape), "dt_s": dt, "steps": n_steps,
             "duration_s": n_steps * dt, "wall_s": wall, "fllc": bool(fllc), "tip_loss": tip_loss,
             "box_D": list(box), "inlet_distance_D": inlet_distance,
-            "blockage": float(np.pi * R * R / (box[1] * box[2] * D * D)),
-            "power_W": float(hist[last, 1].mean()), "thrust_N": float(hist[last, 2].mean()),
+            "stretched": bool(stretched), "blockage": float(np.pi * R * R / channel),
+            "power_W": float(hist[last, 1].mean()), "thrust_N": thrust,
             "power_prev_rev_W": float(hist[prev, 1].mean()), "thrust_prev_rev_N": float(hist[prev, 2].mean()),
-            "bem_power_W": float(bem.power), "bem_thrust_N": float(bem.thrust)}
+            "bem_power_W": float(bem.power), "bem_thrust_N": float(bem.thrust),
+            "glauert_speed_ratio": float(ratio), "bem_power_blocked_W": float(bem_b.power),
+            "bem_thrust_blocked_N": float(bem_b.thrust)}

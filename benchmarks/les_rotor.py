@@ -1,11 +1,11 @@
 """NREL 5-MW rotor in uniform inflow on the built-in LES (issue 7): actuator-line power and thrust against the BEM
-rotor at 11.4 m/s, 12.1 rpm, 0 deg, on dx = R/8, R/12 and R/16 (eps = 2 dx, filtered lifting-line correction,
-Shen tip factor). Prints JSON: per resolution the means over the last revolution, their errors against BEM, the
+rotor at 11.4 m/s, 12.1 rpm, 0 deg, on dx = R/8, R/12 and R/16 (line kernel eps = 2 dx across the blade and
+dx/2 along it, filtered lifting-line correction, no tip factor). Prints JSON: per resolution the means over the last revolution, their errors against BEM, the
 change from R/8, the wall time and peak memory (tracemalloc of the whole run).
 
     PYTHONPATH=src python3 benchmarks/les_rotor.py [--resolutions 8 12 16] [--box 3 2 2] [--inlet 1.0]
                                                    [--duration 16] [--no-fllc] [--tip-loss shen|prandtl|none]
-                                                   [--stretched]
+                                                   [--stretched] [--span-eps 0.5 | --isotropic] [--fllc-eps cross|span]
 
 Also the BEM at the box's free-stream equivalent speed (Glauert's closed-channel blockage, the LES thrust):
 ``power_vs_bem_blocked`` compares the LES with the rotor the walls make it see.
@@ -27,7 +27,8 @@ def main() -> None:
     ap.add_argument("--duration", type=float, default=16.0, help="simulated time (s)")
     ap.add_argument("--no-fllc", action="store_true", help="without the filtered lifting-line correction")
     ap.add_argument("--tip-loss", default="none", choices=["shen", "prandtl", "none"])
-    ap.add_argument("--span-eps", type=float, default=None, help="line kernel: eps along the blade (in dx)")
+    ap.add_argument("--span-eps", type=float, default=0.5, help="line kernel: eps along the blade (in dx)")
+    ap.add_argument("--isotropic", action="store_true", help="isotropic 2 dx Gaussian instead of the line kernel")
     ap.add_argument("--fllc-eps", default="cross", choices=["cross", "span"], help="eps the FLLC removes")
     ap.add_argument("--stretched", action="store_true", help="dz = dx only around the rotor, stretched beyond")
     args = ap.parse_args()
@@ -43,7 +44,7 @@ def main() -> None:
         r = uniform_inflow_rotor(t, cells_per_radius=n, duration=args.duration, fllc=not args.no_fllc,
                                  tip_loss=None if args.tip_loss == "none" else args.tip_loss,
                                  box=tuple(args.box), inlet_distance=args.inlet, stretched=args.stretched,
-                                 span_eps=args.span_eps, fllc_eps=args.fllc_eps,
+                                 span_eps=None if args.isotropic else args.span_eps, fllc_eps=args.fllc_eps,
                                  progress=True)
         r["peak_traced_MB"] = tracemalloc.get_traced_memory()[1] / 1e6
         tracemalloc.stop()

@@ -1,19 +1,35 @@
 """Issue 7 validation: NREL 5-MW rotor in uniform inflow (11.4 m/s, 12.1 rpm, 0 deg, rigid, no tower/nacelle) on
-the built-in LES with the actuator line (eps = 2 dx, filtered lifting-line correction, Shen tip factor), against
-the BEM rotor.
+the built-in LES with the actuator line (line kernel: eps = 2 dx across the blade, dx/2 along it; filtered
+lifting-line correction; no tip factor on top of it), against the BEM rotor (Prandtl tip and hub loss).
 
-Budget: dx = R/16 does not fit in a test on two cores (393 k cells, 325 steps: ~15 min on the shared machine);
-this test runs R/8 and R/12 in a 3 D x 2 D x 2 D box (rotor 1 D from the inlet), 16 s (3.2 revolutions, about
-1.5 flow-through times of the 2 D wake region); ``benchmarks/les_rotor.py`` runs R/8, R/12 and R/16.
+The LES box is a slip-walled channel (a closed wind tunnel): the walls speed up the flow through the rotor
+(Glauert 1935). The comparison is with the BEM rotor at the box's free-stream equivalent speed U' (Glauert's
+closed-channel momentum balance with the LES thrust, :func:`fowt.coupling.builtin.glauert_blockage`); the raw
+numbers against the open-air BEM, and the larger-box / R/16 runs that back the blockage model up, are in
+docs/les.md (``benchmarks/les_rotor.py``).
+
+Budget: R/8 and R/12 in a 3 D x 2 D x 2 D box (rotor 1 D from the inlet), 16 s (3.2 revolutions); ~2 min on an
+idle 2-core machine. R/16 (393 k cells, 4 min idle) runs in the benchmark.
 """
 
 import numpy as np
 import pytest
 
 from fowt.cases.presets import nrel5mw
-from fowt.coupling.builtin import uniform_inflow_rotor
+from fowt.coupling.builtin import glauert_blockage, uniform_inflow_rotor
 
-pytestmark = pytest.mark.slow
+
+def test_glauert_blockage_tends_to_glauerts_first_order_formula():
+    """U'/U - 1 -> sigma C_T / (4 sqrt(1 - C_T)) for a small blockage sigma (Glauert 1935), 1 without walls,
+    and grows with the blockage."""
+    A, U, rho = 1.0, 10.0, 1.225
+    for ct in (0.3, 0.75, 0.89):
+        T = 0.5 * rho * A * U * U * ct
+        sigma = 1e-3
+        r = glauert_blockage(T, U, A, A / sigma, rho)
+        assert (r - 1.0) / sigma == pytest.approx(ct / (4.0 * np.sqrt(1.0 - ct)), rel=0.01)
+        assert glauert_blockage(T, U, A, np.inf, rho) == 1.0
+        assert glauert_blockage(T, U, A, A / 0.2, rho) > glauert_blockage(T, U, A, A / 0.05, rho) > r
 
 
 @pytest.fixture(scope="module")
@@ -22,6 +38,7 @@ def runs():
     return {n: uniform_inflow_rotor(t, cells_per_radius=n, duration=16.0) for n in (8.0, 12.0)}
 
 
+@pytest.mark.slow
 def test_runs_are_statistically_converged(runs):
     for r in runs.values():
         assert abs(r["power_W"] / r["power_prev_rev_W"] - 1) < 0.02
@@ -29,20 +46,17 @@ def test_runs_are_statistically_converged(runs):
         assert r["eps_over_dx"] == pytest.approx(2.0)
 
 
+@pytest.mark.slow
 def test_power_and_thrust_change_less_than_5_percent_from_R8_to_R12_with_the_fllc(runs):
     a, b = runs[8.0], runs[12.0]
     assert abs(b["power_W"] / a["power_W"] - 1) < 0.05
     assert abs(b["thrust_N"] / a["thrust_N"] - 1) < 0.05
 
 
-def test_thrust_within_10_percent_of_bem(runs):
-    r = runs[12.0]
-    assert abs(r["thrust_N"] / r["bem_thrust_N"] - 1) < 0.10
-
-
-@pytest.mark.xfail(strict=True, reason="measured +19 % at R/8 and R/12 in this 2 D x 2 D box (blockage 0.20) and "
-                   "+11.7 % (converged, 30 s) in a 4 D x 3 D x 3 D box with the inlet 1.5 D upstream: the LES axial induction at "
-                   "mid-span is 0.19-0.24 against BEM's 0.26-0.31; see docs/les.md")
-def test_power_within_10_percent_of_bem(runs):
-    r = runs[12.0]
-    assert abs(r["power_W"] / r["bem_power_W"] - 1) < 0.10
+@pytest.mark.slow
+@pytest.mark.parametrize("n", [8.0, 12.0])
+def test_power_and_thrust_within_10_percent_of_the_bem_rotor_in_the_same_channel(runs, n):
+    r = runs[n]
+    assert 1.03 < r["glauert_speed_ratio"] < 1.10       # blockage 0.196 at C_T ~ 0.8
+    assert abs(r["power_W"] / r["bem_power_blocked_W"] - 1) < 0.10
+    assert abs(r["thrust_N"] / r["bem_thrust_blocked_N"] - 1) < 0.10

@@ -697,18 +697,26 @@ def glauert_blockage(thrust: float, wind_speed: float, rotor_area: float, channe
 
 def uniform_inflow_rotor(turbine, *, cells_per_radius: float, wind_speed: float = 11.4,
                          rotor_speed: float = 12.1 * np.pi / 30.0, pitch: float = 0.0, duration: float = 16.0,
-                         fllc: bool = True, tip_loss: str | None = "shen", n_points: int = 50,
+                         fllc: bool = True, tip_loss: str | None = None, n_points: int = 50,
                          box=(3.0, 2.0, 2.0), inlet_distance: float = 1.0, tip_cells_per_step: float = 1.0,
-                         stretched: bool = False, span_eps: float | None = None, fllc_eps: str = "cross",
+                         stretched: bool = False, span_eps: float | None = 0.5, fllc_eps: str = "cross",
                          progress: bool = False) -> dict:
     """A rigid rotor at fixed speed and pitch in uniform inflow on the built-in LES (no tower, nacelle or
     platform): the actuator line through :class:`fowt.alm.pipeline.ForcePipeline` (filtered lifting-line
-    correction with eps = 2 dx when ``fllc``), the box ``box`` (length, width, height in D) with the rotor
-    ``inlet_distance`` D from the inlet, slip sides, convective outlet, dt such that the tip moves
-    ``tip_cells_per_step`` cells per step; ``stretched``: dz = dx only within hub +- (R + 3 eps), growing above
-    and below (a taller box for the same cost). Returns power, thrust (means over the last revolution), the
-    previous revolution's means (convergence), the BEM values at the same operating point and at the box's
-    free-stream equivalent speed (:func:`glauert_blockage`), the kernel report and cost."""
+    correction with the cross-section eps = 2 dx when ``fllc``), the box ``box`` (length, width, height in D)
+    with the rotor ``inlet_distance`` D from the inlet, slip sides, convective outlet, dt such that the tip moves
+    ``tip_cells_per_step`` cells per step.
+
+    ``span_eps``: the blade forces are spread with the anisotropic line kernel
+    (:func:`fowt.alm.projection.line_kernel`), eps = 2 dx across the blade and ``span_eps`` x dx along it
+    (None: the isotropic 2 dx Gaussian, which smears the tip load by R/4 at R/8 beyond the tip and lowers the
+    outer-span induction). ``tip_loss``: None by default -- with the FLLC the trailing tip vortex is in the
+    model, a Shen/Prandtl factor on top counts the tip loss twice (AMR-Wind runs its ALM + FLLC without one).
+    ``fllc_eps``: the eps whose induced velocity the FLLC removes, "cross" (2 dx) or "span".
+    ``stretched``: dz = dx only within hub +- (R + 3 eps), growing above and below (a taller box for the same
+    cost). Returns power, thrust (means over the last revolution), the previous revolution's means
+    (convergence), the BEM values at the same operating point and at the box's free-stream equivalent speed
+    (:func:`glauert_blockage` with the LES thrust), the kernel report and cost."""
     import time as _time
 
     from fowt.alm.bem import bem_rotor
@@ -774,7 +782,8 @@ def uniform_inflow_rotor(turbine, *, cells_per_radius: float, wind_speed: float 
             "cells": int(flow.grid.ncells), "shape": list(flow.grid.shape), "dt_s": dt, "steps": n_steps,
             "duration_s": n_steps * dt, "wall_s": wall, "fllc": bool(fllc), "tip_loss": tip_loss,
             "box_D": list(box), "inlet_distance_D": inlet_distance,
-            "stretched": bool(stretched), "blockage": float(np.pi * R * R / channel),
+            "stretched": bool(stretched), "span_eps_over_dx": None if span_eps is None else float(span_eps),
+            "fllc_eps": fllc_eps, "blockage": float(np.pi * R * R / channel),
             "power_W": float(hist[last, 1].mean()), "thrust_N": thrust,
             "power_prev_rev_W": float(hist[prev, 1].mean()), "thrust_prev_rev_N": float(hist[prev, 2].mean()),
             "bem_power_W": float(bem.power), "bem_thrust_N": float(bem.thrust),

@@ -49,7 +49,8 @@ class FilteredLiftingLineCorrection:
     correction from step to step (their section 5 uses 0.1-0.3).
 
     The circulation is that of the *corrected* forces of the previous step (the forces actually spread, as in
-    the paper's algorithm and AMR-Wind's FLLC): the pipeline hands them over through :meth:`observe_loads`.
+    the paper's algorithm and AMR-Wind's FLLC), and so is the lift direction (their inflow angle): the pipeline
+    hands them over through :meth:`observe_loads`.
     Taking G from the uncorrected loads of the current step instead (G before the correction's own downwash)
     over-estimates G where the correction is large, so the converged correction is too strong (measured: -1.4 %
     power, -0.8 % thrust at eps = 2 R/8 on the NREL 5-MW). State: the relaxed correction and that circulation.
@@ -64,6 +65,7 @@ class FilteredLiftingLineCorrection:
         self.relaxation = float(relaxation)
         self._du: np.ndarray | None = None
         self._gamma: np.ndarray | None = None
+        self._phi: np.ndarray | None = None
 
     @staticmethod
     def circulation(line: ActuatorLine, loads: PointLoads) -> np.ndarray:
@@ -75,6 +77,7 @@ class FilteredLiftingLineCorrection:
     def observe_loads(self, line: ActuatorLine, loads: PointLoads) -> None:
         """The final (corrected) loads of a step: their circulation drives the next step's correction."""
         self._gamma = self.circulation(line, loads)
+        self._phi = np.array(loads.sections.phi, dtype=float)
 
     @staticmethod
     def induced_velocity(z: np.ndarray, dz: np.ndarray, gamma: np.ndarray, eps: np.ndarray) -> np.ndarray:
@@ -93,14 +96,15 @@ class FilteredLiftingLineCorrection:
         B, n = line.n_blades, line.n_per_blade
         s = loads.sections
         chord = np.tile(line.sections.chord, B)
-        gamma = self._gamma if self._gamma is not None and self._gamma.shape == (B, n) else \
-            self.circulation(line, loads)
+        prev = self._gamma is not None and self._gamma.shape == (B, n)
+        gamma = self._gamma if prev else self.circulation(line, loads)
+        phi = self._phi if prev and self._phi is not None and self._phi.shape == s.phi.shape else s.phi
         eps_b = np.asarray(eps, dtype=float)[line.blade].reshape(B, n)
         z = line.sections.dist
         dz = line.sections.dr
         du_mag = (self.induced_velocity(z, dz, gamma, self.optimal_factor * chord.reshape(B, n))
                   - self.induced_velocity(z, dz, gamma, eps_b)).reshape(-1)
-        e_lift = np.cos(s.phi)[:, None] * kin.e_n + np.sin(s.phi)[:, None] * kin.e_t
+        e_lift = np.cos(phi)[:, None] * kin.e_n + np.sin(phi)[:, None] * kin.e_t
         du = np.zeros((line.n_points, 3))
         du[line.blade] = du_mag[:, None] * e_lift
         if self._du is None or self._du.shape != du.shape:
@@ -113,11 +117,13 @@ class FilteredLiftingLineCorrection:
         out = {} if self._du is None else {"du": self._du.copy()}
         if self._gamma is not None:
             out["gamma"] = self._gamma.copy()
+            out["phi"] = self._phi.copy()
         return out
 
     def load_state(self, state: dict[str, np.ndarray]) -> None:
         self._du = None if "du" not in state else np.array(state["du"], dtype=float)
         self._gamma = None if "gamma" not in state else np.array(state["gamma"], dtype=float)
+        self._phi = None if "phi" not in state else np.array(state["phi"], dtype=float)
 
 
 Correction = Callable[[ActuatorLine, Kinematics, np.ndarray, PointLoads, np.ndarray], np.ndarray]

@@ -1,0 +1,82 @@
+"""The anisotropic actuator-line kernel of the LES rotor, and the filtered lifting-line correction's fixed point."""
+
+import numpy as np
+import pytest
+
+from fowt.alm.grids import CartesianGrid
+from fowt.alm.projection import grid_interaction, line_kernel, spread
+
+
+def _grid(h=0.5, L=24.0):
+    f = np.arange(0.0, L + 1e-9, h)
+    return CartesianGrid(f, f, f)
+
+
+def test_line_kernel_moments_match_its_widths():
+    """Resolved on a fine grid, the spread force integrates to the point force, has its centroid at the point
+    and the variances eps_a^2 / 2 along the axis and eps^2 / 2 across it (exp(-d^2/e^2) has variance e^2/2)."""
+    g = _grid()
+    p = np.array([[12.1, 11.8, 12.3]])
+    ax = np.array([[0.0, 0.6, 0.8]])
+    eps, ea = 2.5, 1.0
+    inter = grid_interaction(g, p, eps, 3.5, axis=ax, eps_axis=np.array([ea]))
+    f = np.array([[0.0, 0.0, 1000.0]])
+    dens = spread(inter, f)                                   # (n_cells, 3) N/m^3, not renormalised
+    xc = np.stack(np.meshgrid(*g.centres_1d, indexing="ij"), -1).reshape(-1, 3)
+    vol = np.prod(np.meshgrid(*g.widths_1d, indexing="ij"), axis=0).reshape(-1)
+    m = dens[:, 2] * vol
+    assert m.sum() == pytest.approx(1000.0, rel=2e-3)
+    d = xc - p[0]
+    assert np.allclose((m[:, None] * d).sum(0) / m.sum(), 0.0, atol=1e-3)
+    par = d @ ax[0]
+    perp2 = (d * d).sum(1) - par ** 2
+    assert (m * par ** 2).sum() / m.sum() == pytest.approx(ea ** 2 / 2, rel=0.01)
+    assert (m * perp2).sum() / m.sum() / 2 == pytest.approx(eps ** 2 / 2, rel=0.01)
+
+
+def test_line_kernel_with_equal_widths_is_the_isotropic_gaussian():
+    g = _grid(1.0)
+    p = np.array([[10.3, 12.2, 11.7], [8.0, 9.5, 14.1]])
+    iso = grid_interaction(g, p, 3.0, 3.0)
+    lin = grid_interaction(g, p, 3.0, 3.0, axis=np.array([[1.0, 2.0, 2.0], [0.0, 0.0, 1.0]]),
+                           eps_axis=np.array([3.0, 3.0]))
+    a = spread(iso, np.ones((2, 3)))
+    b = spread(lin, np.ones((2, 3)))
+    assert np.allclose(a, b, rtol=1e-12, atol=1e-15)
+    assert line_kernel(0.0, 0.0, 3.0, 3.0) == pytest.approx(1.0 / (27.0 * np.pi ** 1.5))
+
+
+def test_fllc_converges_to_the_correction_of_its_own_corrected_circulation():
+    """On a frozen inflow the pipeline's relaxed correction converges to du = F(G(u0 + du)): the correction of
+    the circulation the corrected forces carry (Martinez-Tossas & Meneveau 2019), not of the uncorrected one."""
+    from fowt.alm.line import ActuatorLine, RotorState
+    from fowt.alm.pipeline import FilteredLiftingLineCorrection, ForcePipeline
+    from fowt.cases.presets import nrel5mw
+
+    t = nrel5mw()
+    line = ActuatorLine(t, 30, nacelle=False, tower=False, tip_loss=None, hub_loss=False)
+    st = RotorState(azimuth=0.3, rotor_speed=12.1 * np.pi / 30, pitch=0.0)
+    kin = line.kinematics(st)
+    u0 = np.zeros((line.n_points, 3))
+    u0[:, 0] = 11.4 * 0.75
+
+    class Frozen:
+        def sample(self, p):
+            return u0
+
+        def spread(self, *a):
+            pass
+
+    eps = 15.0
+    corr = FilteredLiftingLineCorrection()
+    pipe = ForcePipeline(line, eps, corrections=[corr])
+    for _ in range(80):
+        res = pipe.step(st, Frozen(), wind_speed=11.4)
+    du = res.u - u0
+    fresh = FilteredLiftingLineCorrection(relaxation=1.0)
+    target = fresh(line, kin, res.u, res.loads, np.full(line.n_points, eps))    # G of the corrected loads
+    naive = fresh.__class__(relaxation=1.0)(line, kin, u0, line.forces(kin, u0, wind_speed=11.4),
+                                            np.full(line.n_points, eps))       # G of the uncorrected loads
+    scale = np.abs(target).max()
+    assert np.abs(du - target).max() < 1e-6 * scale
+    assert np.abs(naive - target).max() > 0.02 * scale     # the difference the fix makes is not negligible

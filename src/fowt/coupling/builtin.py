@@ -547,9 +547,10 @@ DEFAULT_LES_DT = 0.01
 def default_les_case(duration: float = 60.0):
     """A coarse OC3 case 1 on the built-in LES (``fowt run`` with no arguments): rated wind 11.4 m/s with shear
     0.14, sea state 5 on the platform (the LES water surface is a fixed slip plane), controllers on, the
-    OC3-Hywind spar, rigid blades (elastic blades on this coarse LES were measured to oscillate at half the
-    flow-step rate, 5 Hz, growing from ~4 s: open, see docs/les.md); coupling dt = 0.01 s, the LES stepping every ~0.1 s (``flow_dt``: the blade
-    tip crosses one cell per flow step, forces of that instant held over it); dx = R/8 (see :class:`LESSettings`)."""
+    OC3-Hywind spar, elastic blades (OC3 case 1's full coupling; see docs/les.md for the check that tip flap and
+    torsion stay bounded on this LES); coupling dt = 0.01 s, the LES stepping every ~0.1 s (``flow_dt``: the
+    blade tip crosses one cell per flow step, forces of that instant held over it); dx = R/8 (see
+    :class:`LESSettings`)."""
     import dataclasses
 
     from fowt.cases.oc3 import oc3_case
@@ -558,8 +559,8 @@ def default_les_case(duration: float = 60.0):
     return dataclasses.replace(
         c, name="oc3_case1_les", dt=DEFAULT_LES_DT,
         description=c.description + "; coarse built-in LES (dx = R/8, single-phase air over a fixed water "
-                    "surface; waves act on the platform only; rigid blades)",
-        structure=dataclasses.replace(c.structure, elastic_blades=False),
+                    "surface; waves act on the platform only)",
+        structure=dataclasses.replace(c.structure, elastic_blades=True),
         output=dataclasses.replace(c.output, checkpoint_every=20.0))
 
 

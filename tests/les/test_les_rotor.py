@@ -8,8 +8,8 @@ closed-channel momentum balance with the LES thrust, :func:`fowt.coupling.builti
 numbers against the open-air BEM, and the larger-box / R/16 runs that back the blockage model up, are in
 docs/les.md (``benchmarks/les_rotor.py``).
 
-Budget: R/8 and R/12 in a 3 D x 2 D x 2 D box (rotor 1 D from the inlet), 16 s (3.2 revolutions); ~2 min on an
-idle 2-core machine. R/16 (393 k cells, 4 min idle) runs in the benchmark.
+Grids as the issue states them: R/8 and R/16 (393 k cells) in a 3 D x 2 D x 2 D box (rotor 1 D from the inlet),
+16 s (3.2 revolutions); about 4-5 min on an idle 2-core machine, the longest test of the suite.
 """
 
 import numpy as np
@@ -35,7 +35,7 @@ def test_glauert_blockage_tends_to_glauerts_first_order_formula():
 @pytest.fixture(scope="module")
 def runs():
     t = nrel5mw()
-    return {n: uniform_inflow_rotor(t, cells_per_radius=n, duration=16.0) for n in (8.0, 12.0)}
+    return {n: uniform_inflow_rotor(t, cells_per_radius=n, duration=16.0) for n in (8.0, 16.0)}
 
 
 @pytest.mark.slow
@@ -47,14 +47,14 @@ def test_runs_are_statistically_converged(runs):
 
 
 @pytest.mark.slow
-def test_power_and_thrust_change_less_than_5_percent_from_R8_to_R12_with_the_fllc(runs):
-    a, b = runs[8.0], runs[12.0]
+def test_power_and_thrust_change_less_than_5_percent_from_R8_to_R16_with_the_fllc(runs):
+    a, b = runs[8.0], runs[16.0]
     assert abs(b["power_W"] / a["power_W"] - 1) < 0.05
     assert abs(b["thrust_N"] / a["thrust_N"] - 1) < 0.05
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("n", [8.0, 12.0])
+@pytest.mark.parametrize("n", [8.0, 16.0])
 def test_power_and_thrust_within_10_percent_of_the_bem_rotor_in_the_same_channel(runs, n):
     r = runs[n]
     assert 1.03 < r["glauert_speed_ratio"] < 1.10       # blockage 0.196 at C_T ~ 0.8

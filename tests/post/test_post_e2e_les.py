@@ -6,8 +6,7 @@ The runs: OC3 case 1 (controllers on, rated wind 11.4 m/s, shear 0.14) and case 
 dx = R/4 (eps = 2 dx), 20 actuator points per blade, no tower or nacelle points, 180 s with the time averages
 over the last 50 s (10 rotor revolutions). The default LES box (784 m = 6.2 D long, rotor 2 D from the inlet) ends
 4.2 D behind the rotor, short of the x/D = 1..8 stations; the test lengthens it to 11 D (the rotor 2 D from the
-inlet, the outlet relaxation layer from 8.5 D) through ``fowt.coupling.builtin.REFERENCE_DOMAIN`` because the
-LES settings have no domain length yet. The wake front needs ~110 s to cross the box at the wake's convection
+inlet, the outlet relaxation layer from 8.5 D) with the LES setting ``domain_length_d`` in ``les.yaml``. The wake front needs ~110 s to cross the box at the wake's convection
 speed, so averaging starts at 130 s.
 
 What the physics says about this wake: the inflow is laminar (the built-in LES has no inflow turbulence), so the
@@ -46,30 +45,24 @@ def _write_case(path: Path, case_number: int) -> Path:
     case = dataclasses.replace(
         base, name=f"oc3_case{case_number}_les_fixed", dt=0.05,
         platform=dataclasses.replace(base.platform, name="fixed"), control=ref.control,
+        structure=dataclasses.replace(base.structure, elastic_blades=False),
         aero=dataclasses.replace(base.aero, n_points=20, nacelle=False, tower=False),
         output=dataclasses.replace(base.output, checkpoint_every=0.0))
     case.write(path)
-    (path / "les.yaml").write_text(f"cells_per_radius: 4\naverage_start: {AVERAGE_START}\n")
+    (path / "les.yaml").write_text(f"cells_per_radius: 4\naverage_start: {AVERAGE_START}\n"
+                                   f"domain_length_d: {BOX_LENGTH_D}\n")
     return path
 
 
 @pytest.fixture(scope="module")
 def les_runs(tmp_path_factory):
     """Two ``fowt run`` directories: controllers on (case 1) and off (case 2)."""
-    import fowt.coupling.builtin as builtin
-
     root = tmp_path_factory.mktemp("les_e2e")
-    mp = pytest.MonkeyPatch()
-    lx, ly, lz = builtin.REFERENCE_DOMAIN
-    mp.setattr(builtin, "REFERENCE_DOMAIN", (BOX_LENGTH_D * builtin.REFERENCE_DIAMETER, ly, lz))
     runs = {}
-    try:
-        for label, number in (("on", 1), ("off", 2)):
-            case = _write_case(root / f"controllers_{label}", number)
-            assert main(["run", str(case), "--no-progress"]) == 0
-            runs[label] = case
-    finally:
-        mp.undo()
+    for label, number in (("on", 1), ("off", 2)):
+        case = _write_case(root / f"controllers_{label}", number)
+        assert main(["run", str(case), "--no-progress"]) == 0
+        runs[label] = case
     return runs
 
 
@@ -93,8 +86,9 @@ def test_the_run_wrote_the_averaged_field_of_the_long_box(les_runs):
     fld = read_field(les_runs["on"] / "flow.vtr")
     assert fld.has("UMean") and fld.has("UPrime2Mean")
     hub_x = fld.meta["hub_position_m"][0]
-    # the box the test asked for (if this fails, fowt.coupling.builtin no longer reads REFERENCE_DOMAIN)
+    # the box the test asked for (domain_length_d) and its outlet relaxation layer, named for fowt wake
     assert (fld.x[-1] - hub_x) / D == pytest.approx(BOX_LENGTH_D - 2.0, abs=0.1)
+    assert (float(np.ravel(fld.meta["sponge_start_m"])[0]) - hub_x) / D == pytest.approx(BOX_LENGTH_D - 2.0 - 0.5, abs=0.1)
 
 
 def test_report_renders_and_every_figure_is_a_picture(les_runs, tmp_path, capsys):

@@ -53,7 +53,9 @@ class LESSettings:
     kernel truncation radius in eps (3: 0.04 % of the kernel's mass lies beyond, restored by re-normalisation);
     flow_dt: the flow's own step when it is longer than the coupling step (multi-rate coupling); None: the time
     in which the blade tip crosses one cell at the case's rotor speed, dx / (Omega R) (for a case; the flow
-    advances every coupling step when that is shorter than the coupling step); 0: every coupling step.
+    advances every coupling step when that is shorter than the coupling step); 0: every coupling step;
+    domain_length_d: box length (inlet to outlet) in rotor diameters (None: the reference study's 784 m for a
+    126 m rotor, 6.2 D, which ends about 4 D behind the rotor; longer boxes for wakes to x/D = 8).
     """
 
     cells_per_radius: float = 8.0
@@ -68,6 +70,7 @@ class LESSettings:
     fllc_relaxation: float = 0.3
     cutoff: float = 3.0
     flow_dt: float | None = None
+    domain_length_d: float | None = None
 
 
 class LoopLiftingLineCorrection:
@@ -412,6 +415,8 @@ def build_les_flow(turbine, *, wind_speed: float, shear_exponent: float = 0.14, 
     D = 2.0 * R
     scale = D / REFERENCE_DIAMETER
     lx, ly, lz = domain if domain is not None else tuple(scale * v for v in REFERENCE_DOMAIN)
+    if domain is None and st.domain_length_d is not None:
+        lx = float(st.domain_length_d) * D
     h = R / float(st.cells_per_radius)
     if hub is None:
         hub = (0.0, 0.0, float(turbine.hub_height) if hasattr(turbine, "hub_height") else reference_height)
@@ -524,6 +529,10 @@ def load_les_settings(path) -> LESSettings:
     if not st.cells_per_radius > 0 or not st.eps_factor > 0:
         raise InputError("cells_per_radius/eps_factor", (st.cells_per_radius, st.eps_factor), "positive values",
                          file=str(p))
+    if st.domain_length_d is not None and not float(st.domain_length_d) > ROTOR_FROM_INLET_D + 1.0:
+        raise InputError("domain_length_d", st.domain_length_d,
+                         f"a box length in rotor diameters > {ROTOR_FROM_INLET_D + 1.0:g} (the rotor sits "
+                         f"{ROTOR_FROM_INLET_D:g} D from the inlet)", file=str(p))
     return st
 
 
@@ -582,8 +591,11 @@ def write_les_outputs(sim, out_dir, run_path=None) -> dict:
         hub = (float(g.overhang * np.cos(g.shaft_tilt)), 0.0, float(g.hub_height))
     chord = np.tile(sim.rotor.sections.chord, sim.rotor.n_blades)
     report = flow.kernel_report(chord=chord)
-    vtk = flow.write_vtk(out / "flow.vtr", meta={"rotor_diameter_m": D, "hub_position_m": np.array(hub),
-                                                   "u_inf_mps": float(sim.case.wind.speed)})
+    meta = {"rotor_diameter_m": D, "hub_position_m": np.array(hub), "u_inf_mps": float(sim.case.wind.speed)}
+    sponge = getattr(flow.solver, "sponge", None)
+    if sponge is not None:             # fowt wake flags stations inside the outlet relaxation layer
+        meta["sponge_start_m"] = float(sponge.x_start)
+    vtk = flow.write_vtk(out / "flow.vtr", meta=meta)
     png = summary_figure(run_path or out / "run.h5", flow, out / "summary.png", D=D, hub=hub)
     return {"vtk": str(vtk), "png": str(png), "kernel": report}
 

@@ -14,6 +14,11 @@ Assembled from the physics packages, which know nothing of each other:
 
 Explicit coupling: every load is evaluated once per coupling step at (t_n, pose_n, velocity_n) and held over
 the step, which the rigid body integrates with RK4 (``substeps`` sub-steps).
+
+``backend``: "numba" runs a whole step (loads, RK4 sub-steps, the mooring at the new pose) in one compiled
+call (:func:`fowt.coupling._platform_kernel.platform_step`, the packages' own kernels composed; same formulas,
+tested against this module's numpy path to round-off); "numpy" is that numpy path (the reference); "auto"
+(default) is numba when installed and the waves are :class:`fowt.hydro.waves.Waves`.
 """
 
 from __future__ import annotations
@@ -23,10 +28,16 @@ import numpy as np
 from fowt.cases.case import Case
 
 
+try:
+    from fowt.hydro._kernel import wave_elevation as _wave_elevation
+except ImportError:  # pragma: no cover - numba missing
+    _wave_elevation = None
+
+
 class FloatingPlatform:
     """Platform slot (see the module docstring)."""
 
-    def __init__(self, case: Case, turbine):
+    def __init__(self, case: Case, turbine, *, backend: str = "auto"):
         from fowt.cases.platform import platform as get_platform
         from fowt.cases.platform import rigid_components
         from fowt.hydro.hydrostatics import Hull, hydrostatics
@@ -54,6 +65,52 @@ class FloatingPlatform:
         self._tension = np.zeros(self.n_lines)
         self._mooring_force = np.zeros(6)
         self._solve_mooring()
+        self._vel = None
+        self._eta_cache = None
+        if backend not in ("auto", "numba", "numpy"):
+            from fowt.errors import InputError
+
+            raise InputError("backend", backend, "'auto', 'numba' or 'numpy'")
+        self._packed = self._pack() if backend != "numpy" else None
+        if backend == "numba" and self._packed is None:
+            from fowt.errors import InputError
+
+            raise InputError("backend", backend, "numba installed and Waves incident waves, or backend='numpy'")
+        self.backend = "numpy" if self._packed is None else "numba"
+
+    def _pack(self):
+        """(blob, iv, state buffer) of the compiled step, or None when it does not apply (no numba, other wave
+        objects)."""
+        try:
+            from fowt.coupling import _platform_kernel as pk
+        except ImportError:
+            return None
+        hyd = self.morison.compiled_arrays()
+        if hyd is None:
+            return None
+        d = self.definition
+        b = self.body
+        mats = np.stack([b.mass_matrix + b.added_mass_body, self.hs.restoring,
+                         np.asarray(d.additional_stiffness, float), np.asarray(d.additional_damping, float)])
+        F0 = np.array([0.0, 0.0, self.hs.buoyancy, self.hs.buoyancy * self.hs.centre_of_buoyancy[1],
+                       -self.hs.buoyancy * self.hs.centre_of_buoyancy[0], 0.0])
+        vecs = np.stack([F0, np.asarray(d.additional_force, float)])
+        mo = self.mooring
+        if mo is not None and mo._compiled():
+            p = mo.props
+            moor = (mo.fairleads_body, mo.anchors, p.L, p.w, p.EA, p.cb, int(mo.n_segments), float(mo.tol),
+                    float(mo.max_strain))
+        else:
+            z = np.zeros(0)
+            moor = (np.zeros((0, 3)), np.zeros((0, 3)), z, z, z, z, 1, 1e-9, 1.0)
+        blob, iv = pk.pack(*hyd, mats, vecs, b.mass, b.g, b.cm, b.inertia_o, *moor, self.substeps)
+        m = moor[2].size
+        st = np.zeros(pk.S_LINES + 3 * m)
+        o = pk.S_LINES
+        self._views = {"x": st[pk.S_X:pk.S_X + 12], "spin": st[pk.S_SPIN:pk.S_SPIN + 3], "mf": st[pk.S_MF:pk.S_MF + 6],
+                       "vel": st[pk.S_VEL:pk.S_VEL + 6], "H": st[o:o + m], "V": st[o + m:o + 2 * m],
+                       "tension": st[o + 2 * m:o + 3 * m]}
+        return pk, blob, iv, st, hyd[0], hyd[1]
 
     def _solve_mooring(self) -> None:
         if self.mooring is None:
@@ -68,6 +125,12 @@ class FloatingPlatform:
 
     def velocity(self) -> np.ndarray:
         """(reference-point velocity, angular velocity), earth axes."""
+        if self._vel is not None:
+            return self._vel.copy()
+        if self._packed is not None:   # the compiled step's own formula: a restart continues bit for bit
+            self._vel = np.empty(6)
+            self._packed[0].earth_velocity(self.body.x, np.empty((3, 3)), self._vel)
+            return self._vel.copy()
         return self.body.velocity
 
     def tensions(self) -> np.ndarray:
@@ -77,7 +140,13 @@ class FloatingPlatform:
     def wave_elevation(self, t: float) -> float:
         if self.waves is None:
             return 0.0
-        q = self.body.pose
+        q = self.body.x
+        if self._packed is not None:
+            c = self._eta_cache
+            if c is not None and c[0] == t:   # computed by the last step at this pose and time (same function)
+                return c[1]
+            comp, ws = self._packed[4], self._packed[5]
+            return _wave_elevation(comp, ws, float(q[0]), float(q[1]), float(t))
         return float(np.asarray(self.waves.elevation(np.array([q[0]]), np.array([q[1]]), t)).ravel()[0])
 
     def hydro_load(self, t: float, pose: np.ndarray, velocity: np.ndarray):
@@ -123,18 +192,77 @@ class FloatingPlatform:
         """Put the body at ``pose`` at rest (start-up)."""
         self.body.x[:] = 0.0
         self.body.x[:6] = np.asarray(pose, dtype=float)
+        self._vel = None
+        self._eta_cache = None
         self._solve_mooring()
 
     # -- stepping ---------------------------------------------------------------------------------------------
     def advance(self, dt: float, t: float, aero_load: np.ndarray) -> None:
         """Advance t -> t + dt under the aerodynamic load (6-vector about the reference point, earth axes) and the
         hydro, gravity and mooring loads, all held over the step."""
+        if self._packed is not None:
+            self._advance_compiled(dt, t, aero_load)
+            return
         f, added = self.hydro_load(t, self.body.pose, self.body.velocity)
         load = f + np.asarray(aero_load, dtype=float)
         h = dt / self.substeps
         for _ in range(self.substeps):
             self.body.advance(h, load, added_mass=added)
         self._solve_mooring()
+
+    def _advance_compiled(self, dt: float, t: float, aero_load) -> None:
+        pk, blob, iv, st, _, _ = self._packed
+        if not dt > 0:
+            from fowt.errors import InputError
+
+            raise InputError("dt", dt, "> 0 (s)")
+        b = self.body
+        m = int(iv[pk.I_M])
+        # the slot's arrays are views into the kernel's state vector; re-seat any that was rebound
+        # (RigidBody6DOF.load_state, set_spin, the Python mooring solve)
+        v = self._views
+        if b.x is not v["x"]:
+            v["x"][:] = b.x
+            b.x = v["x"]
+        if b.spin_momentum is not v["spin"]:
+            v["spin"][:] = b.spin_momentum
+            b.spin_momentum = v["spin"]
+        if self._mooring_force is not v["mf"]:
+            v["mf"][:] = self._mooring_force
+            self._mooring_force = v["mf"]
+        st[pk.S_TIME] = b.time
+        if m:
+            mo = self.mooring
+            if mo._guess is None:
+                mo.solve(b.pose)          # cold start in Python, then warm in the kernel
+            g = mo._guess
+            if g[0] is not v["H"] or g[1] is not v["V"]:
+                v["H"][:], v["V"][:] = g
+                mo._guess = (v["H"], v["V"])
+        aero = aero_load if type(aero_load) is np.ndarray else np.asarray(aero_load, dtype=float)
+        pk.platform_step(blob, iv, st, aero, float(t), float(dt))
+        status = int(st[pk.S_STATUS])
+        if status == pk.SINGULAR or status == pk.DIVERGED:
+            from fowt.errors import DivergenceError
+
+            if status == pk.SINGULAR:
+                raise DivergenceError(f"Euler-angle singularity (pitch near +-90 deg) in the platform step at "
+                                      f"t = {st[pk.S_TIME]:.4f} s")
+            raise DivergenceError(f"rigid body diverged at t = {st[pk.S_TIME] + dt / self.substeps:.4f} s "
+                                  f"(pose {st[pk.S_FAIL:pk.S_FAIL + 6]})")
+        b.time = float(st[pk.S_TIME])
+        self._vel = v["vel"]
+        self._eta_cache = (float(t) + float(dt), float(st[pk.S_ETA]))
+        if status == pk.OK:
+            if m:
+                self._tension = v["tension"]
+            else:
+                self._solve_mooring()
+        elif status == pk.OVERSTRETCH:
+            self.mooring.check_stretch(b.pose)   # raises ConvergenceError naming the line and the pose
+            self._solve_mooring()
+        else:                                     # the compiled Newton failed: solve in Python (cold retry inside)
+            self._solve_mooring()
 
     def state(self) -> dict:
         s = {"body": self.body.state(), "tension": self._tension.copy(), "mooring_force": self._mooring_force.copy()}
@@ -144,6 +272,8 @@ class FloatingPlatform:
 
     def load_state(self, s: dict) -> None:
         self.body.load_state(s["body"])
+        self._vel = None
+        self._eta_cache = None
         self._tension = np.array(s["tension"], dtype=float)
         self._mooring_force = np.array(s["mooring_force"], dtype=float)
         if self.mooring is not None:

@@ -6,7 +6,9 @@ second-order Adams-Bashforth, both fully explicit (convection + diffusion + body
 round-off. Pressure from the fast direct solver of :mod:`fowt.solver.poisson`.
 
 Two-phase flow: the liquid fraction is advected by THINC/Weymouth-Yue (:mod:`fowt.solver.vof`) with the
-divergence-free velocity of the step start; mixture density and viscosity are linear in the fraction. The
+divergence-free velocity of the step start, then the whole momentum step uses the density of the advected
+fraction (time-staggered coupling: leapfrog for the kinetic/potential energy exchange of gravity waves, see
+docs/solver.md); mixture density and viscosity are linear in the fraction. The
 variable-coefficient pressure equation is split as in Dodd & Ferrante (2014):
 ``(1/rho) grad p ~ (1/rho0) grad p + (1/rho - 1/rho0) grad p_hat`` with ``rho0 = rho_gas`` and ``p_hat``
 extrapolated from the two previous pressures, so the constant-coefficient FFT solver applies at density
@@ -28,6 +30,14 @@ from fowt.solver.grid import Grid
 from fowt.solver.poisson import PoissonSolver
 
 I = slice(1, -1)
+
+
+def _sl(ax: int, i) -> tuple:
+    s = [slice(None)] * 3
+    s[ax] = i
+    return tuple(s)
+
+
 RK3_GAMMA = (8.0 / 15.0, 5.0 / 12.0, 3.0 / 4.0)
 RK3_ZETA = (0.0, -17.0 / 60.0, -5.0 / 12.0)
 
@@ -93,8 +103,11 @@ class FlowSolver:
         self.sponge = sponge
         self.scheme = scheme
         self.convection = convection or ("tvd" if two_phase else "central")
-        if self.convection not in ("central", "tvd"):
-            raise InputError("convection", convection, "'central' or 'tvd'")
+        if self.convection not in ("central", "tvd", "consistent"):
+            raise InputError("convection", convection, "'central', 'tvd' or 'consistent' (two-phase: momentum "
+                             "transported by the VOF mass fluxes)")
+        if self.convection == "consistent" and not two_phase:
+            self.convection = "tvd"
         if pressure not in ("pcg", "split", "direct"):
             raise InputError("pressure", pressure, "'pcg' (variable-coefficient, FFT-preconditioned CG), "
                              "'direct' (variable-coefficient, sparse LU; small grids) or "
@@ -102,7 +115,16 @@ class FlowSolver:
         self.pressure = pressure
         self.pcg_tol, self.pcg_maxiter = pcg_tol, pcg_maxiter
         self.pcg_iterations = 0
+        self._lu, self._pinned = None, False    # variable-coefficient LU of the current step (pressure='direct')
+        # density of the momentum step: 'new' (fraction after this step's advection; the scheme) or 'mid'
+        # (mean of old and new, the earlier choice, kept only so benchmarks/solver_wave_energy.py can compare)
+        self._alpha_time = "new"
+        # VOF: WLIC weighting of the THINC fluxes, and height-function line fluxes for the along-interface part
+        # of the horizontal sweeps (both on; switches kept for the energy diagnostics of docs/solver.md)
+        self._wlic = True
+        self._hf = True
         self._conv = ops.convection if self.convection == "central" else ops.convection_tvd
+        self._mass_flux = None
         self.courant_max = courant_max if courant_max is not None else (1.3 if scheme == "rk3" else 0.4)
         self.rho0 = two_phase.rho_gas if two_phase else self.rho
         self.poisson = PoissonSolver(grid, *boundaries.poisson_bcs())
@@ -244,7 +266,12 @@ class FlowSolver:
         """Explicit terms (no pressure): -div(u u) + div(tau)/rho + f/rho + g + sponge."""
         m = self.m
         self.bc.fill_velocity([u, v, w], t)
-        au, av, aw = self._conv(u, v, w, m)
+        if self.convection == "consistent" and self.two_phase:
+            ru, rv, rw = rho_f
+            cu, cv, cw = ops.convection_mass_consistent(u, v, w, *self._mass_flux, m, old=self._vel_start)
+            au, av, aw = cu / ru, cv / rv, cw / rw
+        else:
+            au, av, aw = self._conv(u, v, w, m)
         if self.cs is None and not self.two_phase:
             du, dv, dw = (self.nu * self.rho * q for q in ops.laplacian(u, v, w, m))
         else:
@@ -335,17 +362,24 @@ class FlowSolver:
         t0 = self.time
         m, bc = self.m, self.bc
         if self.two_phase:
-            a_old = self.alpha.copy()
+            # time-staggered (leapfrog) coupling: the fraction is advected with u^n first, and the momentum
+            # step uses the density of the NEW fraction. Read as a fraction living half a step ahead of the
+            # velocity, this is Stormer-Verlet for the gravity-wave exchange of kinetic and potential energy
+            # (no growth); the old choice, the mean of old and new fractions, amplifies a linear wave by
+            # (1 + (omega dt)^2 / 4) per step (measured: +9 % amplitude per period at 115 steps per period).
+            a_old = self.alpha.copy() if self._alpha_time == "mid" else None
             self._advect_fraction(dt)
-            a_mid = 0.5 * (a_old + self.alpha)
-            rho_c = self._density_cells(a_mid)
-            mu_c = self._viscosity_cells(a_mid)
+            a_mom = self.alpha if a_old is None else 0.5 * (a_old + self.alpha)
+            rho_c = self._density_cells(a_mom)
+            mu_c = self._viscosity_cells(a_mom)
             rho_f = ops.face_average(rho_c, m)
+            self._lu = None                   # new densities: refactorise on first use
         else:
             rho_c = np.full(self.grid.padded, self.rho) if self.cs is not None else None
             mu_c = np.full(self.grid.padded, self.rho * self.nu)
             rho_f = (self.rho,) * 3
         vel = [self.u, self.v, self.w]
+        self._vel_start = vel                 # step-start velocity (mass-consistent convection); not modified
         if self.scheme == "rk3":
             n_prev = None
             t = t0
@@ -395,20 +429,20 @@ class FlowSolver:
         if self.two_phase:
             r = 1.0 if self.h_old <= 0 else min(h / self.h_old, 1.0)
             p_hat = self.p + r * (self.p - self.p_prev)
-            gp = ops.gradient(p_hat, m)
-            for c in range(3):
-                new[c][I, I, I] -= h * (1.0 / rho_f[c] - 1.0 / self.rho0) * gp[c]
+            if self.pressure == "split":
+                gp = ops.gradient(p_hat, m)
+                for c in range(3):
+                    new[c][I, I, I] -= h * (1.0 / rho_f[c] - 1.0 / self.rho0) * gp[c]
         bc.set_normal_faces(new, old, t, h)
         if self.two_phase and self.pressure in ("pcg", "direct"):
-            # undo the split term: solve div(1/rho grad p) = div(u*)/h exactly, warm-started from p_hat
-            for c in range(3):
-                new[c][I, I, I] += h * (1.0 / rho_f[c] - 1.0 / self.rho0) * gp[c]
+            # solve div(1/rho grad p) = div(u*)/h exactly (PCG warm-started from p_hat)
             if self.pressure == "pcg":
                 p = self._pcg_pressure(new, h, rho_f, p_hat)
             else:
                 p = self._direct_pressure(new, h, rho_f)
             for q, gq, rf in zip(new, ops.gradient(p, m), rho_f):
                 q[I, I, I] -= (h / rf) * gq
+            self._periodic_faces(new)
         else:
             p = np.zeros(self.grid.padded)
         # constant-coefficient projection: the whole pressure (single-phase / split) or the round-off
@@ -470,9 +504,24 @@ class FlowSolver:
 
     def _direct_pressure(self, vel, h, rho_f):
         """Variable-coefficient pressure by a sparse direct solve (SuperLU) of the volume-weighted
-        div(1/rho grad p) = div(u*)/h, assembled vectorised from the face densities (small grids)."""
+        div(1/rho grad p) = div(u*)/h, assembled vectorised from the face densities (small grids). The density
+        is fixed over a time step, so the factorisation is computed once per step and reused by the RK3
+        substeps (only the right-hand side changes)."""
+        g = self.grid
+        if self._lu is None:
+            self._lu = self._factorise_variable_poisson(rho_f)
+        b = (ops.divergence(*vel, self.m) / h * g.cell_volumes()).ravel()
+        x = self._lu.solve(b)
+        p = np.zeros(g.padded)
+        p[I, I, I] = x.reshape(g.shape)
+        self.bc.fill_pressure(p)
+        return p
+
+    def _factorise_variable_poisson(self, rho_f):
+        """Sparse LU (SuperLU, minimum-degree ordering on A + A^T for this symmetric matrix) of the
+        volume-weighted variable-coefficient Laplacian div(1/rho grad .) with the pressure boundary conditions."""
         import scipy.sparse as sp
-        from scipy.sparse.linalg import spsolve
+        from scipy.sparse.linalg import splu
 
         g, bc = self.grid, self.bc
         nx, ny, nz = g.shape
@@ -482,45 +531,49 @@ class FlowSolver:
         rows, cols, vals = [], [], []
         diag = np.zeros(g.shape)
 
-        def couple(a, b, t):
+        def couple(a, b, t, sl_a, sl_b):
             rows.extend([a.ravel(), b.ravel()])
             cols.extend([b.ravel(), a.ravel()])
             vals.extend([t.ravel(), t.ravel()])
-            np.add.at(diag, np.unravel_index(a.ravel(), g.shape), -t.ravel())
-            np.add.at(diag, np.unravel_index(b.ravel(), g.shape), -t.ravel())
+            diag[sl_a] -= t
+            diag[sl_b] -= t
 
         ru, rv, rw = (np.broadcast_to(r, g.shape) for r in rho_f)
         tx = g.dy * dz[None, None, :] / g.dx / ru          # face east of each cell
         ty = g.dx * dz[None, None, :] / g.dy / rv
         tz = g.dx * g.dy / g.dzc[None, None, 1:] / rw       # face above each cell (1..nz)
+        s_ = np.s_
         if nx > 1:
-            couple(idx[:-1], idx[1:], tx[:-1])
+            couple(idx[:-1], idx[1:], tx[:-1], s_[:-1], s_[1:])
             if bc.periodic[0]:
-                couple(idx[-1:], idx[:1], tx[-1:])
+                couple(idx[-1:], idx[:1], tx[-1:], s_[-1:], s_[:1])
         if ny > 1:
-            couple(idx[:, :-1], idx[:, 1:], ty[:, :-1])
+            couple(idx[:, :-1], idx[:, 1:], ty[:, :-1], s_[:, :-1], s_[:, 1:])
             if bc.periodic[1]:
-                couple(idx[:, -1:], idx[:, :1], ty[:, -1:])
+                couple(idx[:, -1:], idx[:, :1], ty[:, -1:], s_[:, -1:], s_[:, :1])
         if nz > 1:
-            couple(idx[:, :, :-1], idx[:, :, 1:], tz[:, :, :-1])
+            couple(idx[:, :, :-1], idx[:, :, 1:], tz[:, :, :-1], s_[:, :, :-1], s_[:, :, 1:])
         if bc.open_top:
             diag[:, :, -1] -= 2.0 * tz[:, :, -1]
+        self._pinned = not bc.open_top
+        if self._pinned:
+            # pure Neumann: one extra diagonal term c in cell 0; summing all equations gives c p_0 = sum(b) = 0
+            # for a compatible right-hand side, so p_0 = 0 and every original equation holds
+            diag.flat[0] -= abs(diag.flat[0])
         rows.append(idx.ravel())
         cols.append(idx.ravel())
         vals.append(diag.ravel())
-        A = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
-        b = (ops.divergence(*vel, self.m) / h * g.cell_volumes()).ravel()
-        if not bc.open_top:       # pure Neumann: pin cell 0
-            A = A.tolil()
-            A[0, :] = 0.0
-            A[0, 0] = 1.0
-            A = A.tocsr()
-            b[0] = 0.0
-        x = spsolve(A.tocsc(), b)
-        p = np.zeros(g.padded)
-        p[I, I, I] = x.reshape(g.shape)
-        self.bc.fill_pressure(p)
-        return p
+        A = sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
+        return splu(A, permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True})
+
+    def _periodic_faces(self, vel):
+        """Copy the last interior face of a periodic axis onto face 0 (the west/south face of the first cell),
+        which the interior corrections do not update."""
+        g, bc = self.grid, self.bc
+        if bc.periodic[0]:
+            vel[0][0] = vel[0][g.nx]
+        if bc.periodic[1]:
+            vel[1][:, 0] = vel[1][:, g.ny]
 
     def _zero_wall_fluxes(self, fx, fy, fz):
         """Homogeneous Neumann pressure: no gradient flux through non-periodic, non-open boundary faces."""
@@ -528,9 +581,13 @@ class FlowSolver:
         if not bc.periodic[0]:
             fx[0] = 0.0
             fx[g.nx] = 0.0
+        else:
+            fx[0] = fx[g.nx]
         if not bc.periodic[1]:
             fy[:, 0] = 0.0
             fy[:, g.ny] = 0.0
+        else:
+            fy[:, 0] = fy[:, g.ny]
         fz[:, :, 0] = 0.0
         if not bc.open_top:
             fz[:, :, g.nz] = 0.0
@@ -544,14 +601,31 @@ class FlowSolver:
         g, bc = self.grid, self.bc
         a = self.alpha
         c = (a[I, I, I] >= 0.5).astype(float)
+        wlic = self._wlic_weights(a) if self._wlic else [None] * 3
+        slopes = self._height_function_slopes(a) if self._wlic and self._hf else [None] * 3
         order = (0, 1, 2) if self.step % 2 == 0 else (2, 1, 0)
         vel = (self.u, self.v, self.w)
         widths = (np.full(g.nx + 2, g.dx), np.full(g.ny + 2, g.dy), g.dz_g)
+        # mass fluxes of the step through every cell face, laid out like u, v, w (kg/m^2/s): the air moves
+        # with the face velocity, the liquid with the THINC flux; the WY compression terms sum to c div(u) = 0
+        # (recorded only for convection='consistent')
+        tp = self.two_phase
+        record = self.convection == "consistent"
+        mflux = [tp.rho_gas * q for q in vel] if record else None
         for ax in order:
             if (g.nx, g.ny, g.nz)[ax] == 1 and not np.any(vel[ax]):
                 continue
             bc.fill_fraction(a, self.time)
-            a[I, I, I] = vof.sweep(a, vel[ax], ax, dt, widths[ax], c)
+            a[I, I, I], vol = vof.sweep(a, vel[ax], ax, dt, widths[ax], c, return_flux=True,
+                                        periodic=ax < 2 and bc.periodic[ax], weight=wlic[ax],
+                                        tangent_slope=slopes[ax])
+            if record:
+                sl = [I, I, I]
+                sl[ax] = slice(0, -1)
+                mflux[ax][tuple(sl)] += ((tp.rho_liquid - tp.rho_gas) / dt) * vol
+        if record:
+            self._fill_flux_ghosts(mflux)
+            self._mass_flux = mflux
         sp = self.sponge
         if sp is not None and sp.still_water_level is not None:
             zf = g.zf
@@ -559,6 +633,53 @@ class FlowSolver:
             sc = self._sig[1]
             a[I, I, I] -= dt * sc * (a[I, I, I] - target)
         bc.fill_fraction(a, self.time + dt)
+
+    def _wlic_weights(self, a):
+        """WLIC weights |n_d| / (|n_x| + |n_y| + |n_z|) of the interface normal n = grad(alpha) (central
+        differences; Yokoi 2007), one interior array per direction; 1 where alpha is locally uniform."""
+        g = self.grid
+        self.bc.fill_fraction(a, self.time)
+        zc = g.zc_g
+        nx = np.abs(a[2:, I, I] - a[:-2, I, I]) / (2.0 * g.dx)
+        ny = np.abs(a[I, 2:, I] - a[I, :-2, I]) / (2.0 * g.dy)
+        nz = np.abs(a[I, I, 2:] - a[I, I, :-2]) / (zc[2:] - zc[:-2])[None, None, :]
+        tot = nx + ny + nz
+        safe = np.where(tot > 0.0, tot, 1.0)
+        return [np.where(tot > 0.0, q / safe, 1.0) for q in (nx, ny, nz)]
+
+    def _height_function_slopes(self, a, half_width: int = 3):
+        """Interface slopes for the horizontal sweeps from local height functions (Cummins, Francois & Kothe
+        2005): heights h = sum of alpha dz over the cells k-3..k+3 of each column, slope dh/dx by central
+        differences, in unit-cell form (dh/dx) dx / dz for the x sweep (and likewise y); None for z."""
+        g = self.grid
+        self.bc.fill_fraction(a, self.time)
+        nz = g.nz
+        col = a[:, :, I] * g.dz[None, None, :]
+        cs = np.concatenate([np.zeros(col.shape[:2] + (1,)), np.cumsum(col, axis=2)], axis=2)
+        k = np.arange(nz)
+        lo = np.clip(k - half_width, 0, nz)
+        hi = np.clip(k + half_width + 1, 0, nz)
+        hgt = cs[:, :, hi] - cs[:, :, lo]              # (nx+2, ny+2, nz): local heights with x/y ghosts
+        dz = g.dz[None, None, :]
+        sx = (hgt[2:, I] - hgt[:-2, I]) / (2.0 * g.dx) * (g.dx / dz)
+        sy = (hgt[I, 2:] - hgt[I, :-2]) / (2.0 * g.dy) * (g.dy / dz)
+        return [sx, sy, None]
+
+    def _fill_flux_ghosts(self, f):
+        """Ghost values of staggered face fluxes: periodic copies, else zero-gradient copies (the boundary faces
+        themselves are the VOF's fluxes and stay)."""
+        g = self.grid
+        for ax in range(3):
+            n = (g.nx, g.ny, g.nz)[ax]
+            for c, q in enumerate(f):
+                if ax < 2 and self.bc.periodic[ax]:
+                    q[_sl(ax, 0)] = q[_sl(ax, n)]
+                    q[_sl(ax, n + 1)] = q[_sl(ax, 1)]
+                elif c == ax:
+                    q[_sl(ax, n + 1)] = q[_sl(ax, n)]
+                else:
+                    q[_sl(ax, 0)] = q[_sl(ax, 1)]
+                    q[_sl(ax, n + 1)] = q[_sl(ax, n)]
 
     def advance_to(self, t_end: float, courant: float = 0.8, dt_max: float = np.inf,
                    progress: bool = False) -> int:

@@ -53,7 +53,9 @@ class LESSettings:
     kernel truncation radius in eps (3: 0.04 % of the kernel's mass lies beyond, restored by re-normalisation);
     flow_dt: the flow's own step when it is longer than the coupling step (multi-rate coupling); None: the time
     in which the blade tip crosses one cell at the case's rotor speed, dx / (Omega R) (for a case; the flow
-    advances every coupling step when that is shorter than the coupling step); 0: every coupling step.
+    advances every coupling step when that is shorter than the coupling step); 0: every coupling step;
+    domain_length_d: box length (inlet to outlet) in rotor diameters (None: the reference study's 784 m for a
+    126 m rotor, 6.2 D, which ends about 4 D behind the rotor; longer boxes for wakes to x/D = 8).
     """
 
     cells_per_radius: float = 8.0
@@ -68,6 +70,7 @@ class LESSettings:
     fllc_relaxation: float = 0.3
     cutoff: float = 3.0
     flow_dt: float | None = None
+    domain_length_d: float | None = None
 
 
 class LoopLiftingLineCorrection:
@@ -214,12 +217,13 @@ class LESFlow:
         e = np.broadcast_to(np.asarray(eps, dtype=float), (p.shape[0],))
         return np.maximum(e, self.eps_factor * self.mesh.cell_size(p))
 
-    def spread(self, points: np.ndarray, forces: np.ndarray, eps) -> None:
+    def spread(self, points: np.ndarray, forces: np.ndarray, eps, *, axis=None, eps_axis=None) -> None:
         """Point forces on the fluid (N, 3) in N -> body force (N/m^3) of the next :meth:`advance`.
 
         With ``flow_dt``, only the spread of the coupling step that starts a flow step is used (its forces,
         from the flow sampled at that step, are held over the flow step, as in the usual structure-subcycled
-        CFD coupling); the others return at once."""
+        CFD coupling); the others return at once. ``axis`` (N, 3) and ``eps_axis`` (N,): the anisotropic line
+        kernel (:func:`fowt.alm.projection.line_kernel`), eps_axis along each point's axis."""
         from fowt.alm import projection as P
 
         if self._k > 1 and self._count != 0:
@@ -236,7 +240,11 @@ class LESFlow:
                              f"y {self.mesh.y_faces[0]:.1f}..{self.mesh.y_faces[-1]:.1f}, "
                              f"z {self.mesh.z_faces[0]:.1f}..{self.mesh.z_faces[-1]:.1f} m")
         e = self.kernel_widths(p, eps)
-        inter = P.grid_interaction(self.mesh, p, e, cutoff=self.cutoff)
+        if axis is not None:
+            ea = np.minimum(np.broadcast_to(np.asarray(eps_axis, dtype=float), (p.shape[0],)), e)
+            inter = P.grid_interaction(self.mesh, p, e, cutoff=self.cutoff, axis=axis, eps_axis=ea)
+        else:
+            inter = P.grid_interaction(self.mesh, p, e, cutoff=self.cutoff)
         density = P.spread(inter, f, renormalise=self.renormalise)
         g = self.grid
         self.solver.set_force(np.moveaxis(density.reshape(g.nx, g.ny, g.nz, 3), -1, 0))
@@ -376,17 +384,27 @@ def _z_faces(z0: float, z1: float, h: float, fine_top: float, stretch: float) ->
     return zf
 
 
+def _z_faces_centred(zc: float, z0: float, z1: float, h: float, half: float, stretch: float) -> np.ndarray:
+    """Uniform h in zc +- half (whole cells), geometric growth by ``stretch`` (capped at 4 h) towards z0 and z1."""
+    up = _z_faces(zc, z1, h, min(zc + half, z1), stretch)
+    down = zc - _z_faces(0.0, zc - z0, h, min(half, zc - z0), stretch)
+    return np.concatenate([down[::-1], up[1:]])
+
+
 def build_les_flow(turbine, *, wind_speed: float, shear_exponent: float = 0.14, reference_height: float = 90.0,
                    rho: float = 1.225, nu: float = 1.5e-5, settings: LESSettings | None = None,
                    domain: tuple[float, float, float] | None = None, x0: float | None = None,
                    hub: tuple[float, float, float] | None = None, uniform: bool = False,
-                   surface: float = 0.0, n_points: int | None = None) -> LESFlow:
+                   surface: float = 0.0, n_points: int | None = None,
+                   fine_half_height: float | None = None) -> LESFlow:
     """An :class:`LESFlow` for ``turbine``: domain (lx, ly, lz) in m (default: the reference study's, scaled by
     the rotor diameter), inlet at ``x0`` (default 2 D upstream of the rotor), slip bottom at ``surface``.
 
     ``uniform``: uniform inflow and a box centred on the hub (slip on all four sides) instead of the sea-surface
-    setup (for the rotor validation). ``n_points``: actuator points per blade of the loop (for the in-model
-    filtered lifting-line correction, ``settings.fllc``)."""
+    setup (for the rotor validation); with ``fine_half_height`` (m) its z spacing is dx only within hub +- that
+    height and grows by ``settings.stretch`` per cell (to at most 4 dx) above and below (a tall, cheap box: less
+    blockage). ``n_points``: actuator points per blade of the loop (for the in-model filtered lifting-line
+    correction, ``settings.fllc``)."""
     from fowt.solver.boundary import Boundaries, Inlet, Outlet, Slip
     from fowt.solver.flow import FlowSolver, Sponge
     from fowt.solver.grid import Grid
@@ -397,6 +415,8 @@ def build_les_flow(turbine, *, wind_speed: float, shear_exponent: float = 0.14, 
     D = 2.0 * R
     scale = D / REFERENCE_DIAMETER
     lx, ly, lz = domain if domain is not None else tuple(scale * v for v in REFERENCE_DOMAIN)
+    if domain is None and st.domain_length_d is not None:
+        lx = float(st.domain_length_d) * D
     h = R / float(st.cells_per_radius)
     if hub is None:
         hub = (0.0, 0.0, float(turbine.hub_height) if hasattr(turbine, "hub_height") else reference_height)
@@ -404,7 +424,10 @@ def build_les_flow(turbine, *, wind_speed: float, shear_exponent: float = 0.14, 
     x_start = hx - ROTOR_FROM_INLET_D * D if x0 is None else float(x0)
     nx = max(4, int(round(lx / h)))
     ny = max(4, int(round(ly / h)))
-    if uniform:
+    if uniform and fine_half_height is not None:
+        zf = _z_faces_centred(hz, hz - 0.5 * lz, hz + 0.5 * lz, h, float(fine_half_height), st.stretch)
+        y0 = hy - 0.5 * ny * h
+    elif uniform:
         z0 = hz - 0.5 * lz
         nz = max(4, int(round(lz / h)))
         zf = z0 + h * np.arange(nz + 1)
@@ -506,6 +529,10 @@ def load_les_settings(path) -> LESSettings:
     if not st.cells_per_radius > 0 or not st.eps_factor > 0:
         raise InputError("cells_per_radius/eps_factor", (st.cells_per_radius, st.eps_factor), "positive values",
                          file=str(p))
+    if st.domain_length_d is not None and not float(st.domain_length_d) > ROTOR_FROM_INLET_D + 1.0:
+        raise InputError("domain_length_d", st.domain_length_d,
+                         f"a box length in rotor diameters > {ROTOR_FROM_INLET_D + 1.0:g} (the rotor sits "
+                         f"{ROTOR_FROM_INLET_D:g} D from the inlet)", file=str(p))
     return st
 
 
@@ -529,9 +556,10 @@ DEFAULT_LES_DT = 0.01
 def default_les_case(duration: float = 60.0):
     """A coarse OC3 case 1 on the built-in LES (``fowt run`` with no arguments): rated wind 11.4 m/s with shear
     0.14, sea state 5 on the platform (the LES water surface is a fixed slip plane), controllers on, the
-    OC3-Hywind spar, rigid blades (elastic blades on this coarse LES were measured to oscillate at half the
-    flow-step rate, 5 Hz, growing from ~4 s: open, see docs/les.md); coupling dt = 0.01 s, the LES stepping every ~0.1 s (``flow_dt``: the blade
-    tip crosses one cell per flow step, forces of that instant held over it); dx = R/8 (see :class:`LESSettings`)."""
+    OC3-Hywind spar, elastic blades (OC3 case 1's full coupling; see docs/les.md for the check that tip flap and
+    torsion stay bounded on this LES); coupling dt = 0.01 s, the LES stepping every ~0.1 s (``flow_dt``: the
+    blade tip crosses one cell per flow step, forces of that instant held over it); dx = R/8 (see
+    :class:`LESSettings`)."""
     import dataclasses
 
     from fowt.cases.oc3 import oc3_case
@@ -540,8 +568,8 @@ def default_les_case(duration: float = 60.0):
     return dataclasses.replace(
         c, name="oc3_case1_les", dt=DEFAULT_LES_DT,
         description=c.description + "; coarse built-in LES (dx = R/8, single-phase air over a fixed water "
-                    "surface; waves act on the platform only; rigid blades)",
-        structure=dataclasses.replace(c.structure, elastic_blades=False),
+                    "surface; waves act on the platform only)",
+        structure=dataclasses.replace(c.structure, elastic_blades=True),
         output=dataclasses.replace(c.output, checkpoint_every=20.0))
 
 
@@ -563,8 +591,11 @@ def write_les_outputs(sim, out_dir, run_path=None) -> dict:
         hub = (float(g.overhang * np.cos(g.shaft_tilt)), 0.0, float(g.hub_height))
     chord = np.tile(sim.rotor.sections.chord, sim.rotor.n_blades)
     report = flow.kernel_report(chord=chord)
-    vtk = flow.write_vtk(out / "flow.vtr", meta={"rotor_diameter_m": D, "hub_position_m": np.array(hub),
-                                                   "u_inf_mps": float(sim.case.wind.speed)})
+    meta = {"rotor_diameter_m": D, "hub_position_m": np.array(hub), "u_inf_mps": float(sim.case.wind.speed)}
+    sponge = getattr(flow.solver, "sponge", None)
+    if sponge is not None:             # fowt wake flags stations inside the outlet relaxation layer
+        meta["sponge_start_m"] = float(sponge.x_start)
+    vtk = flow.write_vtk(out / "flow.vtr", meta=meta)
     png = summary_figure(run_path or out / "run.h5", flow, out / "summary.png", D=D, hub=hub)
     return {"vtk": str(vtk), "png": str(png), "kernel": report}
 
@@ -641,17 +672,64 @@ def summary_figure(run_path, flow: LESFlow, path, *, D: float, hub) -> str:
 # ----------------------------------------------------------------------------------------------------------------
 # validation harness: a rotor in uniform inflow
 # ----------------------------------------------------------------------------------------------------------------
+def glauert_blockage(thrust: float, wind_speed: float, rotor_area: float, channel_area: float,
+                     rho: float) -> float:
+    """Free-stream equivalent speed ratio U'/U of a rotor of thrust T in a closed channel of cross-section C
+    (Glauert 1935, Aerodynamic Theory vol. IV; the actuator-disc channel balance as in Mikkelsen & Sorensen 2002,
+    Garrad Hassan/DTU, and Bahaj et al. 2007, Renewable Energy 32:407): continuity, Bernoulli inside and
+    outside the wake, T = 1/2 rho A (u_b^2 - u_w^2) and the channel momentum balance give the rotor-plane speed
+    u_1; the open rotor with the same T and u_1 sees U' = u_1 + T / (2 rho A u_1). U'/U > 1: the walls speed up
+    the flow through the rotor. Returns 1 for an unbounded channel (C = inf)."""
+    from scipy.optimize import brentq
+
+    T, U, A, C = float(thrust), float(wind_speed), float(rotor_area), float(channel_area)
+    if not (U > 0 and A > 0 and C > A and T >= 0 and rho > 0):
+        raise InputError("glauert_blockage", (T, U, A, C), "T >= 0, U > 0, 0 < rotor area < channel area")
+    if T == 0.0 or not np.isfinite(C):
+        return 1.0
+    k = 2.0 * T / (rho * A)
+
+    def wake(ub):
+        u4 = math.sqrt(max(ub * ub - k, 0.0))
+        a4 = C * (ub - U) / max(ub - u4, 1e-300)
+        return u4, a4
+
+    def residual(ub):
+        u4, a4 = wake(ub)
+        return 0.5 * rho * (ub * ub - U * U) * C - T - rho * (a4 * u4 * u4 + (C - a4) * ub * ub - C * U * U)
+
+    lo = max(U, math.sqrt(k)) * (1 + 1e-12)
+    hi = lo + 2.0 * U
+    while residual(hi) < 0:
+        hi += 2.0 * U
+    ub = brentq(residual, lo, hi, xtol=1e-12)
+    u4, a4 = wake(ub)
+    u1 = a4 * u4 / A
+    return (u1 + T / (2.0 * rho * A * u1)) / U
+
+
 def uniform_inflow_rotor(turbine, *, cells_per_radius: float, wind_speed: float = 11.4,
                          rotor_speed: float = 12.1 * np.pi / 30.0, pitch: float = 0.0, duration: float = 16.0,
-                         fllc: bool = True, tip_loss: str | None = "shen", n_points: int = 50,
+                         fllc: bool = True, tip_loss: str | None = None, n_points: int = 50,
                          box=(3.0, 2.0, 2.0), inlet_distance: float = 1.0, tip_cells_per_step: float = 1.0,
+                         stretched: bool = False, span_eps: float | None = 0.5, fllc_eps: str = "cross",
                          progress: bool = False) -> dict:
     """A rigid rotor at fixed speed and pitch in uniform inflow on the built-in LES (no tower, nacelle or
     platform): the actuator line through :class:`fowt.alm.pipeline.ForcePipeline` (filtered lifting-line
-    correction with eps = 2 dx when ``fllc``), the box ``box`` (length, width, height in D) with the rotor
-    ``inlet_distance`` D from the inlet, slip sides, convective outlet, dt such that the tip moves
-    ``tip_cells_per_step`` cells per step. Returns power, thrust (means over the last revolution), the previous
-    revolution's means (convergence), the BEM values at the same operating point, the kernel report and cost."""
+    correction with the cross-section eps = 2 dx when ``fllc``), the box ``box`` (length, width, height in D)
+    with the rotor ``inlet_distance`` D from the inlet, slip sides, convective outlet, dt such that the tip moves
+    ``tip_cells_per_step`` cells per step.
+
+    ``span_eps``: the blade forces are spread with the anisotropic line kernel
+    (:func:`fowt.alm.projection.line_kernel`), eps = 2 dx across the blade and ``span_eps`` x dx along it
+    (None: the isotropic 2 dx Gaussian, which smears the tip load by R/4 at R/8 beyond the tip and lowers the
+    outer-span induction). ``tip_loss``: None by default -- with the FLLC the trailing tip vortex is in the
+    model, a Shen/Prandtl factor on top counts the tip loss twice (AMR-Wind runs its ALM + FLLC without one).
+    ``fllc_eps``: the eps whose induced velocity the FLLC removes, "cross" (2 dx) or "span".
+    ``stretched``: dz = dx only within hub +- (R + 3 eps), growing above and below (a taller box for the same
+    cost). Returns power, thrust (means over the last revolution), the previous revolution's means
+    (convergence), the BEM values at the same operating point and at the box's free-stream equivalent speed
+    (:func:`glauert_blockage` with the LES thrust), the kernel report and cost."""
     import time as _time
 
     from fowt.alm.bem import bem_rotor
@@ -664,13 +742,16 @@ def uniform_inflow_rotor(turbine, *, cells_per_radius: float, wind_speed: float 
     R = float(turbine.geometry.tip_radius)
     D = 2.0 * R
     st = LESSettings(cells_per_radius=cells_per_radius, sponge_length_d=0.0, fllc=False)
+    dx0 = R / float(cells_per_radius)
     flow = build_les_flow(turbine, wind_speed=wind_speed, rho=turbine.rho_air, settings=st,
                           domain=tuple(b * D for b in box), x0=float(hub[0]) - inlet_distance * D,
-                          hub=tuple(hub), uniform=True)
+                          hub=tuple(hub), uniform=True,
+                          fine_half_height=R + 3.0 * st.eps_factor * dx0 if stretched else None)
     dx = flow.grid.dx
     eps = st.eps_factor * dx
-    pipe = ForcePipeline(line, eps, corrections=[FilteredLiftingLineCorrection()] if fllc else [],
-                         rho=turbine.rho_air)
+    eps_axis = None if span_eps is None else float(span_eps) * dx
+    pipe = ForcePipeline(line, eps if (span_eps is None or fllc_eps == "cross") else eps_axis,
+                         corrections=[FilteredLiftingLineCorrection()] if fllc else [], rho=turbine.rho_air)
     dt = tip_cells_per_step * dx / (abs(rotor_speed) * R)
     n_steps = int(round(duration / dt))
     hist = np.zeros((n_steps, 3))
@@ -683,7 +764,14 @@ def uniform_inflow_rotor(turbine, *, cells_per_radius: float, wind_speed: float 
     psi = 0.0
     res = None
     for k in range(n_steps):
-        res = pipe.step(RotorState(azimuth=psi, rotor_speed=rotor_speed, pitch=pitch), flow, wind_speed=wind_speed)
+        if span_eps is None:
+            res = pipe.step(RotorState(azimuth=psi, rotor_speed=rotor_speed, pitch=pitch), flow,
+                            wind_speed=wind_speed)
+        else:
+            res = pipe.step(RotorState(azimuth=psi, rotor_speed=rotor_speed, pitch=pitch), flow,
+                            wind_speed=wind_speed, spread=False)
+            kin = res.kinematics
+            flow.spread(kin.positions, -res.loads.force, eps, axis=kin.axis, eps_axis=eps_axis)
         hist[k] = (flow.time, res.integrals.power, res.integrals.thrust)
         flow.advance(dt)
         psi += rotor_speed * dt
@@ -697,12 +785,20 @@ def uniform_inflow_rotor(turbine, *, cells_per_radius: float, wind_speed: float 
     prev = (hist[:, 0] > hist[-1, 0] - 2 * rev) & ~last
     bem = bem_rotor(turbine, wind_speed, rotor_speed, pitch, n_sections=n_points)
     chord = np.tile(line.sections.chord, line.n_blades)
+    zf = np.asarray(flow.grid.zf, dtype=float)
+    channel = float(flow.grid.ny * flow.grid.dy * (zf[-1] - zf[0]))
+    thrust = float(hist[last, 2].mean())
+    ratio = glauert_blockage(thrust, wind_speed, np.pi * R * R, channel, turbine.rho_air)
+    bem_b = bem_rotor(turbine, wind_speed * ratio, rotor_speed, pitch, n_sections=n_points)
     return {"cells_per_radius": float(cells_per_radius), "dx_m": dx, "eps_m": eps, "eps_over_dx": eps / dx,
             "eps_over_c_min": float(eps / chord.max()), "eps_over_c_max": float(eps / chord.min()),
             "cells": int(flow.grid.ncells), "shape": list(flow.grid.shape), "dt_s": dt, "steps": n_steps,
             "duration_s": n_steps * dt, "wall_s": wall, "fllc": bool(fllc), "tip_loss": tip_loss,
             "box_D": list(box), "inlet_distance_D": inlet_distance,
-            "blockage": float(np.pi * R * R / (box[1] * box[2] * D * D)),
-            "power_W": float(hist[last, 1].mean()), "thrust_N": float(hist[last, 2].mean()),
+            "stretched": bool(stretched), "span_eps_over_dx": None if span_eps is None else float(span_eps),
+            "fllc_eps": fllc_eps, "blockage": float(np.pi * R * R / channel),
+            "power_W": float(hist[last, 1].mean()), "thrust_N": thrust,
             "power_prev_rev_W": float(hist[prev, 1].mean()), "thrust_prev_rev_N": float(hist[prev, 2].mean()),
-            "bem_power_W": float(bem.power), "bem_thrust_N": float(bem.thrust)}
+            "bem_power_W": float(bem.power), "bem_thrust_N": float(bem.thrust),
+            "glauert_speed_ratio": float(ratio), "bem_power_blocked_W": float(bem_b.power),
+            "bem_thrust_blocked_N": float(bem_b.thrust)}

@@ -68,3 +68,18 @@ def test_fused_restart_continues_the_per_step_run_bit_for_bit(tmp_path):
     assert a.time.size == b.time.size == 100
     for name in a.channels:
         assert np.array_equal(a[name], b[name]), name
+
+
+def test_single_steps_through_the_fused_aero_call_equal_the_per_step_path():
+    """Simulation.step (no run loop: one fused call of steps 2-5 and 7 per step) gives the per-step rows."""
+    case = _case(1, 0.5)
+    rows = {}
+    for fused in (False, True):
+        sim = build_simulation(case, fused=fused)
+        sim.initialise()
+        rows[fused] = [sim.step() for _ in range(40)]
+        if fused:
+            assert sim._fused.n_steps > 30
+    for a, b in zip(rows[False], rows[True]):
+        for name in a:
+            assert np.array_equal(a[name], b[name]), name

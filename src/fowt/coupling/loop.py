@@ -51,7 +51,7 @@ except ImportError:  # pragma: no cover - numba missing
     _row_ok = None
 
 #: most steps of one fused compiled call (fowt.coupling.fused): rows buffered per call
-_CHUNK = 50
+_CHUNK = 100
 _RPM = 30.0 / np.pi
 _DEG = 180.0 / np.pi
 _POSE_CHANNELS = tuple(f"platform_{n}" for n in ("surge_m", "sway_m", "heave_m", "roll_deg", "pitch_deg", "yaw_deg"))
@@ -490,7 +490,9 @@ def run_simulation(sim: Simulation, output: str | Path, *, checkpoint: str | Pat
             sim.timing.setup["initialise"] = _time.perf_counter() - t_setup
             sim.timing.setup_cpu["initialise"] = _time.thread_time() - c_setup
     t_setup, c_setup = _time.perf_counter(), _time.thread_time()
-    writer = RunWriter(output, _channels(sim), restart_rows=restart_rows,
+    # 4096 buffered rows (~3 MB): each HDF5 flush costs ~20 ms of per-dataset work whatever its size, i.e. ~40 us
+    # per row at the writer's default 512 rows, more than the fused step itself (checkpoints flush too)
+    writer = RunWriter(output, _channels(sim), restart_rows=restart_rows, buffer_rows=4096,
                        attrs={"case": case.to_yaml(comments=False), "case_name": case.name,
                               "model": case.model, "dt_s": sim.dt},
                        constants={"aoa_radius_m": (sim.rotor.radius, "m",

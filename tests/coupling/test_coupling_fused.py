@@ -83,3 +83,16 @@ def test_single_steps_through_the_fused_aero_call_equal_the_per_step_path():
     for a, b in zip(rows[False], rows[True]):
         for name in a:
             assert np.array_equal(a[name], b[name]), name
+
+
+@pytest.mark.slow
+def test_fused_output_equals_the_per_step_output_over_15_s_with_blade_refactorisations(tmp_path):
+    """Long enough for the pitch controller to move the blades beyond their factorisation's tolerance
+    (refactorised between fused chunks) and for 1-ulp differences (pow vs product) to show."""
+    case = _case(1, 15.0)
+    _run(case, tmp_path / "a" / "run.h5", fused=False)
+    sim = _run(case, tmp_path / "b" / "run.h5", fused=True)
+    assert sim.blades.model.n_factorisations > 2
+    a, b = read_run(tmp_path / "a" / "run.h5"), read_run(tmp_path / "b" / "run.h5")
+    for name in a.channels:
+        assert np.array_equal(a[name], b[name]), name

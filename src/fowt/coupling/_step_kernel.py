@@ -100,8 +100,8 @@ def aero_step(kc, sc, drag_s, n_nacelle, pose, vel, azimuth, omega, pitch, pitch
 L_AZ, L_OMEGA, L_PITCH, L_GEN_TORQUE, L_FLOW_TIME, L_NEXT_SOLVE = 0, 1, 2, 3, 4, 5
 L_C_TIME, L_C_FILT, L_C_INT, L_C_TORQUE, L_C_PITCH, L_C_VS, L_C_PC = 6, 7, 8, 9, 10, 11, 12
 L_D_OMEGA, L_D_AZ, L_D_TIME, L_D_AERO, L_D_GEN = 13, 14, 15, 16, 17
-L_B_TIME, L_ETA_T, L_ETA_V, L_ETA_OK, L_STATUS, L_OMEGA_N = 18, 19, 20, 21, 22, 23
-L_SIZE = 24
+L_B_TIME, L_ETA_T, L_ETA_V, L_ETA_OK, L_STATUS, L_OMEGA_N, L_REFACTOR_PITCH = 18, 19, 20, 21, 22, 23, 24
+L_SIZE = 25
 # constants ``cv``
 (C_DT, C_GB, C_GB_EFF, C_GEN_EFF, C_SPIN, C_RHO, C_AREA, C_TIP, C_LAG_K, C_LAG, C_D_INERTIA, C_D_GB, C_D_EFF,
  C_P_TOL, C_W_TOL, C_F_DT, C_F_OMEGA, C_F_PITCH, C_CONTROL, C_BLADES, C_PLATFORM, C_WAVES, C_BEM, C_RPM,
@@ -109,7 +109,7 @@ L_SIZE = 24
  C_BEM_HUB, C_BEM_NB) = range(35)
 C_SIZE = 35
 #: why :func:`advance_steps` stopped
-DONE, STOP_BEFORE, BAD_ROW, PLATFORM_STATUS = 0, 1, 2, 3
+DONE, STOP_BEFORE, BAD_ROW, PLATFORM_STATUS, STOP_REFACTOR = 0, 1, 2, 3, 4
 
 
 def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value,
@@ -161,9 +161,12 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value,
         # blade refactorisation due at (Omega, new pitch): the per-step path does it
         if cv[C_BLADES] != 0.0:
             fo_w = cv[C_F_OMEGA]
-            if not math.isfinite(pitch_new) or abs(pitch_new - cv[C_F_PITCH]) > cv[C_P_TOL] or abs(
-                    omega * omega - fo_w ** 2) > cv[C_W_TOL] * max(fo_w ** 2, 1e-12) or cv[C_F_DT] != dt:
+            if not math.isfinite(pitch_new) or cv[C_F_DT] != dt:
                 return k, STOP_BEFORE
+            if abs(pitch_new - cv[C_F_PITCH]) > cv[C_P_TOL] or abs(
+                    omega * omega - fo_w ** 2) > cv[C_W_TOL] * max(fo_w ** 2, 1e-12):
+                ls[L_REFACTOR_PITCH] = pitch_new       # the caller refactorises there and resumes
+                return k, STOP_REFACTOR
         # 1. platform pose and velocity at t_n
         if cv[C_PLATFORM] != 0.0:
             for j in range(6):
@@ -267,7 +270,7 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value,
             az1 = (ls[L_AZ] + omega * dt) % (2.0 * math.pi)
         # ---- the output row at t_n (commands of step 4, blade response at t_n)
         row = rows[k]
-        q = 0.5 * cv[C_RHO] * cv[C_AREA] * u_ref ** 2
+        q = 0.5 * cv[C_RHO] * cv[C_AREA] * (u_ref * u_ref)
         power = io[K.IO_POWER]
         thrust = io[K.IO_THRUST]
         RPM, DEG = cv[C_RPM], cv[C_DEG]

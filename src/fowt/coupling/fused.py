@@ -386,6 +386,8 @@ class FusedStep:
             kconst, fb, ib, dims, self.bu, self.bvv, self.ba, scal, self.pit, self.bout, self.uva, self.react,
             tips, self.root, blob, iv, st, self.pose6, self.vel6, tens, comp, ws, self.aero6, *self._bem_args)
         if k == 0:
+            if why == SK.STOP_REFACTOR:
+                self._refactorise(sim)
             return 0, why
         self.n_steps += k
         # -- kernel buffers -> Python state
@@ -422,7 +424,22 @@ class FusedStep:
             pk = pl._packed[0]
             if int(st[pk.S_STATUS]) == pk.OK:
                 pl._after_compiled_step(t_last, dt)
+        if why == SK.STOP_REFACTOR:
+            self._refactorise(sim)
         return k, why
+
+    def _refactorise(self, sim) -> None:
+        """The blades' refactorisation at the next step's rotor speed and pitch, exactly as
+        :meth:`fowt.struct.blades.BladeStepper.advance` does it (then the chunk resumes)."""
+        st_ = self.sim_blades_stepper
+        m = st_.model
+        p = float(self.ls[self.SK.L_REFACTOR_PITCH])
+        if st_._pit is None or st_._pit_value != p:
+            st_._pit, st_._pit_value = np.full(m.n_blades, p), p
+        m._ensure_factorised(float(sim.dt), float(sim.rotor_speed), st_._pit)
+        if st_._packed_for is not m._fact:
+            st_._fb, st_._ib, st_._dims = m._pack_step(st_.pts, st_.outp)
+            st_._packed_for = m._fact
 
     def finish_platform(self, sim) -> None:
         """After a chunk that stopped on a platform status: the slot's Python part of that step (raises on a

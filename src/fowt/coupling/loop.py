@@ -331,7 +331,7 @@ class Simulation:
         """The output row at t_n; u_ref is :meth:`reference_speed` at the hub (loads.hub, the rotor apex)."""
         r = self.rotor
         L = self._layout if self._layout is not None else self.row_layout()
-        q = 0.5 * r.rho * r.area * u_ref ** 2
+        q = 0.5 * r.rho * r.area * (u_ref * u_ref)   # a product (pow may differ by 1 ulp): as the fused kernel
         omega = self.rotor_speed
         vec[:L.n_head] = (
             t, monitor[0], monitor[1], monitor[2], u_ref, omega * _RPM, omega * r.gearbox_ratio * _RPM,
@@ -535,6 +535,7 @@ def run_simulation(sim: Simulation, output: str | Path, *, checkpoint: str | Pat
         block = np.empty((_CHUNK, width)) if fz is not None else None
         if fz is not None:
             from fowt.coupling import _step_kernel as _sk
+        refactored = False
         while sim.step_index < n_end:
             n = sim.step_index
             k = 0
@@ -545,6 +546,10 @@ def run_simulation(sim: Simulation, output: str | Path, *, checkpoint: str | Pat
                     if period:
                         limit = min(limit, period - n % period)
                 k, why = fz.advance(sim, block[:limit])
+                if k == 0 and why == _sk.STOP_REFACTOR and not refactored:
+                    refactored = True             # the blades refactorised for the next step: resume the chunk
+                    continue
+            refactored = False
             if k == 0:
                 # the per-step path for this step (the single-step fused call of step_into is not needed here:
                 # the chunk kernel resumes next step; saves compiling it on a first run)

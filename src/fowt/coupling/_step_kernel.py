@@ -15,13 +15,14 @@ steps 2-5 and 7 of :meth:`fowt.coupling.loop.Simulation.step_into` for the engin
 calling the same compiled kernels with the same arguments as the per-step path, so its results are the same
 bit for bit. It returns a status; on anything but 0 the loop redoes the step on the per-step path, which names
 the bad input (nothing of the simulation's state has changed by then: the workspaces are recomputed).
+
+:func:`advance_steps` runs whole chunks of coupling steps (all ten stages, the output rows and the guard) in one
+call; see :mod:`fowt.coupling.fused`, which packs its arguments and syncs the Python objects around it.
 """
 
 from __future__ import annotations
 
 import math
-
-import numpy as np
 
 from fowt.alm import _kernel as K
 

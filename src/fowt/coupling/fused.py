@@ -1,4 +1,9 @@
-"""The fused step of the engineering model: steps 2-5 of the coupled step in one compiled call.
+"""The fused step of the engineering model: chunks of coupling steps in one compiled call (the default).
+
+:meth:`FusedStep.advance` (used by :func:`fowt.coupling.loop.run_simulation`) runs up to 100 whole steps in
+:func:`fowt.coupling._step_kernel.advance_steps` (controllers, kinematics, BEM re-solve, inflow, forces, output
+row, blades, drivetrain, platform, induction lag, guard), syncing the slots' Python state before and after;
+:meth:`FusedStep.step_into` (used by :meth:`Simulation.step`) fuses steps 2-5 and 7 of one step.
 
 :class:`FusedStep` holds the packed arguments of :func:`fowt.coupling._step_kernel.aero_step` (views of the
 rotor's and the flow's own workspaces and state arrays, so ``state()``, checkpoints and restarts are those of

@@ -273,8 +273,8 @@ class RotorBlades:
     def _ensure_factorised(self, dt: float, omega: float, pitch: float) -> None:
         f = self._fact
         if f is not None and f[0] == dt:
-            w2f = f[1] ** 2
-            ok_w = abs(omega ** 2 - w2f) <= self.rotor_speed_tolerance * max(w2f, 1e-12)
+            w2f = f[1] * f[1]          # products, as the compiled fused step forms them (no pow: same rounding)
+            ok_w = abs(omega * omega - w2f) <= self.rotor_speed_tolerance * max(w2f, 1e-12)
             ok_p = float(np.max(np.abs(pitch - f[2]))) <= self.pitch_tolerance
             if ok_w and ok_p:
                 return

@@ -200,21 +200,11 @@ class FusedStep:
     def _blade_response(self):
         """The tail of :meth:`fowt.struct.blades.BladeStepper.advance` and :meth:`ElasticBlades.advance` for
         the step the fused call computed."""
-        from fowt.struct.blades import BladeResponse, _RESPONSE_FIELDS
+        from fowt.struct.blades import commit_step
 
         dt, omega, pit, out, uva, react = self._pending
         bl = self.sim_blades
-        m = bl.model
-        u1 = uva[0]
-        m.u, m.v, m.a = u1, uva[1], uva[2]
-        m.time += dt
-        m.rotor_speed, m.pitch = omega, pit
-        r = object.__new__(BladeResponse)
-        r.__dict__.update(zip(_RESPONSE_FIELDS, (
-            m.time, u1[-5].copy(), u1[-3].copy(), u1[-1] * (180.0 / math.pi),
-            out[:, 0, 0], out[:, 0, 1], out[:, 0, 2], out[:, 0, 3], out[:, 0, 4],
-            out[:, 1, 0], out[:, 1, 1], out[:, 1, 2], out[:, 1, 3], out[:, 1, 4],
-            react[1], -react[3], react[0], react[2], react[4])))
+        r = commit_step(bl.model, dt, omega, pit, out, uva, react)
         bl.root_oop = r.root_moment_oop
         bl.root_ip = r.root_moment_ip
         return r

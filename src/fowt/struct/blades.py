@@ -597,18 +597,25 @@ class BladeStepper:
                                   s, pit, out, uva, react)
         if not ok:
             raise DivergenceError(f"blade deflection is not finite at t = {m.time + dt:.6g} s")
-        u1 = uva[0]
-        m.u, m.v, m.a = u1, uva[1], uva[2]
-        m.time += dt
-        m.rotor_speed, m.pitch = omega, pit
-        # the frozen dataclass's __init__ (one object.__setattr__ per field) costs more than the step's Python
-        r = object.__new__(BladeResponse)
-        r.__dict__.update(zip(_RESPONSE_FIELDS, (
-            m.time, u1[-5].copy(), u1[-3].copy(), u1[-1] * (180.0 / math.pi),
-            out[:, 0, 0], out[:, 0, 1], out[:, 0, 2], out[:, 0, 3], out[:, 0, 4],
-            out[:, 1, 0], out[:, 1, 1], out[:, 1, 2], out[:, 1, 3], out[:, 1, 4],
-            react[1], -react[3], react[0], react[2], react[4])))
-        return r
+        return commit_step(m, dt, omega, pit, out, uva, react)
+
+
+def commit_step(m, dt, omega, pit, out, uva, react) -> "BladeResponse":
+    """Commit a compiled Newmark step of ``blades_step`` to the model ``m`` (displacement, velocity,
+    acceleration, time, operating point) and return its :class:`BladeResponse` (used by
+    :meth:`BladeStepper.advance` and by the coupled loop's fused step, which runs the same kernel)."""
+    u1 = uva[0]
+    m.u, m.v, m.a = u1, uva[1], uva[2]
+    m.time += dt
+    m.rotor_speed, m.pitch = omega, pit
+    # the frozen dataclass's __init__ (one object.__setattr__ per field) costs more than the step's Python
+    r = object.__new__(BladeResponse)
+    r.__dict__.update(zip(_RESPONSE_FIELDS, (
+        m.time, u1[-5].copy(), u1[-3].copy(), u1[-1] * (180.0 / math.pi),
+        out[:, 0, 0], out[:, 0, 1], out[:, 0, 2], out[:, 0, 3], out[:, 0, 4],
+        out[:, 1, 0], out[:, 1, 1], out[:, 1, 2], out[:, 1, 3], out[:, 1, 4],
+        react[1], -react[3], react[0], react[2], react[4])))
+    return r
 
 
 _F64 = np.dtype(np.float64)

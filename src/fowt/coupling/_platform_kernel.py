@@ -204,25 +204,13 @@ def row_ok(vec, bound_index, bound_value):  # pragma: no cover - compiled
 
 def _refresh_cache() -> None:
     """Flush the on-disk cache of :func:`platform_step` when the source of a module it composes changed (numba
-    only checks the caller's own file). Best effort: any I/O problem leaves numba's behaviour unchanged."""
-    try:
-        import hashlib
-        from pathlib import Path
+    only checks the caller's own file)."""
+    from fowt._jit import flush_cache_when_callees_change
+    from fowt.hydro import _kernel as hk
+    from fowt.mooring import _kernel as mk
+    from fowt.struct import _kernels as sk
 
-        from fowt.hydro import _kernel as hk
-        from fowt.mooring import _kernel as mk
-        from fowt.struct import _kernels as sk
-
-        h = hashlib.sha256()
-        for mod in (hk, mk, sk):
-            h.update(Path(mod.__file__).read_bytes())
-        stamp = Path(platform_step._cache.cache_path) / "_platform_kernel.callees.sha256"
-        digest = h.hexdigest()
-        if not stamp.exists() or stamp.read_text() != digest:
-            platform_step._cache.flush()
-            stamp.write_text(digest)
-    except Exception:  # pragma: no cover - read-only installs, unusual cache locators
-        pass
+    flush_cache_when_callees_change((platform_step,), (hk, mk, sk), "_platform_kernel")
 
 
 _refresh_cache()

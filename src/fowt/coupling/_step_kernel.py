@@ -420,28 +420,16 @@ if numba is not None and K.AVAILABLE and SK_blades_step is not None:
 
     def _refresh_cache() -> None:
         """Flush the on-disk cache of the fused kernels when a module they compose changed (numba checks only
-        the caller's own file; see fowt.coupling._platform_kernel). Best effort."""
-        try:
-            import hashlib
-            from pathlib import Path
+        the caller's own file)."""
+        from fowt._jit import flush_cache_when_callees_change
+        from fowt.control import _kernel as ck
+        from fowt.control import baseline as cb
+        from fowt.coupling import _platform_kernel as pk
+        from fowt.hydro import _kernel as hk
+        from fowt.mooring import _kernel as mk
+        from fowt.struct import _kernels as sk
 
-            from fowt.control import baseline as cb
-            from fowt.coupling import _platform_kernel as pk
-            from fowt.hydro import _kernel as hk
-            from fowt.mooring import _kernel as mk
-            from fowt.struct import _kernels as sk
-
-            h = hashlib.sha256()
-            for mod in (K, cb, pk, hk, mk, sk):
-                h.update(Path(mod.__file__).read_bytes())
-            digest = h.hexdigest()
-            for fn in (aero_step, advance_steps):
-                stamp = Path(fn._cache.cache_path) / f"_step_kernel.{fn.__name__}.callees.sha256"
-                if not stamp.exists() or stamp.read_text() != digest:
-                    fn._cache.flush()
-                    stamp.write_text(digest)
-        except Exception:  # pragma: no cover - read-only installs, unusual cache locators
-            pass
+        flush_cache_when_callees_change((aero_step, advance_steps), (K, ck, cb, pk, hk, mk, sk), "_step_kernel")
 
     _refresh_cache()
 else:  # pragma: no cover

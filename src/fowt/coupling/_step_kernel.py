@@ -39,6 +39,19 @@ except ImportError:  # pragma: no cover - numba missing
 OK, BAD_KINEMATICS, BAD_FLOW, BAD_FORCES, BAD_BLADES = 0, 1, 2, 3, 4
 
 
+def sample_points(pts, rv, pbuf):
+    """The flow's sample points (N + 1, 3): the actuator points' sampling positions, then the monitor point."""
+    N = pts.shape[1]
+    for j in range(N):
+        pbuf[j, 0] = pts[2, j, 0]
+        pbuf[j, 1] = pts[2, j, 1]
+        pbuf[j, 2] = pts[2, j, 2]
+    mon = rv[K.RV_MONITOR]
+    pbuf[N, 0] = mon[0]
+    pbuf[N, 1] = mon[1]
+    pbuf[N, 2] = mon[2]
+
+
 def aero_step(kc, sc, drag_s, n_nacelle, pose, vel, azimuth, omega, pitch, pitch_rate, flap, edge, torsion,
               flap_rate, edge_rate, torsion_rate, pts, bv, bs, rv,
               pbuf, ubuf, wind, shadow, tower_z, tower_d, induction, tip_radius, rotation_sign, r_sec, a, ap, F,
@@ -54,14 +67,7 @@ def aero_step(kc, sc, drag_s, n_nacelle, pose, vel, azimuth, omega, pitch, pitch
         return BAD_KINEMATICS, 0.0
     N = pts.shape[1]
     nb = bs.shape[1]
-    for j in range(N):
-        pbuf[j, 0] = pts[2, j, 0]
-        pbuf[j, 1] = pts[2, j, 1]
-        pbuf[j, 2] = pts[2, j, 2]
-    mon = rv[K.RV_MONITOR]
-    pbuf[N, 0] = mon[0]
-    pbuf[N, 1] = mon[1]
-    pbuf[N, 2] = mon[2]
+    sample_points(pts, rv, pbuf)
     K.engineering_sample(pbuf, ubuf, 0, wind, shadow, rv[K.RV_TOWER_BASE], rv[K.RV_TOWER_TOP], tower_z, tower_d,
                          induction, rv[K.RV_APEX], rv[K.RV_SHAFT], rv[K.RV_HUB_VEL], math.nan, omega, tip_radius,
                          rotation_sign, r_sec, a, ap, F, w_sec, w_sum, pts[2, 0:nb])
@@ -217,14 +223,7 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value,
                     a[j] = a_t[j]
                     ap[j] = ap_t[j]
             ls[L_NEXT_SOLVE] = ls[L_FLOW_TIME] + cv[C_IND_UPDATE]
-        for j in range(N):
-            pbuf[j, 0] = pts[2, j, 0]
-            pbuf[j, 1] = pts[2, j, 1]
-            pbuf[j, 2] = pts[2, j, 2]
-        mon = rv[K.RV_MONITOR]
-        pbuf[N, 0] = mon[0]
-        pbuf[N, 1] = mon[1]
-        pbuf[N, 2] = mon[2]
+        sample_points(pts, rv, pbuf)
         K.engineering_sample(pbuf, ubuf, 0, wind, shadow, rv[K.RV_TOWER_BASE], rv[K.RV_TOWER_TOP], tower_z,
                              tower_d, cv[C_BEM] != 0.0, rv[K.RV_APEX], rv[K.RV_SHAFT], rv[K.RV_HUB_VEL], math.nan,
                              omega, tip_radius, rotation_sign, r_sec, a, ap, F, w_sec, w_sum, pts[2, 0:nb])
@@ -414,6 +413,7 @@ except ImportError:  # pragma: no cover
     numba = None
 
 if numba is not None and K.AVAILABLE and SK_blades_step is not None:
+    sample_points = numba.njit(cache=True, fastmath=False, error_model="numpy")(sample_points)
     aero_step = numba.njit(cache=True, fastmath=False, error_model="numpy")(aero_step)
     advance_steps = numba.njit(cache=True, fastmath=False, error_model="numpy")(advance_steps)
     AVAILABLE = True

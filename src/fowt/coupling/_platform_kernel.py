@@ -109,16 +109,8 @@ def platform_step(blob, iv, st, aero, t, dt):  # pragma: no cover - compiled
     # -- loads at (t, x) --------------------------------------------------------------------------------------
     q = x[:6].copy()
     R = np.empty((3, 3))
-    cr, sr = math.cos(q[3]), math.sin(q[3])
-    cp, sp = math.cos(q[4]), math.sin(q[4])
-    cy, sy = math.cos(q[5]), math.sin(q[5])
-    R[0, 0], R[0, 1], R[0, 2] = cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr
-    R[1, 0], R[1, 1], R[1, 2] = sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr
-    R[2, 0], R[2, 1], R[2, 2] = -sp, cp * sr, cp * cr
     nu = np.empty(6)
-    for i in range(3):
-        nu[i] = R[i, 0] * x[6] + R[i, 1] * x[7] + R[i, 2] * x[8]
-        nu[3 + i] = R[i, 0] * x[9] + R[i, 1] * x[10] + R[i, 2] * x[11]
+    earth_velocity(x, R, nu)
     fm = np.empty(6)
     A = np.empty((6, 6))
     morison_loads(comp, ws, strips, hp, q, nu, t, fm, A, True)

@@ -85,7 +85,8 @@ class FlowSolver:
                  two_phase: TwoPhase | None = None, smagorinsky: float | None = None,
                  gravity=(0.0, 0.0, 0.0), sponge: Sponge | None = None, scheme: str = "rk3",
                  courant_max: float | None = None, convection: str | None = None,
-                 pressure: str = "split", pcg_tol: float = 1e-6, pcg_maxiter: int = 500):
+                 pressure: str = "split", pcg_tol: float = 1e-6, pcg_maxiter: int = 500,
+                 mg_smoothing: int = 2):
         if scheme not in ("rk3", "ab2"):
             raise InputError("scheme", scheme, "'rk3' or 'ab2'")
         if boundaries.grid is not grid:
@@ -108,13 +109,19 @@ class FlowSolver:
                              "transported by the VOF mass fluxes)")
         if self.convection == "consistent" and not two_phase:
             self.convection = "tvd"
-        if pressure not in ("pcg", "split", "direct"):
-            raise InputError("pressure", pressure, "'pcg' (variable-coefficient, FFT-preconditioned CG), "
+        if pressure not in ("mg", "pcg", "split", "direct"):
+            raise InputError("pressure", pressure, "'mg' (variable-coefficient, multigrid-preconditioned CG), "
+                             "'pcg' (variable-coefficient, FFT-preconditioned CG), "
                              "'direct' (variable-coefficient, sparse LU; small grids) or "
                              "'split' (Dodd-Ferrante constant-coefficient splitting only)")
         self.pressure = pressure
         self.pcg_tol, self.pcg_maxiter = pcg_tol, pcg_maxiter
         self.pcg_iterations = 0
+        self._mg, self._mg_rho = None, None     # multigrid hierarchy and the face densities it was built for
+        if pressure == "mg" and two_phase:
+            from fowt.solver.multigrid import MultigridPCG
+            self._mg = MultigridPCG(grid, boundaries.periodic[:2], boundaries.open_top, tol=pcg_tol,
+                                    maxiter=pcg_maxiter, smoothing=mg_smoothing)
         self._lu, self._pinned = None, False    # variable-coefficient LU of the current step (pressure='direct')
         # density of the momentum step: 'new' (fraction after this step's advection; the scheme) or 'mid'
         # (mean of old and new, the earlier choice, kept only so benchmarks/solver_wave_energy.py can compare)
@@ -434,9 +441,11 @@ class FlowSolver:
                 for c in range(3):
                     new[c][I, I, I] -= h * (1.0 / rho_f[c] - 1.0 / self.rho0) * gp[c]
         bc.set_normal_faces(new, old, t, h)
-        if self.two_phase and self.pressure in ("pcg", "direct"):
+        if self.two_phase and self.pressure in ("mg", "pcg", "direct"):
             # solve div(1/rho grad p) = div(u*)/h exactly (PCG warm-started from p_hat)
-            if self.pressure == "pcg":
+            if self.pressure == "mg":
+                p = self._mg_pressure(new, h, rho_f, p_hat)
+            elif self.pressure == "pcg":
                 p = self._pcg_pressure(new, h, rho_f, p_hat)
             else:
                 p = self._direct_pressure(new, h, rho_f)
@@ -457,6 +466,23 @@ class FlowSolver:
         self.p_prev = self.p
         self.p = p
         self.h_old = h
+
+    def _mg_pressure(self, vel, h, rho_f, p0):
+        """Variable-coefficient pressure by multigrid-preconditioned CG (:mod:`fowt.solver.multigrid`),
+        warm-started from the extrapolated pressure ``p0``. The hierarchy is built once per time step: the face
+        densities of a step are one tuple shared by its substeps (kept referenced, so its identity is a safe
+        test)."""
+        g, mg = self.grid, self._mg
+        if self._mg_rho is not rho_f:
+            mg.set_density(rho_f)
+            self._mg_rho = rho_f
+        b = -ops.divergence(*vel, self.m) / h * g.cell_volumes()
+        x = mg.solve(b, p0[I, I, I], where=f"at t = {self.time:.6g} s (step {self.step})")
+        self.pcg_iterations = mg.iterations
+        p = np.zeros(g.padded)
+        p[I, I, I] = x
+        self.bc.fill_pressure(p)
+        return p
 
     def _pcg_pressure(self, vel, h, rho_f, p0):
         """Variable-coefficient pressure by conjugate gradients preconditioned with the fast constant-coefficient

@@ -11,10 +11,23 @@ Cases (issue 7), each at 64 x 32 x 32 cells (50 steps) and 128 x 64 x 64 cells (
 * ``wave``: the same box with still water at z = 0 (water depth 5/8 of the height: 80 m / 160 m, deep water for
   the OC3 sea-state-5 wave: kh = 3.4 / 6.8), air at 10 m/s above, second-order Stokes waves at the inlet
   (height 7.32 m = 2 x 3.66 m, period 9.7 s, ramped over one period). fowt: THINC/WY VOF, TVD convection,
-  Smagorinsky, RK3, Dodd-Ferrante split FFT pressure (``fowt``; one FFT solve per substep), inlet StokesWave2,
-  convective outlet, sponge over the last quarter; at the small size also with ``pressure='pcg'`` (``fowt_pcg``:
-  the variable-coefficient equation by FFT-preconditioned CG, the mode the solver documents as needed for
-  gravity waves, where the split alone over-damps them; skip with --no-pcg). OpenFOAM: interFoam (MULES, 2 alpha correctors), PIMPLE 1 outer / 2 correctors, GAMG p_rgh, waves
+  Smagorinsky, RK3, inlet StokesWave2, convective outlet, sponge over the last quarter, and three pressure
+  modes, each its own row:
+
+  - ``fowt`` (the headline, the mode to use for waves): ``pressure='mg'``, the variable-coefficient equation
+    by CG preconditioned with one geometric-multigrid V-cycle (:mod:`fowt.solver.multigrid`), relative
+    residual 1e-6 per RK3 substep, warm-started from the extrapolated pressure, then the exact FFT projection
+    of the remainder;
+  - ``fowt_split``: ``pressure='split'``, the Dodd-Ferrante constant-coefficient splitting (one FFT solve per
+    substep): the fastest, but its splitting error ~ (rho_l/rho_g)(omega dt)^2 is O(1) at this dt, so it
+    over-damps gravity waves (docs/solver.md); right for violent flows;
+  - ``fowt_pcg`` (small size only, skip with --no-pcg): ``pressure='pcg'``, the same equation by CG
+    preconditioned with the constant-coefficient FFT solve (20-40 iterations per substep).
+
+  Each fowt row also reports the CG iterations per substep and the CPU time per step spent in the pressure
+  projection (``_project``: right-hand side, CG or FFT solve, corrections, final FFT projection) vs the rest.
+  OpenFOAM: interFoam (MULES, 2 alpha correctors), PIMPLE 1 outer / 2 correctors, GAMG p_rgh (tolerance
+  1e-7 / relTol 0.01, final corrector 1e-8 / relTol 0, OpenFOAM's normalised L1 residual), waves
   library StokesII inlet (waveVelocity / waveAlpha) and shallowWaterAbsorption outlet, Smagorinsky LES, Euler.
   dt: Courant 0.5 on the max velocity (1.5 x the wind, 15 m/s) with the gravity term of Kang, Fedkiw & Liu
   (2000), fowt's two-phase stability limit: 0.116 s (0.2 s without gravity would be refused); the same dt
@@ -42,7 +55,7 @@ of fowt's arrays (the state plus the transient peak of one step) is also reporte
 
 Prints JSON (and writes it atomically with ``-o FILE``); progress goes to stderr.
 Usage: python benchmarks/solver_vs_openfoam.py [--quick | --large-only] [--les-only | --wave-only]
-       [--fowt-only] [--no-pcg] [-o FILE]
+       [--fowt-only] [--no-pcg] [--no-split] [-o FILE]
 """
 
 from __future__ import annotations
@@ -70,6 +83,11 @@ WATER_PART = 5.0 / 8.0                     # water depth / box height
 RHO_WATER, NU_WATER, RHO_AIR = 1025.0, 1.0e-6, 1.225
 SPONGE_PART, SPONGE_RATE = 0.25, 1.0       # fowt's sponge: last quarter of the box, 1/s
 U_MARGIN = 1.5                             # wave case: max velocity / wind speed assumed for dt
+WAVE_NOTE = ("fowt: pressure='mg' (variable-density pressure by multigrid-preconditioned CG, relative residual "
+             "1e-6 per RK3 substep, then the exact FFT projection of the remainder), the wave-accurate mode and "
+             "the headline; fowt_split: the Dodd-Ferrante split (one FFT solve per substep), faster but it "
+             "over-damps gravity waves at this dt (splitting error ~ (rho_l/rho_g)(omega dt)^2 = O(1)); "
+             "fowt_pcg: the same equation by FFT-preconditioned CG")
 
 
 def _box(shape, kind):
@@ -89,7 +107,7 @@ def _proc_status(key: str, pid="self") -> int:
 
 
 # ------------------------------------------------------------------------------------------------ fowt (child)
-def _fowt_solver(shape, kind, pressure="split"):
+def _fowt_solver(shape, kind, pressure="mg"):
     from fowt.solver.boundary import Boundaries, Inlet, Outlet, Slip
     from fowt.solver.flow import FlowSolver, Sponge, TwoPhase
     from fowt.solver.grid import Grid
@@ -133,7 +151,7 @@ def dt_wave() -> float:
     return min(DT_LES, 0.5 / (0.5 * (c + np.sqrt(c * c + 4 * 9.81 / DX))))
 
 
-def child_fowt(kind, shape, steps, out_dir, pressure="split"):
+def child_fowt(kind, shape, steps, out_dir, pressure="mg"):
     """Run in the child process: build, one warm-up step, time steps 2..N, one traced step; print JSON."""
     import tracemalloc
 
@@ -144,10 +162,21 @@ def child_fowt(kind, shape, steps, out_dir, pressure="split"):
     if kind == "les":   # the initial field, cell-centred, for OpenFOAM's 0/U
         np.save(Path(out_dir) / "U0.npy", s.cell_velocity()[:, 1:-1, 1:-1, 1:-1])
     s.advance(dt)                                    # warm-up, not timed
+    iters, t_proj = [], [0.0]
+    project = s._project
+
+    def timed_project(*args):                        # CPU time of the pressure projection, CG iterations
+        c = time.process_time()
+        project(*args)
+        t_proj[0] += time.process_time() - c
+        iters.append(s.pcg_iterations)
+
+    s._project = timed_project
     t0, c0 = time.perf_counter(), time.process_time()
     for _ in range(steps - 1):
         s.advance(dt)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    s._project = project
     tracemalloc.start()
     state = sum(a.nbytes for a in s.state().values())
     tracemalloc.reset_peak()
@@ -161,14 +190,20 @@ def child_fowt(kind, shape, steps, out_dir, pressure="split"):
            "courant": s.stability_numbers(dt)["courant_axis"], "max_divergence": s.divergence_max(),
            "max_velocity": float(max(np.abs(s.u).max(), np.abs(s.v).max(), np.abs(s.w).max())),
            "solver": {"scheme": s.scheme, "convection": s.convection,
-                      "pressure": s.pressure if s.two_phase else "FFT direct"}}
+                      "pressure": s.pressure if s.two_phase else "FFT direct"},
+           "cpu_ms_per_step": 1e3 * cpu / (steps - 1),
+           "cpu_ms_per_step_pressure": 1e3 * t_proj[0] / (steps - 1),
+           "cpu_ms_per_step_rest": 1e3 * (cpu - t_proj[0]) / (steps - 1)}
+    if s.two_phase and s.pressure in ("mg", "pcg"):
+        res["cg_iterations_per_substep"] = {"mean": float(np.mean(iters)), "min": int(min(iters)),
+                                            "max": int(max(iters)), "tolerance": s.pcg_tol}
     if s.two_phase:
         a = s.alpha[1:-1, 1:-1, 1:-1]
         res["alpha_min"], res["alpha_max"] = float(a.min()), float(a.max())
     print(json.dumps(res))
 
 
-def run_fowt(kind, shape, steps, workdir: Path, pressure="split"):
+def run_fowt(kind, shape, steps, workdir: Path, pressure="mg"):
     cmd = [sys.executable, str(Path(__file__).resolve()), "--child", kind, *map(str, shape), str(steps),
            str(workdir), pressure]
     env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1",
@@ -312,12 +347,13 @@ def _verdict(row):
         row["speed_ratio_wall"] = f["cell_updates_per_wall_s"] / o["cell_updates_per_wall_s"]
         row["memory_ratio_fowt_over_openfoam"] = f["rss_delta_bytes"] / o["max_rss_bytes"]
         out["speed_ge_3x_cpu"] = row["speed_ratio_cpu"] >= 3.0
-        p = row.get("fowt_pcg", {})
-        if "cell_updates_per_cpu_s" in p:
-            row["speed_ratio_cpu_pcg"] = p["cell_updates_per_cpu_s"] / o["cell_updates_per_cpu_s"]
-            row["speed_ratio_wall_pcg"] = p["cell_updates_per_wall_s"] / o["cell_updates_per_wall_s"]
-            out["speed_ge_3x_cpu_pcg"] = row["speed_ratio_cpu_pcg"] >= 3.0
-            out["memory_le_1kB_per_cell_pcg"] = p["bytes_per_cell"] <= 1000.0
+        for mode in ("split", "pcg"):
+            p = row.get("fowt_" + mode, {})
+            if "cell_updates_per_cpu_s" in p:
+                row["speed_ratio_cpu_" + mode] = p["cell_updates_per_cpu_s"] / o["cell_updates_per_cpu_s"]
+                row["speed_ratio_wall_" + mode] = p["cell_updates_per_wall_s"] / o["cell_updates_per_wall_s"]
+                out["speed_ge_3x_cpu_" + mode] = row["speed_ratio_cpu_" + mode] >= 3.0
+                out["memory_le_1kB_per_cell_" + mode] = p["bytes_per_cell"] <= 1000.0
     row["targets_met"] = out
 
 
@@ -352,10 +388,15 @@ def main(argv=None):
                 print(f"[bench] {kind} {shape} {steps} steps: fowt ...", file=sys.stderr, flush=True)
                 row = {"case": kind, "shape": list(shape), "steps": steps,
                        "fowt": run_fowt(kind, shape, steps, work)}
+                if kind == "wave":
+                    row["note"] = WAVE_NOTE
                 if run_foam and "dt" in row["fowt"]:
                     print(f"[bench] {kind} {shape}: OpenFOAM ...", file=sys.stderr, flush=True)
                     u0 = work / "U0.npy" if kind == "les" else None
                     row["openfoam"] = run_openfoam(kind, shape, steps, row["fowt"]["dt"], Path(tmp), u0)
+                if kind == "wave" and "--no-split" not in argv:
+                    print(f"[bench] {kind} {shape}: fowt with pressure='split' ...", file=sys.stderr, flush=True)
+                    row["fowt_split"] = run_fowt(kind, shape, steps, work, pressure="split")
                 if kind == "wave" and shape == SIZES[0][0] and "--no-pcg" not in argv:
                     print(f"[bench] {kind} {shape}: fowt with pressure='pcg' ...", file=sys.stderr, flush=True)
                     row["fowt_pcg"] = run_fowt(kind, shape, steps, work, pressure="pcg")

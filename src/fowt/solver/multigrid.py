@@ -100,9 +100,10 @@ def _diagonal(tx, ty, tz, d, s):
 _diagonal = _njit(_diagonal)
 
 
-def _line_factors(tz, s, cp, inv):
+def _line_factors(tz, s, cp, inv, lo):
     """Thomas factors of every z column's tridiagonal matrix (diagonal s, off-diagonals -tz): computed once per
-    hierarchy, so a smoothing sweep has no divisions."""
+    hierarchy, so a smoothing sweep has no divisions. ``inv`` = 1 / pivot, ``cp`` = upper / pivot, ``lo`` =
+    lower / pivot (the forward recurrence is then one fused multiply-add per cell)."""
     nx, ny, nz = s.shape
     for i in range(nx):
         for j in range(ny):
@@ -113,13 +114,14 @@ def _line_factors(tz, s, cp, inv):
                 if den == 0.0:      # an isolated singular column (pure Neumann, no horizontal coupling)
                     den = 1.0
                 inv[i, j, k] = 1.0 / den
+                lo[i, j, k] = tz[i, j, k] / den
                 cp[i, j, k] = tz[i, j, k + 1] / den if k < nz - 1 else 0.0
 
 
 _line_factors = _njit(_line_factors)
 
 
-def _smooth_zline(p, b, tx, ty, tz, cp, inv, px, py, colour, reverse, dp):
+def _smooth_zline(p, b, tx, ty, cp, inv, lo, px, py, colour, reverse, dp):
     """One z-line Gauss-Seidel sweep over the columns (i, j) with (i + j) % 2 == colour, in lexicographic or
     reversed order (the reversed sweep is the adjoint of the forward one)."""
     nx, ny, nz = p.shape
@@ -134,8 +136,8 @@ def _smooth_zline(p, b, tx, ty, tz, cp, inv, px, py, colour, reverse, dp):
             prev = 0.0
             for k in range(nz):
                 rhs = (b[i, j, k] + tx[i, j, k] * p[im, j, k] + tx[i + 1, j, k] * p[ip, j, k]
-                       + ty[i, j, k] * p[i, jm, k] + ty[i, j + 1, k] * p[i, jp, k] + tz[i, j, k] * prev)
-                prev = rhs * inv[i, j, k]
+                       + ty[i, j, k] * p[i, jm, k] + ty[i, j + 1, k] * p[i, jp, k])
+                prev = rhs * inv[i, j, k] + lo[i, j, k] * prev
                 dp[k] = prev
             val = dp[nz - 1]
             p[i, j, nz - 1] = val
@@ -147,15 +149,19 @@ def _smooth_zline(p, b, tx, ty, tz, cp, inv, px, py, colour, reverse, dp):
 _smooth_zline = _njit(_smooth_zline)
 
 
-def _residual_restrict(p, b, tx, ty, tz, d, px, py, sx, sy, sz, rc):
+def _residual_restrict(p, b, tx, ty, tz, d, px, py, sx, sy, sz, colour, rc):
     """rc = R (b - A p): the residual summed over the coarse aggregates (i >> sx, j >> sy, k >> sz; the shifts
-    are 1 on a coarsened axis, 0 otherwise)."""
+    are 1 on a coarsened axis, 0 otherwise). ``colour`` >= 0: only the columns (i + j) % 2 == colour are
+    evaluated -- after a z-line sweep of the other colour its columns' equations hold exactly (their line
+    systems were just solved with the current neighbours), so their residual is zero."""
     nx, ny, nz = p.shape
     rc[...] = 0.0
     for i in range(nx):
         im, ip = _neighbours(i, nx, px)
         ic = i >> sx
         for j in range(ny):
+            if colour >= 0 and (i + j) % 2 != colour:
+                continue
             jm, jp = _neighbours(j, ny, py)
             jc = j >> sy
             for k in range(nz):
@@ -382,7 +388,7 @@ def face_conductances(grid, rho_f, periodic, open_top):
 
 
 class _Level:
-    __slots__ = ("tx", "ty", "tz", "d", "f", "shift", "p", "b", "cp", "inv", "dp")
+    __slots__ = ("tx", "ty", "tz", "d", "f", "shift", "p", "b", "cp", "inv", "lo", "dp")
 
 
 class MultigridPCG:
@@ -404,6 +410,9 @@ class MultigridPCG:
             raise InputError("mg tol", tol, "a relative residual in (0, 1)")
         if int(maxiter) != maxiter or maxiter < 1:
             raise InputError("mg maxiter", maxiter, "a positive integer")
+        for name, val in (("mg smoothing", smoothing), ("mg smoothing_coarse", smoothing_coarse)):
+            if int(val) != val or val < 1:
+                raise InputError(name, val, "a positive number of z-line sweeps")
         self.grid = grid
         self.periodic = (bool(periodic[0]), bool(periodic[1]))
         self.open_top = bool(open_top)
@@ -432,8 +441,8 @@ class MultigridPCG:
             lev.tx, lev.ty, lev.tz, lev.d = tx, ty, tz, d
             diag = np.empty(d.shape)
             _diagonal(tx, ty, tz, d, diag)
-            lev.cp, lev.inv = np.empty(d.shape), diag
-            _line_factors(tz, diag, lev.cp, lev.inv)     # in place: the diagonal becomes 1/pivot
+            lev.cp, lev.inv, lev.lo = np.empty(d.shape), diag, np.empty(d.shape)
+            _line_factors(tz, diag, lev.cp, lev.inv, lev.lo)     # in place: the diagonal becomes 1/pivot
             first = not levels
             lev.p = None if first else np.zeros(d.shape)   # the finest level works on the caller's arrays
             lev.b = None if first else np.zeros(d.shape)
@@ -451,6 +460,9 @@ class MultigridPCG:
             _coarsen(tx, ty, tz, d, px, py, f[0], f[1], f[2], txc, tyc, tzc, dc)
             tx, ty, tz, d = txc, tyc, tzc, dc
         self._levels = levels
+        # the zero-residual shortcut needs each colour's columns uncoupled: not so across an odd periodic axis
+        self._skip_colour = [0 if not ((px and lev.d.shape[0] % 2) or (py and lev.d.shape[1] % 2)) else -1
+                             for lev in levels]
         c = levels[-1]
         self._pinv = np.linalg.pinv(_dense_matrix(c.tx, c.ty, c.tz, c.d, px, py), hermitian=True)
 
@@ -479,18 +491,20 @@ class MultigridPCG:
             if n > 0:
                 a.p[...] = 0.0
             for _ in range(self.smoothing if n == 0 else self.smoothing_coarse):
-                _smooth_zline(a.p, a.b, a.tx, a.ty, a.tz, a.cp, a.inv, px, py, 0, False, a.dp)
-                _smooth_zline(a.p, a.b, a.tx, a.ty, a.tz, a.cp, a.inv, px, py, 1, False, a.dp)
+                _smooth_zline(a.p, a.b, a.tx, a.ty, a.cp, a.inv, a.lo, px, py, 0, False, a.dp)
+                _smooth_zline(a.p, a.b, a.tx, a.ty, a.cp, a.inv, a.lo, px, py, 1, False, a.dp)
             c = lv[n + 1]
-            _residual_restrict(a.p, a.b, a.tx, a.ty, a.tz, a.d, px, py, *a.shift, c.b)
+            # the last half-sweep was colour 1 (its columns' residual is zero): restrict colour 0's only,
+            # unless an odd periodic axis couples two columns of the same colour
+            _residual_restrict(a.p, a.b, a.tx, a.ty, a.tz, a.d, px, py, *a.shift, self._skip_colour[n], c.b)
         c = lv[-1]
         _matvec(self._pinv, c.b, c.p)
         for n in range(nl - 2, -1, -1):
             a = lv[n]
             _prolong_add(a.p, lv[n + 1].p, *a.shift)
             for _ in range(self.smoothing if n == 0 else self.smoothing_coarse):
-                _smooth_zline(a.p, a.b, a.tx, a.ty, a.tz, a.cp, a.inv, px, py, 1, True, a.dp)
-                _smooth_zline(a.p, a.b, a.tx, a.ty, a.tz, a.cp, a.inv, px, py, 0, True, a.dp)
+                _smooth_zline(a.p, a.b, a.tx, a.ty, a.cp, a.inv, a.lo, px, py, 1, True, a.dp)
+                _smooth_zline(a.p, a.b, a.tx, a.ty, a.cp, a.inv, a.lo, px, py, 0, True, a.dp)
 
     # ------------------------------------------------------------------ CG
     def solve(self, b: np.ndarray, x0: np.ndarray | None = None, *, where: str = "") -> np.ndarray:

@@ -158,6 +158,19 @@ def child_fowt(kind, shape, steps, out_dir, pressure="mg"):
     import fowt.solver.flow  # noqa: F401  (imports counted in the baseline)
 
     rss0 = _proc_status("VmRSS")
+    rss_numba = 0
+    if kind == "wave" and pressure == "mg":
+        # numba's runtime and the compiled multigrid kernels (loaded from the cache by one tiny solve) are a
+        # fixed cost of the library, like scipy's, not per cell: counted in the baseline, reported separately
+        from fowt.solver.grid import Grid
+        from fowt.solver.multigrid import MultigridPCG
+
+        tiny = Grid.uniform(4, 2, 4, 1.0, 1.0, 1.0)
+        mg = MultigridPCG(tiny, (False, False), True, coarsest=4)
+        mg.set_density((1.0, 1.0, 1.0))
+        mg.solve(np.ones(tiny.shape))
+        rss_numba = _proc_status("VmRSS") - rss0
+        rss0 += rss_numba
     s, dt = _fowt_solver(shape, kind, pressure)
     if kind == "les":   # the initial field, cell-centred, for OpenFOAM's 0/U
         np.save(Path(out_dir) / "U0.npy", s.cell_velocity()[:, 1:-1, 1:-1, 1:-1])
@@ -186,7 +199,8 @@ def child_fowt(kind, shape, steps, out_dir, pressure="mg"):
     cells = int(np.prod(shape))
     res = {"cells": cells, "dt": dt, "max_rss_bytes": _proc_status("VmHWM"), "steps_timed": steps - 1, "cpu_s": cpu, "wall_s": wall,
            "cell_updates_per_cpu_s": cells * (steps - 1) / cpu, "cell_updates_per_wall_s": cells * (steps - 1) / wall,
-           "rss_after_imports_bytes": rss0, "tracemalloc_peak_bytes": state + step_peak,
+           "rss_after_imports_bytes": rss0, "rss_numba_kernels_bytes": rss_numba,
+           "tracemalloc_peak_bytes": state + step_peak,
            "courant": s.stability_numbers(dt)["courant_axis"], "max_divergence": s.divergence_max(),
            "max_velocity": float(max(np.abs(s.u).max(), np.abs(s.v).max(), np.abs(s.w).max())),
            "solver": {"scheme": s.scheme, "convection": s.convection,
@@ -219,7 +233,8 @@ def run_fowt(kind, shape, steps, workdir: Path, pressure="mg"):
     res["bytes_per_cell"] = res["rss_delta_bytes"] / res["cells"]
     res["bytes_per_cell_whole_process"] = res["max_rss_bytes"] / res["cells"]
     res["memory_note"] = ("bytes_per_cell: RSS delta (the child's peak RSS, VmHWM, minus its RSS after "
-                          "importing numpy/scipy/fowt); "
+                          "importing numpy/scipy/fowt and, for pressure='mg', numba with the compiled multigrid "
+                          "kernels loaded: rss_numba_kernels_bytes, a fixed cost); "
                           "tracemalloc_peak_bytes: state arrays + transient peak of one step")
     return res
 

@@ -47,13 +47,14 @@ def _direct(s, rho_f, b):
     return -lu.solve(b.ravel()).reshape(b.shape)
 
 
+@pytest.mark.parametrize("harmonic", [False, True], ids=["scaled-galerkin", "harmonic"])
 @pytest.mark.parametrize("kind", list(SIDES))
-def test_mg_pcg_equals_direct_solve(kind):
+def test_mg_pcg_equals_direct_solve(kind, harmonic):
     s, rho_f = _field(SIDES[kind])
     g = s.grid
     assert g.dz.max() / g.dz.min() > 3.5          # stretched
     bc = s.bc
-    mg = MultigridPCG(g, bc.periodic[:2], bc.open_top, tol=1e-10, maxiter=40)
+    mg = MultigridPCG(g, bc.periodic[:2], bc.open_top, tol=1e-10, maxiter=40, harmonic=harmonic)
     mg.set_density(rho_f)
     assert mg.n_levels >= 3
     rng = np.random.default_rng(3)
@@ -71,8 +72,8 @@ def test_mg_pcg_equals_direct_solve(kind):
             p, ref = p - p.mean(), ref - ref.mean()
         err = np.abs(p - ref).max() / np.abs(ref).max()
         assert err < 1e-8, (kind, rhs, err)
-        # measured 8-9 iterations for 1e-10 (random and smooth right-hand sides, all three boundary types;
-        # errors 1e-12 to 3e-11)
+        # measured 8-9 iterations for 1e-10 (random and smooth right-hand sides, all three boundary types,
+        # both coarse operators; errors 3e-13 to 3e-11)
         assert mg.iterations <= 12, (kind, rhs, mg.iterations)
         res = np.linalg.norm(b - mg.apply(p)) / np.linalg.norm(b)
         assert res <= 1e-10
@@ -135,7 +136,7 @@ def _tank(pressure, ny=2):
 def test_wave_tank_mg_same_wave_as_direct():
     """Two wave periods of a generated wave (218 steps): surface elevation of every column and the velocity agree
     with the sparse-direct pressure to 1e-5 of the wave height and 1e-4 of the orbital velocity scale
-    (measured 8e-7 and 1.1e-5: the CG tolerance 1e-6 per substep)."""
+    (measured 6e-7 and 1.1e-5: the CG tolerance 1e-6 per substep)."""
     runs = {}
     for pressure in ("direct", "mg"):
         s, wave = _tank(pressure)

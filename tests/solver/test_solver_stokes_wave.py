@@ -15,7 +15,7 @@ from fowt.solver.grid import Grid, stretched_faces
 from fowt.solver.inflow import StokesWave2
 
 PERIOD, DEPTH, STEEPNESS = 1.0, 0.6, 0.03
-PRESSURE = "mg"
+PRESSURE = "mg"      # the wave-accurate fast mode (multigrid-preconditioned CG); "direct" passes as well
 
 
 def wave_tank(cells_per_length=20, cells_per_height=8):

@@ -76,9 +76,14 @@ class FlowSolver:
     ``scheme`` 'rk3' or 'ab2', ``courant_max`` (default 1.3 for rk3, 0.4 for ab2; 0.5 per direction with VOF),
     ``convection`` 'central' (energy-conserving, default single-phase) or 'tvd' (van Leer-limited upwind-biased,
     default two-phase), ``pressure`` for two-phase flow: 'split' (Dodd & Ferrante 2014 constant-coefficient
-    splitting, one FFT solve; right for violent flows such as a dam break) or 'pcg' (the variable-coefficient
-    equation by CG preconditioned with the FFT solver, warm-started from the extrapolated pressure; needed for
-    gravity waves, where the splitting error (rho_l/rho_g)(omega dt)^2 over-damps the wave at practical dt).
+    splitting, one FFT solve; right for violent flows such as a dam break), 'mg' (the variable-coefficient
+    equation by CG preconditioned with a compiled geometric-multigrid V-cycle, :mod:`fowt.solver.multigrid`,
+    warm-started from the extrapolated pressure, then the exact FFT projection of the remainder: the mode for
+    gravity waves, where the splitting error (rho_l/rho_g)(omega dt)^2 over-damps the wave at practical dt),
+    'pcg' (the same equation by CG preconditioned with the FFT solver: 5-10x more iterations than 'mg') or
+    'direct' (sparse LU, small 2-D grids). ``pcg_tol`` / ``pcg_maxiter``: relative residual and iteration
+    limit of 'mg' and 'pcg' (ConvergenceError beyond); ``mg_smoothing``: z-line sweeps before and after each
+    coarse correction.
     """
 
     def __init__(self, grid: Grid, boundaries: Boundaries, *, nu: float = 1.5e-5, rho: float = 1.225,

@@ -9,15 +9,18 @@ preconditioned conjugate gradient method"; Tatebe & Oyanagi 1994).
 
 Preconditioner: one symmetric V-cycle of a cell-centred geometric multigrid.
 
-* **Coarsening**: 2 x 2 x 2 agglomeration of cells (2 along an axis of one cell stays 1; an odd count leaves a
-  one-cell aggregate at the end), the usual cell-centred hierarchy (Wesseling 1992, ch. 5). The coarse
-  operator is the "harmonic along, arithmetic across" discretisation coarse-graining (Alcouffe, Brandt,
-  Dendy & Painter 1981 for jumping coefficients): the conductance of a coarse face is the *sum* over the fine
-  face columns it contains of the *series* conductance of the path from one coarse centre to the next along
-  that column (half of the aggregate-internal face, the fine face, half of the next internal face). For a
-  layered medium this is exact across the layers, so a 1000:1 density jump at the free surface keeps its
-  strength on every level; for constant coefficients it is the coarse-grid discretisation itself (unlike the
-  piecewise-constant Galerkin product, which is twice as stiff and needs an over-correction).
+* **Coarsening**: 2 x 2 x 2 agglomeration of cells (an axis of one cell is not coarsened; an odd count leaves a
+  one-cell aggregate at the end), the usual cell-centred hierarchy (Wesseling 1992, ch. 5). Coarse operator
+  (default): the piecewise-constant Galerkin product R A P -- every coarse face conductance the sum of the fine
+  face conductances through it, so a 1000:1 density jump is carried to every level as it is on the fine grid
+  (the agglomeration of aggregation AMG and of OpenFOAM's GAMG) -- with each face divided by the ratio of the
+  coarse to the fine centre distance ((s_a + s_b) / 2 for aggregates of s_a, s_b cells along the face normal).
+  Plain R A P is twice too stiff per coarsened direction for smooth errors, the reason cell-centred P0
+  multigrid needs an over-correction (Braess 1995); with the distance ratio it is the coarse-grid
+  discretisation for constant coefficients. ``harmonic=True`` instead takes the series conductance of each fine
+  column between the coarse centres ("harmonic along, arithmetic across": Alcouffe, Brandt, Dendy & Painter
+  1981); measured on the benchmark wave tank it needed 13 stationary V-cycles to 1e-6 against 6 (6.1 against
+  5.4 CG iterations per substep), the same 6 on the stretched test boxes.
 * **Smoother**: z-line Gauss-Seidel, red-black over the (i, j) columns: each column's tridiagonal system in z
   is solved exactly (Thomas). The strong couplings of the wave problem are vertical (stretched z near the
   surface, the density jump across it), which a line smoother along z handles independent of their strength
@@ -209,10 +212,21 @@ def _series(t_face, t_int_a, t_int_b):
 _series = _njit(_series)
 
 
-def _coarsen(tx, ty, tz, d, px, py, fx, fy, fz, txc, tyc, tzc, dc):
+def _coarse_face(t_face, t_int_a, t_int_b, ia, ib, harmonic):
+    """Conductance contributed by one fine face column to the coarse face between aggregates a and b (ia / ib:
+    whether the aggregate has two cells along the axis). harmonic: the series path centre-half-face-half-centre;
+    else the face scaled by the ratio of centre distances (fine 1, coarse (s_a + s_b) / 2)."""
+    if harmonic:
+        return _series(t_face, t_int_a if ia else 0.0, t_int_b if ib else 0.0)
+    return t_face / (0.5 * ((2.0 if ia else 1.0) + (2.0 if ib else 1.0)))
+
+
+_coarse_face = _njit(_coarse_face)
+
+
+def _coarsen(tx, ty, tz, d, px, py, fx, fy, fz, txc, tyc, tzc, dc, harmonic):
     """Coarse conductances of the (fx, fy, fz) agglomeration: each coarse face the sum (parallel) over its fine
-    face columns of the series conductance between the two coarse centres; the top (Dirichlet) conductance
-    likewise."""
+    face columns of ``_coarse_face``; the top (Dirichlet) conductance likewise."""
     nx, ny, nz = d.shape
     mx, my, mz = dc.shape
     txc[...] = 0.0
@@ -224,53 +238,54 @@ def _coarsen(tx, ty, tz, d, px, py, fx, fy, fz, txc, tyc, tzc, dc):
         if f == 0 and nx < 2:
             continue
         a = f - 1 if f > 0 else nx - 1
-        b = f
-        ca, cb = a // fx, b // fx
+        ca, cb = a // fx, f // fx
         if ca == cb:
             continue
         fc = cb if f > 0 else 0
-        ia = 2 * ca + 1 if (fx == 2 and 2 * ca + 1 < nx) else -1
-        ib = 2 * cb + 1 if (fx == 2 and 2 * cb + 1 < nx) else -1
+        ia = 2 * ca + 1 if (fx == 2 and 2 * ca + 1 < nx) else 0
+        ib = 2 * cb + 1 if (fx == 2 and 2 * cb + 1 < nx) else 0
         for j in range(ny):
             for k in range(nz):
-                t = _series(tx[f, j, k], tx[ia, j, k] if ia >= 0 else 0.0, tx[ib, j, k] if ib >= 0 else 0.0)
-                txc[fc, j // fy, k // fz] += t
+                txc[fc, j // fy, k // fz] += _coarse_face(tx[f, j, k], tx[ia, j, k], tx[ib, j, k], ia > 0, ib > 0,
+                                                          harmonic)
     if px and mx > 1:
         txc[mx] = txc[0]
     for f in range(0 if py else 1, ny):
         if f == 0 and ny < 2:
             continue
         a = f - 1 if f > 0 else ny - 1
-        b = f
-        ca, cb = a // fy, b // fy
+        ca, cb = a // fy, f // fy
         if ca == cb:
             continue
         fc = cb if f > 0 else 0
-        ia = 2 * ca + 1 if (fy == 2 and 2 * ca + 1 < ny) else -1
-        ib = 2 * cb + 1 if (fy == 2 and 2 * cb + 1 < ny) else -1
+        ia = 2 * ca + 1 if (fy == 2 and 2 * ca + 1 < ny) else 0
+        ib = 2 * cb + 1 if (fy == 2 and 2 * cb + 1 < ny) else 0
         for i in range(nx):
             for k in range(nz):
-                t = _series(ty[i, f, k], ty[i, ia, k] if ia >= 0 else 0.0, ty[i, ib, k] if ib >= 0 else 0.0)
-                tyc[i // fx, fc, k // fz] += t
+                tyc[i // fx, fc, k // fz] += _coarse_face(ty[i, f, k], ty[i, ia, k], ty[i, ib, k], ia > 0, ib > 0,
+                                                          harmonic)
     if py and my > 1:
         tyc[:, my] = tyc[:, 0]
     for f in range(1, nz):
         ca, cb = (f - 1) // fz, f // fz
         if ca == cb:
             continue
-        ia = 2 * ca + 1 if (fz == 2 and 2 * ca + 1 < nz) else -1
-        ib = 2 * cb + 1 if (fz == 2 and 2 * cb + 1 < nz) else -1
+        ia = 2 * ca + 1 if (fz == 2 and 2 * ca + 1 < nz) else 0
+        ib = 2 * cb + 1 if (fz == 2 and 2 * cb + 1 < nz) else 0
         for i in range(nx):
             for j in range(ny):
-                t = _series(tz[i, j, f], tz[i, j, ia] if ia >= 0 else 0.0, tz[i, j, ib] if ib >= 0 else 0.0)
-                tzc[i // fx, j // fy, cb] += t
+                tzc[i // fx, j // fy, cb] += _coarse_face(tz[i, j, f], tz[i, j, ia], tz[i, j, ib], ia > 0, ib > 0,
+                                                          harmonic)
     for i in range(nx):
         for j in range(ny):
             for k in range(nz):
                 if d[i, j, k] > 0.0:
                     kc = k // fz
-                    ik = 2 * kc + 1 if (fz == 2 and 2 * kc + 1 < nz) else -1
-                    dc[i // fx, j // fy, kc] += _series(d[i, j, k], tz[i, j, ik] if ik >= 0 else 0.0, 0.0)
+                    ik = 2 * kc + 1 if (fz == 2 and 2 * kc + 1 < nz) else 0
+                    if harmonic:
+                        dc[i // fx, j // fy, kc] += _series(d[i, j, k], tz[i, j, ik] if ik > 0 else 0.0, 0.0)
+                    else:
+                        dc[i // fx, j // fy, kc] += d[i, j, k] / (2.0 if ik > 0 else 1.0)
 
 
 _coarsen = _njit(_coarsen)
@@ -399,11 +414,13 @@ class MultigridPCG:
     Neumann one, solved in the subspace orthogonal to the constants). ``tol``: the relative residual
     |b - A p|_2 <= tol |b|_2 at which CG stops; ``maxiter``: ConvergenceError beyond. ``smoothing``: z-line
     sweeps (each red + black) before and after the coarse correction; ``coarsest``: cells of the coarsest
-    level (solved densely). Call :meth:`set_density` whenever the face densities change (once per time step),
+    level (solved densely); ``harmonic``: series (harmonic) instead of distance-scaled Galerkin coarse
+    conductances. Call :meth:`set_density` whenever the face densities change (once per time step),
     then :meth:`solve` for each right-hand side."""
 
     def __init__(self, grid, periodic=(False, False), open_top=False, *, tol: float = 1e-6,
-                 maxiter: int = 100, smoothing: int = 2, smoothing_coarse: int = 2, coarsest: int = 64):
+                 maxiter: int = 100, smoothing: int = 2, smoothing_coarse: int = 2, coarsest: int = 64,
+                 harmonic: bool = False):
         if numba is None:  # pragma: no cover
             raise InputError("pressure", "mg", "numba installed (pip install numba), or pressure='pcg'")
         if not (0.0 < tol < 1.0):
@@ -420,6 +437,7 @@ class MultigridPCG:
         self.tol, self.maxiter = float(tol), int(maxiter)
         self.smoothing, self.coarsest = int(smoothing), int(coarsest)
         self.smoothing_coarse = int(smoothing_coarse)
+        self.harmonic = bool(harmonic)
         self.iterations = 0
         self.residual = 0.0
         self._levels: list[_Level] = []
@@ -457,7 +475,7 @@ class MultigridPCG:
             mc = tuple((m + fm - 1) // fm for m, fm in zip(n, f))
             txc, tyc = np.zeros((mc[0] + 1, mc[1], mc[2])), np.zeros((mc[0], mc[1] + 1, mc[2]))
             tzc, dc = np.zeros((mc[0], mc[1], mc[2] + 1)), np.zeros(mc)
-            _coarsen(tx, ty, tz, d, px, py, f[0], f[1], f[2], txc, tyc, tzc, dc)
+            _coarsen(tx, ty, tz, d, px, py, f[0], f[1], f[2], txc, tyc, tzc, dc, self.harmonic)
             tx, ty, tz, d = txc, tyc, tzc, dc
         self._levels = levels
         # the zero-residual shortcut needs each colour's columns uncoupled: not so across an odd periodic axis

@@ -50,3 +50,33 @@ def test_stepper_rejects_bad_loads():
     st = m.stepper(t.geometry.hub_radius + np.array([5.0, 30.0, 60.0]))
     with pytest.raises(InputError, match="flap"):
         st.advance(0.01, np.zeros((3, 4)), np.zeros((3, 3)), np.zeros((3, 3)), rotor_speed=1.0, pitch=0.0)
+
+
+def test_compiled_effective_cholesky_matches_lapack():
+    """The compiled band assembly + Cholesky (the in-chunk refactorisation of the fused loop) gives LAPACK's
+    factor of the dense effective matrix to round-off, and refuses a matrix that is not positive definite."""
+    import scipy.linalg as sla
+
+    from fowt.struct.blades import BETA, GAMMA, _upper_band
+
+    m = RotorBlades.from_turbine(nrel5mw(), 20, backend="numba")
+    dt = 0.01
+    c0, c1 = 1.0 / (BETA * dt * dt), GAMMA / (BETA * dt)
+    p = m._kband.shape[1] - 1
+    for omega, pitch in ((0.0, 0.0), (1.267, 0.0), (1.3, np.deg2rad(15.0)), (0.8, np.deg2rad(-3.0))):
+        keff = m.stiffness(omega, pitch) + c1 * m._C + c0 * m._M
+        ref = sla.cholesky_banded(_upper_band(keff, p), lower=False)
+        cb = np.empty_like(ref)
+        assert _kernels.effective_cholesky(m._kband, omega, pitch, c0, c1, cb)
+        assert np.abs(cb - ref).max() <= 1e-12 * np.abs(ref).max()
+        # U^T U reproduces the matrix
+        u = np.zeros_like(keff)
+        for k in range(p + 1):
+            idx = np.arange(keff.shape[0] - k)
+            u[idx, idx + k] = cb[p - k, k:]
+        assert np.abs(u.T @ u - keff).max() <= 1e-12 * np.abs(keff).max()
+    bad = m._kband.copy()
+    bad[5] *= -1.0                          # a negative mass: K_eff indefinite at this dt
+    cb = np.full_like(ref, 7.0)
+    assert not _kernels.effective_cholesky(bad, 1.0, 0.0, c0, c1, cb)
+    assert np.all(cb == 7.0)                # untouched on failure

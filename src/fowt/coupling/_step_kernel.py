@@ -32,6 +32,7 @@ try:
     from fowt.coupling._platform_kernel import row_ok as PK_row_ok
     from fowt.hydro._kernel import wave_elevation as HK_wave_elevation
     from fowt.struct._kernels import blades_step as SK_blades_step
+    from fowt.struct._kernels import refactorise_packed as SK_refactorise
 except ImportError:  # pragma: no cover - numba missing
     SK_blades_step = None
 
@@ -107,8 +108,8 @@ def aero_step(kc, sc, drag_s, n_nacelle, pose, vel, azimuth, omega, pitch, pitch
 L_AZ, L_OMEGA, L_PITCH, L_GEN_TORQUE, L_FLOW_TIME, L_NEXT_SOLVE = 0, 1, 2, 3, 4, 5
 L_C_TIME, L_C_FILT, L_C_INT, L_C_TORQUE, L_C_PITCH, L_C_VS, L_C_PC = 6, 7, 8, 9, 10, 11, 12
 L_D_OMEGA, L_D_AZ, L_D_TIME, L_D_AERO, L_D_GEN = 13, 14, 15, 16, 17
-L_B_TIME, L_ETA_T, L_ETA_V, L_ETA_OK, L_STATUS, L_OMEGA_N, L_REFACTOR_PITCH = 18, 19, 20, 21, 22, 23, 24
-L_SIZE = 25
+L_B_TIME, L_ETA_T, L_ETA_V, L_ETA_OK, L_STATUS, L_OMEGA_N, L_REFACTOR_PITCH, L_N_FACT = 18, 19, 20, 21, 22, 23, 24, 25
+L_SIZE = 26
 # constants ``cv``
 (C_DT, C_GB, C_GB_EFF, C_GEN_EFF, C_SPIN, C_RHO, C_AREA, C_TIP, C_LAG_K, C_LAG, C_D_INERTIA, C_D_GB, C_D_EFF,
  C_P_TOL, C_W_TOL, C_F_DT, C_F_OMEGA, C_F_PITCH, C_CONTROL, C_BLADES, C_PLATFORM, C_WAVES, C_BEM, C_RPM,
@@ -123,14 +124,17 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value,
                   kc, sc, drag_s, n_nacelle, pitch_ws, pitch_rate, dfm, pts, bv, bs, rv, pbuf, ubuf, wind, shadow,
                   tower_z, tower_d, tip_radius, rotation_sign, r_sec, a, ap, F, a_t, ap_t, w_sec, w_sum, wind_dir,
                   airfoil, drag, fo, grid, bucket, bconst, polars, force, so, io,
-                  kconst, fb, ib, dims, bu, bvv, ba, scal, pit, bout, uva, react, tips, root,
+                  kconst, fb, ib, dims, bu, bvv, ba, scal, pit, bout, uva, react, kband, kcoef, tips, root,
                   blob, iv, st, pose6, vel6, tens, comp, ws, aero6,
                   bem_sc, bem_twist, bem_airfoil, bem_radius, bem_grid, bem_bucket, bem_bconst, bem_polars, scan,
                   best_scan, bem_out, twist_w, vy_w):
     """Up to n_max coupling steps of the engineering model from step index step0, in the order of
     :meth:`fowt.coupling.loop.Simulation.step_into`, each output row into rows[k]. Stops before a step the
     per-step path must run (a BEM re-solve, a blade refactorisation, any bad input), after a row the guard
-    rejects and after a platform step with a status other than OK. Returns (steps done, why)."""
+    rejects and after a platform step with a status other than OK. A blade refactorisation due at (Omega, new
+    pitch) runs here (:func:`fowt.struct._kernels.refactorise_packed`, the call RotorBlades makes on the
+    per-step path) and is counted in ls[L_N_FACT]; the new factorised point is cv[C_F_OMEGA], cv[C_F_PITCH].
+    Returns (steps done, why)."""
     dt = cv[C_DT]
     B = pitch_ws.shape[0]
     n = sc.shape[1]
@@ -170,10 +174,17 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value,
             fo_w = cv[C_F_OMEGA]
             if not math.isfinite(pitch_new) or cv[C_F_DT] != dt:
                 return k, STOP_BEFORE
+            w2f = fo_w * fo_w
             if abs(pitch_new - cv[C_F_PITCH]) > cv[C_P_TOL] or abs(
-                    omega * omega - fo_w ** 2) > cv[C_W_TOL] * max(fo_w ** 2, 1e-12):
-                ls[L_REFACTOR_PITCH] = pitch_new       # the caller refactorises there and resumes
-                return k, STOP_REFACTOR
+                    omega * omega - w2f) > cv[C_W_TOL] * max(w2f, 1e-12):
+                if not (math.isfinite(omega) and SK_refactorise(fb, dims, kband, kcoef, omega, pitch_new)):
+                    ls[L_REFACTOR_PITCH] = pitch_new   # the caller's refactorisation names the bad point
+                    return k, STOP_REFACTOR
+                cv[C_F_OMEGA] = omega
+                cv[C_F_PITCH] = pitch_new
+                scal[1] = omega
+                scal[2] = pitch_new
+                ls[L_N_FACT] += 1.0
         # 1. platform pose and velocity at t_n
         if cv[C_PLATFORM] != 0.0:
             for j in range(6):

@@ -299,6 +299,7 @@ class FusedStep:
             self.bu = self.bvv = self.ba = z2
             self.uva, self.bout, self.react, self.pit = np.zeros((3, 1, 1)), np.zeros((1, 2, 5, 1)), z2, z1
         self._no_k = np.zeros(32)
+        self._no_kband = (np.zeros((6, 1, 1)), np.zeros(2))
         self._chunk_ready = True
 
     def advance(self, sim, rows: np.ndarray) -> tuple[int, int]:
@@ -353,8 +354,11 @@ class FusedStep:
             sc_[1], sc_[2] = fact[1], fact[2]
             st_._dims[8] = 1
             fb, ib, dims, scal = st_._fb, st_._ib, st_._dims, sc_
+            kband, kcoef = m._kband, m._keff_coef
         else:
             fb, ib, dims, scal = self._no_blades[1], self._no_blades[2], self._no_blades[3], self._no_blades[7]
+            kband, kcoef = self._no_kband
+        ls[SK.L_N_FACT] = 0.0
         pl = sim.platform
         blob, iv, st, tens, comp, ws = self._plat
         cv[SK.C_PLATFORM] = float(pl is not None)
@@ -379,7 +383,9 @@ class FusedStep:
             fl._r, fl.a, fl.ap, fl._F, fl._a_target, fl._ap_target, fl._w_sec, fl._w_sum, self.wind_dir,
             f.airfoil, f.drag, f.fo, t_.grid, t_.bucket, t_.bconst, t_.polars, f.force, f.so, f.io,
             kconst, fb, ib, dims, self.bu, self.bvv, self.ba, scal, self.pit, self.bout, self.uva, self.react,
-            tips, self.root, blob, iv, st, self.pose6, self.vel6, tens, comp, ws, self.aero6, *self._bem_args)
+            kband, kcoef, tips, self.root, blob, iv, st, self.pose6, self.vel6, tens, comp, ws, self.aero6, *self._bem_args)
+        if self.blades and ls[SK.L_N_FACT]:
+            self._take_factorisation(int(ls[SK.L_N_FACT]))
         if k == 0:
             if why == SK.STOP_REFACTOR:
                 self._refactorise(sim)
@@ -422,6 +428,21 @@ class FusedStep:
         if why == SK.STOP_REFACTOR:
             self._refactorise(sim)
         return k, why
+
+    def _take_factorisation(self, n_fact: int) -> None:
+        """After a chunk that refactorised the blades in place (the factor in the packed blob): the model takes
+        the new factorised point and factor, as its own refactorisation would have left them."""
+        cv, SK = self.cv, self.SK
+        st_ = self.sim_blades_stepper
+        m = st_.model
+        m._fact = (float(cv[SK.C_F_DT]), float(cv[SK.C_F_OMEGA]), float(cv[SK.C_F_PITCH]))
+        d = st_._dims
+        p1, n_ = int(d[6]) + 1, int(d[0])
+        o = 30 * int(d[2]) + int(d[4]) + 4 * int(d[5]) + 6
+        m._chol_band = st_._fb[o:o + p1 * n_].reshape((p1, n_)).copy()
+        m._points_kinv = {}
+        m.n_factorisations += n_fact
+        st_._packed_for = m._fact
 
     def _refactorise(self, sim) -> None:
         """The blades' refactorisation at the next step's rotor speed and pitch, exactly as

@@ -490,9 +490,12 @@ def run_simulation(sim: Simulation, output: str | Path, *, checkpoint: str | Pat
             sim.timing.setup["initialise"] = _time.perf_counter() - t_setup
             sim.timing.setup_cpu["initialise"] = _time.thread_time() - c_setup
     t_setup, c_setup = _time.perf_counter(), _time.thread_time()
-    # 4096 buffered rows (~3 MB): each HDF5 flush costs ~20 ms of per-dataset work whatever its size, i.e. ~40 us
-    # per row at the writer's default 512 rows, more than the fused step itself (checkpoints flush too)
-    writer = RunWriter(output, _channels(sim), restart_rows=restart_rows, buffer_rows=4096,
+    # up to 16384 buffered rows (~12 MB for OC3): each HDF5 flush costs ~20-30 ms of per-dataset work almost
+    # whatever its size (measured: 17 ms at 1024 rows, 29 ms at 16384), i.e. ~40 us per row at the writer's
+    # default 512 rows, more than the fused step itself; a 300 s run at dt = 0.01 s flushes twice (checkpoints
+    # flush too)
+    rows_expected = (n_end - (sim.step_index if restart else 0)) // max(every, 1) + 2
+    writer = RunWriter(output, _channels(sim), restart_rows=restart_rows, buffer_rows=min(16384, rows_expected),
                        attrs={"case": case.to_yaml(comments=False), "case_name": case.name,
                               "model": case.model, "dt_s": sim.dt},
                        constants={"aoa_radius_m": (sim.rotor.radius, "m",
@@ -561,9 +564,8 @@ def run_simulation(sim: Simulation, output: str | Path, *, checkpoint: str | Pat
                 sim._last_vec = spare
                 k = 1
             else:
-                for i in range(k - 1):
-                    if (n + i) % every == 0:
-                        writer.append_vector(block[i])
+                if k > 1:   # the rows of steps n .. n + k - 2 that are recorded (every ``every``-th step)
+                    writer.append_rows(block[(-n) % every:k - 1:every])
                 last = block[k - 1]
                 if why == _sk.PLATFORM_STATUS:
                     fz.finish_platform(sim)       # raises like the per-step path, or solves the mooring

@@ -153,6 +153,18 @@ class RunWriter:
         self._block[self._n] = vec
         self._advance_row()
 
+    def append_rows(self, rows: np.ndarray) -> None:
+        """Add samples given as a (k, width) block of flat rows (:meth:`append_vector` for each, in one copy per
+        buffer fill)."""
+        i, k = 0, rows.shape[0]
+        while i < k:
+            m = min(k - i, self.buffer_rows - self._n)
+            self._block[self._n:self._n + m] = rows[i:i + m]
+            self._n += m
+            i += m
+            if self._n >= self.buffer_rows:
+                self.flush()
+
     def _advance_row(self) -> None:
         self._n += 1
         if self._n >= self.buffer_rows:

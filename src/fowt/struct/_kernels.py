@@ -231,6 +231,58 @@ if HAVE_NUMBA:
         return finite
 
     @njit(cache=True)
+    def effective_cholesky(kb, omega, pitch, c0, c1, cb):  # pragma: no cover - compiled
+        """Upper banded Cholesky factor cb (scipy cholesky_banded layout, U[i, j] = cb[p + i - j, j]) of the
+        Newmark effective matrix K_eff = K0 + cos(2 pitch) Kc + sin(2 pitch) Ks + Omega^2 Kw + c1 C + c0 M,
+        kb (6, p + 1, n) = the upper bands of [K0, Kc, Ks, Kw, C, M] (Newmark 1959 with the blade stiffness
+        of RotorBlades.stiffness; Golub & Van Loan 2013 Alg. 4.3.5, band Cholesky). Returns False, cb
+        unchanged, when K_eff is not positive definite."""
+        q = kb.shape[1]
+        n = kb.shape[2]
+        p = q - 1
+        c2p, s2p, w2 = np.cos(2.0 * pitch), np.sin(2.0 * pitch), omega * omega
+        u = np.empty((q, n))
+        for r in range(q):
+            for j in range(n):
+                u[r, j] = ((((kb[0, r, j] + c2p * kb[1, r, j]) + s2p * kb[2, r, j]) + w2 * kb[3, r, j])
+                           + c1 * kb[4, r, j]) + c0 * kb[5, r, j]
+        for j in range(n):
+            i0 = j - p if j - p > 0 else 0
+            # row j of U: U[j, j] = sqrt(A[j, j] - sum_k U[k, j]^2), U[j, i] = (A[j, i] - sum_k U[k, j] U[k, i])
+            # / U[j, j] for i = j + 1 .. j + p, sums over the rows k above j inside both bands
+            s = u[p, j]
+            for k in range(i0, j):
+                c = u[p + k - j, j]
+                s -= c * c
+            if not (s > 0.0) or not np.isfinite(s):
+                return False
+            d = np.sqrt(s)
+            u[p, j] = d
+            i1 = j + p if j + p < n - 1 else n - 1
+            for i in range(j + 1, i1 + 1):
+                k0 = i - p if i - p > 0 else 0
+                if k0 < i0:
+                    k0 = i0
+                t = u[p + j - i, i]
+                for k in range(k0, j):
+                    t -= u[p + k - j, j] * u[p + k - i, i]
+                u[p + j - i, i] = t / d
+        for r in range(q):
+            for j in range(n):
+                cb[r, j] = u[r, j]
+        return True
+
+    @njit(cache=True)
+    def refactorise_packed(fb, dims, kb, kcoef, omega, pitch):  # pragma: no cover - compiled
+        """:func:`effective_cholesky` at (omega, pitch) into the factor held in the blob ``fb`` of
+        :func:`blades_step` (RotorBlades._pack_step), kcoef = (c0, c1). Returns False (fb unchanged) when the
+        effective matrix is not positive definite."""
+        n, npt, na, nd, p = dims[0], dims[2], dims[4], dims[5], dims[6]
+        o = 30 * npt + na + 4 * nd + 6
+        cb = fb[o:o + (p + 1) * n].reshape((p + 1, n))
+        return effective_cholesky(kb, omega, pitch, kcoef[0], kcoef[1], cb)
+
+    @njit(cache=True)
     def blades_step(fb, ib, dims, u, v, a, flap, edge, tors, g, scal, pit, out, uva, react):  # pragma: no cover
         """One Newmark step of all blades with every constant packed (see ``RotorBlades._pack_step``): the
         explicit stiffness and load coefficients of ``RotorBlades._advance_numba`` (rotor speed, pitch, weight
@@ -307,7 +359,25 @@ if HAVE_NUMBA:
                 for b in range(nb):
                     extra_root[i, b] += w2 * cf_root[i]
         # explicit stiffness differences -(dcoef . [K_w, K_c, K_s, K_g]) u in one pass over their common pattern
-        for i in range(n):
+        same = nb == 3 and dcoef[1, 0] == dcoef[0, 0] and dcoef[2, 0] == dcoef[0, 0] and \
+            dcoef[1, 1] == dcoef[0, 1] and dcoef[2, 1] == dcoef[0, 1] and dcoef[1, 2] == dcoef[0, 2] and \
+            dcoef[2, 2] == dcoef[0, 2]
+        if same:
+            # collective pitch: the (Omega, pitch) part of the coefficient is the blades' common factor, formed
+            # once per entry (the same additions in the same order as below)
+            d0, d1, d2 = dcoef[0, 0], dcoef[0, 1], dcoef[0, 2]
+            g0, g1, g2 = dcoef[0, 3], dcoef[1, 3], dcoef[2, 3]
+            for i in range(n):
+                s0, s1, s2 = extra[i, 0], extra[i, 1], extra[i, 2]
+                for k in range(d_ptr[i], d_ptr[i + 1]):
+                    c = d_idx[k]
+                    k3 = d_val[k, 3]
+                    cm = d0 * d_val[k, 0] + d1 * d_val[k, 1] + d2 * d_val[k, 2]
+                    s0 -= (cm + g0 * k3) * u[c, 0]
+                    s1 -= (cm + g1 * k3) * u[c, 1]
+                    s2 -= (cm + g2 * k3) * u[c, 2]
+                extra[i, 0], extra[i, 1], extra[i, 2] = s0, s1, s2
+        for i in range(n if not same else 0):
             if nb == 3:   # scalar accumulators, the same order of operations
                 s0, s1, s2 = extra[i, 0], extra[i, 1], extra[i, 2]
                 for k in range(d_ptr[i], d_ptr[i + 1]):
@@ -447,5 +517,6 @@ if HAVE_NUMBA:
             return 2
         return 0
 else:  # pragma: no cover
+    effective_cholesky = refactorise_packed = None
     advance_kernel = None
     rigid_rk4 = None

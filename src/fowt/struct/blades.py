@@ -121,6 +121,14 @@ class _Points:
         self.pval, self.qval = pv, qv
 
 
+def _upper_band(a: np.ndarray, p: int) -> np.ndarray:
+    """Upper band of a symmetric matrix in scipy's cholesky_banded layout: ab[p - k, j] = A[j - k, j]."""
+    ab = np.zeros((p + 1, a.shape[0]))
+    for k in range(p + 1):
+        ab[p - k, k:] = np.diagonal(a, k)
+    return ab
+
+
 class RotorBlades:
     """All blades of a rotor as Euler-Bernoulli beams, advanced together (Newmark average acceleration).
 
@@ -195,6 +203,10 @@ class RotorBlades:
         cf = beam.centrifugal_loads(1.0, include_root=True)
         self._cf_free, self._cf_root = cf[_NDOF:].copy(), cf[:_NDOF].copy()
         self._has_cf_load = bool(np.any(cf))
+        # upper bands of [K0, Kc, Ks, Kw, C, M] for the compiled refactorisation (_kernels.effective_cholesky)
+        p = 2 * _NDOF - 1
+        self._kband = np.ascontiguousarray(np.stack([
+            _upper_band(x, p) for x in (self._K0, self._Kc, self._Ks, self._Kw, self._C, self._M)]))
         self._csr_a = _kernels.csr_arrays([self._M, self._K_ref])
         self._csr_d = _kernels.csr_arrays([self._Kw, self._Kc, self._Ks, self._Kg])
         self._csr_d4 = _kernels.csr_pattern_values([self._Kw, self._Kc, self._Ks, self._Kg])
@@ -233,13 +245,23 @@ class RotorBlades:
     def _factorise(self, dt: float, omega: float, pitch: float) -> None:
         c0 = 1.0 / (BETA * dt * dt)
         c1 = GAMMA / (BETA * dt)
-        k = self.stiffness(omega, pitch)
-        keff = k + c1 * self._C + c0 * self._M
-        try:
-            cf = sla.cho_factor(keff, lower=False, check_finite=True)
-        except (sla.LinAlgError, ValueError):
-            raise InputError("rotor_speed", omega, "an operating point where the effective matrix is positive "
-                             "definite (below in-plane divergence)") from None
+        not_pd = InputError("rotor_speed", omega, "an operating point where the effective matrix is positive "
+                            "definite (below in-plane divergence)")
+        if self.backend == "numba":
+            # the compiled band assembly and Cholesky, the same call the fused loop makes when it refactorises
+            # inside a chunk (fowt.coupling._step_kernel), so both paths hold the same factor bit for bit
+            cb = np.empty_like(self._kband[0])
+            if not (math.isfinite(omega) and math.isfinite(pitch)) or not _kernels.effective_cholesky(
+                    self._kband, float(omega), float(pitch), c0, c1, cb):
+                raise not_pd
+            self._chol_band = cb
+            self._keff_coef = np.array([c0, c1])
+        else:
+            keff = self.stiffness(omega, pitch) + c1 * self._C + c0 * self._M
+            try:
+                cf = sla.cho_factor(keff, lower=False, check_finite=True)
+            except (sla.LinAlgError, ValueError):
+                raise not_pd from None
         c2 = 1.0 / (BETA * dt)
         c3 = 1.0 / (2 * BETA) - 1.0
         c4 = GAMMA / BETA - 1.0
@@ -261,10 +283,8 @@ class RotorBlades:
         a0, a1 = self.rayleigh
         # compiled path: rhs = M z1 + K_ref z2 (C = a0 M + a1 K_ref), z = zc . (u, v, a)
         self._zc = np.array([c0 + a0 * c1, c2 + a0 * c4, c3 + a0 * c5, a1 * c1, a1 * c4, a1 * c5])
-        ab = np.zeros((p + 1, keff.shape[0]))
-        for k in range(p + 1):           # scipy upper layout ab[p - k, j] = A[j - k, j]
-            ab[p - k, k:] = np.diagonal(keff, k)
-        self._chol_band = np.ascontiguousarray(sla.cholesky_banded(ab, lower=False))
+        if self.backend != "numba":
+            self._chol_band = np.ascontiguousarray(sla.cholesky_banded(_upper_band(keff, p), lower=False))
         self._newmark = np.array([c0, c2, c3, dt, GAMMA])
         self._fact = (float(dt), float(omega), float(pitch))
         self._points_kinv: dict[bytes, np.ndarray] = {}
@@ -278,7 +298,8 @@ class RotorBlades:
             ok_p = float(np.max(np.abs(pitch - f[2]))) <= self.pitch_tolerance
             if ok_w and ok_p:
                 return
-        self._factorise(dt, omega, float(np.mean(pitch)))
+        p = np.asarray(pitch, dtype=float)
+        self._factorise(dt, omega, float(p.flat[0]) if np.all(p == p.flat[0]) else float(np.mean(p)))
 
     def _pitch_array(self, pitch) -> np.ndarray:
         """Collective (scalar) or individual (n_blades,) pitch as an (n_blades,) array."""

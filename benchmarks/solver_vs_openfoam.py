@@ -22,7 +22,7 @@ Cases (issue 7), each at 64 x 32 x 32 cells (50 steps) and 128 x 64 x 64 cells (
     substep): the fastest, but its splitting error ~ (rho_l/rho_g)(omega dt)^2 is O(1) at this dt, so it
     over-damps gravity waves (docs/solver.md); right for violent flows;
   - ``fowt_pcg`` (small size only, skip with --no-pcg): ``pressure='pcg'``, the same equation by CG
-    preconditioned with the constant-coefficient FFT solve (20-40 iterations per substep).
+    preconditioned with the constant-coefficient FFT solve (27-103 iterations per substep measured).
 
   Each fowt row also reports the CG iterations per substep and the CPU time per step spent in the pressure
   projection (``_project``: right-hand side, CG or FFT solve, corrections, final FFT projection) vs the rest.

@@ -123,10 +123,11 @@ class FlowSolver:
         self.pcg_tol, self.pcg_maxiter = pcg_tol, pcg_maxiter
         self.pcg_iterations = 0
         self._mg, self._mg_rho = None, None     # multigrid hierarchy and the face densities it was built for
+        self.mg_smoothing = mg_smoothing
         if pressure == "mg" and two_phase:
-            from fowt.solver.multigrid import MultigridPCG
-            self._mg = MultigridPCG(grid, boundaries.periodic[:2], boundaries.open_top, tol=pcg_tol,
-                                    maxiter=pcg_maxiter, smoothing=mg_smoothing)
+            from fowt.solver import multigrid
+            if multigrid.numba is None:  # pragma: no cover
+                raise InputError("pressure", pressure, "numba installed (pip install numba), or 'pcg'")
         self._lu, self._pinned = None, False    # variable-coefficient LU of the current step (pressure='direct')
         # density of the momentum step: 'new' (fraction after this step's advection; the scheme) or 'mid'
         # (mean of old and new, the earlier choice, kept only so benchmarks/solver_wave_energy.py can compare)
@@ -472,12 +473,19 @@ class FlowSolver:
         self.p = p
         self.h_old = h
 
+    def _new_multigrid(self):
+        from fowt.solver.multigrid import MultigridPCG
+        return MultigridPCG(self.grid, self.bc.periodic[:2], self.bc.open_top, tol=self.pcg_tol,
+                            maxiter=self.pcg_maxiter, smoothing=self.mg_smoothing)
+
     def _mg_pressure(self, vel, h, rho_f, p0):
         """Variable-coefficient pressure by multigrid-preconditioned CG (:mod:`fowt.solver.multigrid`),
         warm-started from the extrapolated pressure ``p0``. The hierarchy is built once per time step: the face
         densities of a step are one tuple shared by its substeps (kept referenced, so its identity is a safe
         test)."""
         g, mg = self.grid, self._mg
+        if mg is None:                          # built at the first solve (after the solver's own arrays)
+            self._mg = mg = self._new_multigrid()
         if self._mg_rho is not rho_f:
             mg.set_density(rho_f)
             self._mg_rho = rho_f

@@ -28,8 +28,9 @@ Preconditioner: one symmetric V-cycle of a cell-centred geometric multigrid.
   red in reversed order, so the V-cycle is a symmetric operator, as CG needs.
 * **Transfers**: restriction = sum over the aggregate (R = P^T, volume-weighted equations), prolongation =
   piecewise-constant injection of the coarse correction.
-* **Coarsest level** (at most ``coarsest`` cells): the pseudo-inverse of its small dense matrix (the pure
-  Neumann problem is singular; its null space is the constants).
+* **Coarsest level** (at most ``coarsest`` cells): the inverse of its small dense matrix by Cholesky (the pure
+  Neumann problem is singular, its null space the constants: regularised by c 11^T / n, which on mean-free
+  vectors gives the pseudo-inverse).
 
 All kernels are compiled with numba (``cache=True``); the numpy fallback of the house style is not offered:
 without numba the solver refuses ``pressure='mg'`` with an InputError (interpreted loops over cells would be
@@ -368,6 +369,53 @@ def _dense_matrix(tx, ty, tz, d, px, py):
 _dense_matrix = _njit(_dense_matrix)
 
 
+def _spd_inverse(a, singular):
+    """Inverse of the small dense coarsest-level matrix by Cholesky (a compiled loop: LAPACK would start
+    OpenBLAS's thread pool, whose spinning threads measurably slowed the rest of a time step on 2 cores).
+    ``singular`` (pure Neumann, null space the constants): the inverse of a + c 11^T / n with c the mean
+    diagonal, which on mean-free vectors is the pseudo-inverse of a and stays symmetric positive definite."""
+    n = a.shape[0]
+    m = a.copy()
+    if singular:
+        c = 0.0
+        for r in range(n):
+            c += m[r, r]
+        c /= n * n
+        for r in range(n):
+            for q in range(n):
+                m[r, q] += c
+    low = np.zeros((n, n))
+    for q in range(n):
+        acc = m[q, q]
+        for k in range(q):
+            acc -= low[q, k] * low[q, k]
+        if acc <= 0.0:
+            acc = 1e-300
+        low[q, q] = math.sqrt(acc)
+        for r in range(q + 1, n):
+            acc = m[r, q]
+            for k in range(q):
+                acc -= low[r, k] * low[q, k]
+            low[r, q] = acc / low[q, q]
+    inv = np.zeros((n, n))
+    y = np.zeros(n)
+    for col in range(n):
+        for r in range(n):                      # L y = e_col
+            acc = 1.0 if r == col else 0.0
+            for k in range(r):
+                acc -= low[r, k] * y[k]
+            y[r] = acc / low[r, r]
+        for r in range(n - 1, -1, -1):          # L^T x = y
+            acc = y[r]
+            for k in range(r + 1, n):
+                acc -= low[k, r] * inv[k, col]
+            inv[r, col] = acc / low[r, r]
+    return inv
+
+
+_spd_inverse = _njit(_spd_inverse)
+
+
 # ------------------------------------------------------------------------------------------------ solver
 def face_conductances(grid, rho_f, periodic, open_top):
     """Conductances (tx, ty, tz, d) of the volume-weighted ``-div(1/rho grad p)`` from the face densities
@@ -482,7 +530,7 @@ class MultigridPCG:
         self._skip_colour = [0 if not ((px and lev.d.shape[0] % 2) or (py and lev.d.shape[1] % 2)) else -1
                              for lev in levels]
         c = levels[-1]
-        self._pinv = np.linalg.pinv(_dense_matrix(c.tx, c.ty, c.tz, c.d, px, py), hermitian=True)
+        self._pinv = _spd_inverse(_dense_matrix(c.tx, c.ty, c.tz, c.d, px, py), self.singular)
 
     @property
     def n_levels(self) -> int:

@@ -172,3 +172,10 @@ def test_mg_restart_is_bit_exact():
     t.advance(dt)
     t.advance(dt)
     assert np.array_equal(s.u, t.u) and np.array_equal(s.alpha, t.alpha) and np.array_equal(s.p, t.p)
+
+
+def test_flow_solver_mg_non_convergence_names_time_and_step():
+    s, _ = _tank("mg", ny=1)
+    s.pcg_tol, s.pcg_maxiter = 1e-15, 1
+    with pytest.raises(ConvergenceError, match=r"multigrid.*at t = .* s \(step 0\)"):
+        s.advance(0.5 * s.stable_dt())

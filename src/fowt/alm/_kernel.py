@@ -303,12 +303,14 @@ def rotor_kinematics(kc, sc, drag_s, n_nacelle, pose, vel, azimuth, omega, yaw_n
                 b0 = zc0 + gx * xc0 + gy * yc0
                 b1 = zc1 + gx * xc1 + gy * yc1
                 b2 = zc2 + gx * xc2 + gy * yc2
-                nrm = math.sqrt(b0 * b0 + b1 * b1 + b2 * b2)
-                b0, b1, b2 = b0 / nrm, b1 / nrm, b2 / nrm
-                dot = xc0 * b0 + xc1 * b1 + xc2 * b2
+                # (xc, yc, zc) is orthonormal: |b|^2 = 1 + gx^2 + gy^2 and xc . b/|b| = gx/|b| (the numpy
+                # path normalises with the norms it computes: the same frame to round-off)
+                ib = 1.0 / math.sqrt(1.0 + gx * gx + gy * gy)
+                b0, b1, b2 = b0 * ib, b1 * ib, b2 * ib
+                dot = gx * ib
                 n0, n1, n2 = xc0 - dot * b0, xc1 - dot * b1, xc2 - dot * b2
-                nrm = math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
-                n0, n1, n2 = n0 / nrm, n1 / nrm, n2 / nrm
+                inn = 1.0 / math.sqrt(1.0 - dot * dot)
+                n0, n1, n2 = n0 * inn, n1 * inn, n2 * inn
             else:
                 b0, b1, b2 = zc0, zc1, zc2
                 n0, n1, n2 = xc0, xc1, xc2

@@ -1,6 +1,6 @@
 """The fused step of the engineering model: chunks of coupling steps in one compiled call (the default).
 
-:meth:`FusedStep.advance` (used by :func:`fowt.coupling.loop.run_simulation`) runs up to 100 whole steps in
+:meth:`FusedStep.advance` (used by :func:`fowt.coupling.loop.run_simulation`) runs up to 400 whole steps in
 :func:`fowt.coupling._step_kernel.advance_steps` (controllers, kinematics, BEM re-solve, inflow, forces, output
 row, blades, drivetrain, platform, induction lag, guard), syncing the slots' Python state before and after;
 :meth:`FusedStep.step_into` (used by :meth:`Simulation.step`) fuses steps 2-5 and 7 of one step.

@@ -51,7 +51,7 @@ except ImportError:  # pragma: no cover - numba missing
     _row_ok = None
 
 #: most steps of one fused compiled call (fowt.coupling.fused): rows buffered per call
-_CHUNK = 100
+_CHUNK = 400
 _RPM = 30.0 / np.pi
 _DEG = 180.0 / np.pi
 _POSE_CHANNELS = tuple(f"platform_{n}" for n in ("surge_m", "sway_m", "heave_m", "roll_deg", "pitch_deg", "yaw_deg"))
@@ -461,7 +461,7 @@ def _channels(sim: Simulation):
 
 def run_simulation(sim: Simulation, output: str | Path, *, checkpoint: str | Path | None = None,
                    duration: float | None = None, restart: bool = False, progress: bool = True,
-                   guard_every: int = 100) -> Path:
+                   guard_every: int = 400) -> Path:
     """Run ``sim`` to ``duration`` (default: the case's), writing ``output`` (HDF5) and checkpoints.
 
     With ``restart`` the run continues from ``checkpoint`` (state and output rows). Returns the output path.

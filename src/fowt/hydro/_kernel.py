@@ -89,8 +89,8 @@ def pack_hull(hull):
 def wave_ramp(ws, t):
     """Start-up ramp r = (1 - cos(pi t / T)) / 2 and dr/dt (waves.Waves.ramp)."""
     T = ws[W_RAMP]
-    if T <= 0.0:
-        return 1.0, 0.0
+    if T <= 0.0 or t >= T:
+        return 1.0, 0.0              # after the ramp: 0.5 (1 - cos(pi)) is 1.0 exactly
     s = min(max(t / T, 0.0), 1.0)
     r = 0.5 * (1.0 - math.cos(math.pi * s))
     dr = 0.5 * math.pi / T * math.sin(math.pi * s) if (t > 0.0 and t < T) else 0.0
@@ -113,7 +113,7 @@ def wave_elevation(comp, ws, x, y, t):
     return r * eta
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")   # inlined into the strip loop: ~6 % of a Morison evaluation
 def _ratios(k, z, e3, finite):
     """cosh(k(z+d))/sinh(kd), sinh(k(z+d))/sinh(kd), cosh(k(z+d))/cosh(kd) (waves._ratios) and e1 = exp(kz),
     with exp(-k(z+2d)) = e3 / e1 (e3 = exp(-2kd)): one exponential."""
@@ -132,7 +132,7 @@ def wave_kinematics(comp, ws, x, y, z, t, out):
     return wave_kinematics_ramped(comp, ws, r, dr, x, y, z, t, out)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")   # inlined into the strip loop: ~6 % of a Morison evaluation
 def wave_kinematics_ramped(comp, ws, r, dr, x, y, z, t, out):
     """:func:`wave_kinematics` with the ramp factor r and its rate dr given (one ramp per time instant)."""
     nc = comp.shape[0]

@@ -200,7 +200,31 @@ if HAVE_NUMBA:
         # outputs at the sampling points: fields 0, 1 (w, w') on local DOFs 0,1,5,6; 2, 3 (v, v') on
         # 2,3,7,8; 4 (phi) on 4, 9
         nq = qidx.shape[0]
-        for iq in range(nq):
+        for iq in range(nq if nb == 3 else 0):
+            # three blades: the six sums in registers (the same additions in the same order as below)
+            for f in range(5):
+                su0 = su1 = su2 = sv0 = sv1 = sv2 = 0.0
+                nt = 4 if f < 4 else 2
+                for t in range(nt):
+                    if f < 2:
+                        l = t if t < 2 else t + 3
+                    elif f < 4:
+                        l = t + 2 if t < 2 else t + 5
+                    else:
+                        l = 4 if t == 0 else 9
+                    j = qidx[iq, l]
+                    if j >= 5:
+                        w = qval[f, iq, l]
+                        su0 += w * u1[j - 5, 0]
+                        sv0 += w * v1[j - 5, 0]
+                        su1 += w * u1[j - 5, 1]
+                        sv1 += w * v1[j - 5, 1]
+                        su2 += w * u1[j - 5, 2]
+                        sv2 += w * v1[j - 5, 2]
+                out[0, 0, f, iq], out[0, 1, f, iq] = su0, sv0
+                out[1, 0, f, iq], out[1, 1, f, iq] = su1, sv1
+                out[2, 0, f, iq], out[2, 1, f, iq] = su2, sv2
+        for iq in range(nq if nb != 3 else 0):
             for f in range(5):
                 for b in range(nb):
                     out[b, 0, f, iq] = 0.0

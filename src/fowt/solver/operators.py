@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from fowt.solver import _kernels
 from fowt.solver.grid import Grid
 
 I = slice(1, -1)
@@ -32,6 +33,17 @@ class Metrics:
         self.dzc_in = dzc[None, None, 1:]             # across the interior+top faces 1..nz
         self.fz = (0.5 * dzg[:-1] / dzc)[None, None, :]  # weight: value at face k = q[k] + fz (q[k+1]-q[k])
         self.delta = (g.dx * g.dy * g.dz) ** (1.0 / 3.0)
+        # contiguous 1-D copies for the compiled kernels (fowt.solver._kernels)
+        self.k_dz = np.ascontiguousarray(g.dz, dtype=float)
+        self.k_dz_g = np.ascontiguousarray(dzg, dtype=float)
+        self.k_dzc = np.ascontiguousarray(dzc, dtype=float)
+        self.k_fz = np.ascontiguousarray(self.fz.ravel(), dtype=float)
+        self.k_delta = np.ascontiguousarray(np.broadcast_to(self.delta, g.dz.shape), dtype=float)
+
+
+def _interior_outputs(u: np.ndarray, n: int = 3):
+    shp = tuple(s - 2 for s in u.shape)
+    return tuple(np.empty(shp) for _ in range(n))
 
 
 def zinterp(q: np.ndarray, m: Metrics) -> np.ndarray:
@@ -39,8 +51,13 @@ def zinterp(q: np.ndarray, m: Metrics) -> np.ndarray:
     return q[..., :-1] + m.fz * (q[..., 1:] - q[..., :-1])
 
 
-def convection(u, v, w, m: Metrics):
-    """div(u u_i) at the u, v, w points (interior)."""
+def convection(u, v, w, m: Metrics, compiled: bool | None = None):
+    """div(u u_i) at the u, v, w points (interior). ``compiled``: use the numba kernel (None: the module
+    switch :data:`fowt.solver._kernels.ENABLED`); False: this numpy formulation, the reference."""
+    if _kernels.enabled(compiled):
+        out = _interior_outputs(u)
+        _kernels.convection_central(u, v, w, float(m.dx), float(m.dy), m.k_dz, m.k_dzc, m.k_fz, *out)
+        return out
     dx, dy = m.dx, m.dy
     # normal fluxes at cell centres
     cu = (0.5 * (u[:-1, I, I] + u[1:, I, I])) ** 2
@@ -81,9 +98,16 @@ def _tvd_face(q: np.ndarray, a: np.ndarray, axis: int) -> np.ndarray:
     return up + 0.5 * slope
 
 
-def convection_tvd(u, v, w, m: Metrics):
+def convection_tvd(u, v, w, m: Metrics, compiled: bool | None = None):
     """div(u u_i) with upwind-biased, van Leer-limited advected velocities (robust at density ratio 1000);
-    advecting velocities are the central averages, so the flux divergence is still conservative."""
+    advecting velocities are the central averages, so the flux divergence is still conservative.
+    ``compiled`` as in :func:`convection`."""
+    if _kernels.enabled(compiled):
+        out = _interior_outputs(u)
+        nx, ny, nz = out[0].shape
+        work = (np.empty((nx + 1, ny, nz)), np.empty((nx, ny + 1, nz)), np.empty((nx, ny, nz + 1)))
+        _kernels.convection_tvd(u, v, w, float(m.dx), float(m.dy), m.k_dz, m.k_dzc, m.k_fz, *out, *work)
+        return out
     dx, dy = m.dx, m.dy
     au_x = 0.5 * (u[:-1, I, I] + u[1:, I, I])
     cu = au_x * _tvd_face(u[:, I, I], au_x, 0)
@@ -115,19 +139,31 @@ def convection_tvd(u, v, w, m: Metrics):
     return au, av, aw
 
 
-def strain_edges(u, v, w, m: Metrics):
+def strain_edges(u, v, w, m: Metrics, compiled: bool | None = None):
     """Velocity-gradient sums on the edges: (du/dy + dv/dx), (du/dz + dw/dx), (dv/dz + dw/dy).
 
-    Shapes: xy (nx+1, ny+1, nz) over edges i=0..nx, j=0..ny; xz (nx+1, ny, nz+1); yz (nx, ny+1, nz+1)."""
+    Shapes: xy (nx+1, ny+1, nz) over edges i=0..nx, j=0..ny; xz (nx+1, ny, nz+1); yz (nx, ny+1, nz+1).
+    ``compiled`` as in :func:`convection`."""
+    if _kernels.enabled(compiled):
+        nx, ny, nz = (s - 2 for s in u.shape)
+        out = (np.empty((nx + 1, ny + 1, nz)), np.empty((nx + 1, ny, nz + 1)), np.empty((nx, ny + 1, nz + 1)))
+        _kernels.strain_edges(u, v, w, float(m.dx), float(m.dy), m.k_dzc, *out)
+        return out
     gxy = (u[:-1, 1:, I] - u[:-1, :-1, I]) / m.dy + (v[1:, :-1, I] - v[:-1, :-1, I]) / m.dx
     gxz = (u[:-1, I, 1:] - u[:-1, I, :-1]) / m.dzc + (w[1:, I, :-1] - w[:-1, I, :-1]) / m.dx
     gyz = (v[I, :-1, 1:] - v[I, :-1, :-1]) / m.dzc + (w[I, 1:, :-1] - w[I, :-1, :-1]) / m.dy
     return gxy, gxz, gyz
 
 
-def smagorinsky_nu(u, v, w, edges, m: Metrics, cs: float) -> np.ndarray:
-    """Smagorinsky eddy viscosity at the interior cell centres (nx, ny, nz)."""
+def smagorinsky_nu(u, v, w, edges, m: Metrics, cs: float, compiled: bool | None = None) -> np.ndarray:
+    """Smagorinsky eddy viscosity at the interior cell centres (nx, ny, nz). ``compiled`` as in
+    :func:`convection`."""
     gxy, gxz, gyz = edges
+    if _kernels.enabled(compiled):
+        (nut,) = _interior_outputs(u, 1)
+        _kernels.smagorinsky_nu(u, v, w, gxy, gxz, gyz, float(m.dx), float(m.dy), m.k_dz, m.k_delta,
+                                float(cs), nut)
+        return nut
     sxx = (u[1:-1, I, I] - u[:-2, I, I]) / m.dx
     syy = (v[I, 1:-1, I] - v[I, :-2, I]) / m.dy
     szz = (w[I, I, 1:-1] - w[I, I, :-2]) / m.dz
@@ -138,9 +174,15 @@ def smagorinsky_nu(u, v, w, edges, m: Metrics, cs: float) -> np.ndarray:
     return (cs * m.delta[None, None, :]) ** 2 * np.sqrt(s2)
 
 
-def viscous(u, v, w, mu, edges, m: Metrics):
-    """div(mu (grad u + grad u^T)) at the u, v, w points (interior); ``mu`` cell-centred with ghosts."""
+def viscous(u, v, w, mu, edges, m: Metrics, compiled: bool | None = None):
+    """div(mu (grad u + grad u^T)) at the u, v, w points (interior); ``mu`` cell-centred with ghosts.
+    ``compiled`` as in :func:`convection`."""
     gxy, gxz, gyz = edges
+    if _kernels.enabled(compiled):
+        out = _interior_outputs(u)
+        _kernels.viscous(u, v, w, mu, gxy, gxz, gyz, float(m.dx), float(m.dy), m.k_dz, m.k_dzc, m.k_dz_g,
+                         m.k_fz, *out)
+        return out
     txx = 2.0 * mu[1:, I, I] * (u[1:, I, I] - u[:-1, I, I]) / m.dx          # cells 1..nx+1
     tyy = 2.0 * mu[I, 1:, I] * (v[I, 1:, I] - v[I, :-1, I]) / m.dy
     tzz = 2.0 * mu[I, I, 1:] * (w[I, I, 1:] - w[I, I, :-1]) / m.dz_g[..., 1:]

@@ -12,8 +12,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from fowt.solver import _kernels
+
 BETA = 3.5       # THINC steepness (Xiao et al. 2005; Ii et al. 2012)
 EPS = 1e-8       # cells closer than EPS to empty/full are advected by donor-cell upwinding
+assert (BETA, EPS) == (_kernels.THINC_BETA, _kernels.THINC_EPS)
+_NO_FIELD = np.zeros((1, 1, 1))   # placeholder of an absent weight / slope field in the compiled sweep
 
 
 def _lncosh(x: np.ndarray) -> np.ndarray:
@@ -101,7 +105,7 @@ def _line_fluxes(a_0, b, s_right, s_left):
 
 def sweep(a: np.ndarray, vel: np.ndarray, axis: int, dt: float, h: np.ndarray, c: np.ndarray,
           return_flux: bool = False, periodic: bool = False, weight: np.ndarray | None = None,
-          tangent_slope: np.ndarray | None = None):
+          tangent_slope: np.ndarray | None = None, compiled: bool | None = None):
     """One directional THINC/WY update of the padded fraction ``a`` (ghosts filled); returns the new interior
     (and, with ``return_flux``, the liquid volume per face area that crossed faces 0..n along ``axis`` during
     ``dt``, positive along the axis, shape of the interior with n+1 along ``axis``).
@@ -114,7 +118,11 @@ def sweep(a: np.ndarray, vel: np.ndarray, axis: int, dt: float, h: np.ndarray, c
     (which anti-diffuses a gently sloping free surface: standing waves grew ~1 % per period).
     Ghost donors (inflow through a boundary) are advected by donor-cell upwinding; on a ``periodic`` axis face 0
     is face n, and takes its (THINC) flux, so the volume is conserved across the periodic boundary.
+    ``compiled``: the numba kernel :func:`fowt.solver._kernels.vof_sweep` (None: the module switch
+    :data:`fowt.solver._kernels.ENABLED`); False: this numpy formulation, the reference.
     """
+    if _kernels.enabled(compiled):
+        return _sweep_compiled(a, vel, axis, dt, h, c, return_flux, periodic, weight, tangent_slope)
     am = np.moveaxis(a, axis, 0)[:, 1:-1, 1:-1]
     uf = np.moveaxis(vel, axis, 0)[:-1, 1:-1, 1:-1]          # faces 0..n
     cc = np.moveaxis(c, axis, 0)
@@ -145,3 +153,28 @@ def sweep(a: np.ndarray, vel: np.ndarray, axis: int, dt: float, h: np.ndarray, c
     if return_flux:
         return np.moveaxis(new, 0, axis), np.moveaxis(flux, 0, axis)
     return np.moveaxis(new, 0, axis)
+
+
+def _sweep_compiled(a, vel, axis, dt, h, c, return_flux, periodic, weight, tangent_slope):
+    """:func:`sweep` by the compiled kernel (same arguments; outputs in the layout of the interior)."""
+    am = np.moveaxis(a, axis, 0)[:, 1:-1, 1:-1]
+    uf = np.moveaxis(vel, axis, 0)[:-1, 1:-1, 1:-1]
+    cc = np.moveaxis(np.asarray(c, dtype=float), axis, 0)
+    hi = np.ascontiguousarray(np.asarray(h, dtype=float)[1:-1])
+    if weight is None:
+        mode, wt, ts = 0, _NO_FIELD, _NO_FIELD
+    else:
+        wt = np.moveaxis(weight, axis, 0)
+        if tangent_slope is None:
+            mode, ts = 1, _NO_FIELD
+        else:
+            mode, ts = 2, np.moveaxis(tangent_slope, axis, 0)
+    new = np.empty(c.shape)
+    fshape = list(c.shape)
+    fshape[axis] += 1
+    flux = np.empty(fshape)
+    _kernels.vof_sweep(am, uf, cc, hi, float(dt), wt, ts, mode, bool(periodic), BETA, EPS, axis == a.ndim - 1,
+                       np.moveaxis(new, axis, 0), np.moveaxis(flux, axis, 0))
+    if return_flux:
+        return new, flux
+    return new

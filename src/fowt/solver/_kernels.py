@@ -30,14 +30,17 @@ import os
 
 import numpy as np
 
+_WANTED = os.environ.get("FOWT_SOLVER_KERNELS", "1") != "0"
 try:
+    if not _WANTED:          # numba not imported at all (its import alone adds ~50 MB of resident memory)
+        raise ImportError
     import numba
-except ImportError:  # pragma: no cover - numba missing: the numpy path is used
+except ImportError:  # pragma: no cover - numba missing or switched off: the numpy path is used
     numba = None
 
 #: use the compiled kernels (module switch; the numpy formulation is the reference). ``FOWT_SOLVER_KERNELS=0``
-#: in the environment turns them off.
-ENABLED = numba is not None and os.environ.get("FOWT_SOLVER_KERNELS", "1") != "0"
+#: in the environment turns them off (and numba is then not imported).
+ENABLED = numba is not None
 
 # keep in sync with fowt.solver.vof (asserted there at import)
 THINC_BETA = 3.5
@@ -458,3 +461,56 @@ def vof_sweep(am, uf, cc, hi, dt, wt, ts, mode, periodic, beta, eps, lines, new,
                 h = hi[m]
                 new[m, j, k] = (am[m + 1, j, k] - (flux[m + 1, j, k] - flux[m, j, k]) / h
                                 + dt * cc[m, j, k] * (uf[m + 1, j, k] - uf[m, j, k]) / h)
+
+
+def sweep_kernel():
+    """:func:`vof_sweep`, compiled (or loaded from the cache) once for strided ('A' layout) arrays: the solver
+    passes axis-moved views whose layouts (C, F or strided) differ per axis and per input, which would
+    otherwise compile a specialisation for each combination (~7 s each on first use); numba converts
+    contiguous arguments to the strided signature."""
+    global _SWEEP_READY
+    if not _SWEEP_READY:
+        a3 = numba.types.Array(numba.float64, 3, "A")
+        c1 = numba.types.Array(numba.float64, 1, "C")
+        f8, i8, b1 = numba.float64, numba.int64, numba.boolean
+        vof_sweep.compile((a3, a3, a3, c1, f8, a3, a3, i8, b1, f8, f8, b1, a3, a3))
+        vof_sweep.disable_compile()       # contiguous arguments now resolve to this signature
+        _SWEEP_READY = True
+    return vof_sweep
+
+
+_SWEEP_READY = False
+
+
+def warm_up() -> float:
+    """Compile (first use: ~20 s) or load from numba's disk cache (~0.5 s) every kernel with the argument
+    types the flow solver passes, on a tiny grid; returns the seconds it took (0 without numba). Loading the
+    compiled code is a fixed cost of the process (the numba runtime and LLVM: ~50 MB resident, on top of the
+    ~50 MB of importing numba), independent of the grid size."""
+    if numba is None:
+        return 0.0
+    import time
+
+    from fowt.solver import operators as ops
+    from fowt.solver import vof
+    from fowt.solver.grid import Grid
+
+    t0 = time.perf_counter()
+    g = Grid(4, 3, 4.0, 3.0, np.array([0.0, 0.5, 1.2, 2.0]))
+    m = ops.Metrics(g)
+    rng = np.random.default_rng(0)
+    u, v, w = (rng.normal(size=g.padded) for _ in range(3))
+    ops.convection(u, v, w, m, compiled=True)
+    ops.convection_tvd(u, v, w, m, compiled=True)
+    edges = ops.strain_edges(u, v, w, m, compiled=True)
+    ops.smagorinsky_nu(u, v, w, edges, m, 0.14, compiled=True)
+    ops.viscous(u, v, w, np.ones(g.padded), edges, m, compiled=True)
+    a = rng.uniform(size=g.padded)
+    c = (a[1:-1, 1:-1, 1:-1] >= 0.5).astype(float)
+    widths = (np.full(g.nx + 2, g.dx), np.full(g.ny + 2, g.dy), g.dz_g)
+    for ax in range(3):   # as FlowSolver._advect_fraction: WLIC weights, height-function slopes in x and y
+        wt = rng.uniform(size=g.shape)
+        ts = rng.uniform(size=g.shape) if ax < 2 else None
+        vof.sweep(a, 0.1 * (u, v, w)[ax], ax, 0.1, widths[ax], c, return_flux=True, weight=wt, tangent_slope=ts,
+                  compiled=True)
+    return time.perf_counter() - t0

@@ -173,7 +173,7 @@ def _sweep_compiled(a, vel, axis, dt, h, c, return_flux, periodic, weight, tange
     fshape = list(c.shape)
     fshape[axis] += 1
     flux = np.empty(fshape)
-    _kernels.vof_sweep(am, uf, cc, hi, float(dt), wt, ts, mode, bool(periodic), BETA, EPS, axis == a.ndim - 1,
+    _kernels.sweep_kernel()(am, uf, cc, hi, float(dt), wt, ts, mode, bool(periodic), BETA, EPS, axis == a.ndim - 1,
                        np.moveaxis(new, axis, 0), np.moveaxis(flux, axis, 0))
     if return_flux:
         return new, flux

@@ -36,13 +36,20 @@ solver itself costs; wall time is reported too).
 Memory: each solver runs as a child process; its peak resident set is the VmHWM of that process (fowt's child
 reads its own at the end; OpenFOAM's is polled from /proc every 20 ms -- not the child's ru_maxrss, which on
 Linux inherits the forking parent's resident set). fowt's headline is the RSS delta (peak minus the RSS after
-importing numpy/scipy/fowt, i.e. what building and running the solver adds); OpenFOAM's is the whole peak (its
+importing numpy/scipy/numba/fowt and loading the compiled kernels of :mod:`fowt.solver._kernels` on a tiny grid,
+i.e. what building and running the solver adds; the kernels' machine code and the numba/LLVM runtime are a fixed
+~50 MB, like the libraries, and the delta over the imports alone is given too); OpenFOAM's is the whole peak (its
 delta over the resident set at "Create mesh" -- libraries loaded, no mesh yet -- is given too). tracemalloc's peak
 of fowt's arrays (the state plus the transient peak of one step) is also reported.
 
+Compiled kernels: fowt's hot loops (convection, stresses, Smagorinsky, the VOF sweep) are numba kernels
+(:mod:`fowt.solver._kernels`; ``FOWT_SOLVER_KERNELS=0`` runs the numpy reference instead). The JSON's
+``numba_kernels`` gives their first-use compile time (a child with an empty ``NUMBA_CACHE_DIR``) and the time to
+load them from the cache (every later process); neither is in the timed steps (skip with --no-compile-time).
+
 Prints JSON (and writes it atomically with ``-o FILE``); progress goes to stderr.
 Usage: python benchmarks/solver_vs_openfoam.py [--quick | --large-only] [--les-only | --wave-only]
-       [--fowt-only] [--no-pcg] [-o FILE]
+       [--fowt-only] [--no-pcg] [--no-compile-time] [-o FILE]
 """
 
 from __future__ import annotations
@@ -138,7 +145,12 @@ def child_fowt(kind, shape, steps, out_dir, pressure="split"):
     import tracemalloc
 
     import fowt.solver.flow  # noqa: F401  (imports counted in the baseline)
+    from fowt.solver import _kernels
 
+    rss_imports = _proc_status("VmRSS")
+    t_load = time.perf_counter()
+    _kernels.warm_up()            # load the compiled kernels (numba runtime, LLVM): a fixed cost, like the imports
+    kernel_load_s = time.perf_counter() - t_load
     rss0 = _proc_status("VmRSS")
     s, dt = _fowt_solver(shape, kind, pressure)
     if kind == "les":   # the initial field, cell-centred, for OpenFOAM's 0/U
@@ -157,7 +169,9 @@ def child_fowt(kind, shape, steps, out_dir, pressure="split"):
     cells = int(np.prod(shape))
     res = {"cells": cells, "dt": dt, "max_rss_bytes": _proc_status("VmHWM"), "steps_timed": steps - 1, "cpu_s": cpu, "wall_s": wall,
            "cell_updates_per_cpu_s": cells * (steps - 1) / cpu, "cell_updates_per_wall_s": cells * (steps - 1) / wall,
-           "rss_after_imports_bytes": rss0, "tracemalloc_peak_bytes": state + step_peak,
+           "rss_after_imports_bytes": rss_imports, "rss_after_kernel_load_bytes": rss0,
+           "compiled_kernels": _kernels.ENABLED, "kernel_load_s": kernel_load_s,
+           "tracemalloc_peak_bytes": state + step_peak,
            "courant": s.stability_numbers(dt)["courant_axis"], "max_divergence": s.divergence_max(),
            "max_velocity": float(max(np.abs(s.u).max(), np.abs(s.v).max(), np.abs(s.w).max())),
            "solver": {"scheme": s.scheme, "convection": s.convection,
@@ -180,13 +194,46 @@ def run_fowt(kind, shape, steps, workdir: Path, pressure="split"):
     if proc.returncode != 0:
         return {"error": "fowt child failed: " + err[-800:]}
     res = json.loads(out.strip().splitlines()[-1])
-    res["rss_delta_bytes"] = res["max_rss_bytes"] - res["rss_after_imports_bytes"]
+    res["rss_delta_bytes"] = res["max_rss_bytes"] - res["rss_after_kernel_load_bytes"]
     res["bytes_per_cell"] = res["rss_delta_bytes"] / res["cells"]
+    res["bytes_per_cell_over_imports"] = (res["max_rss_bytes"] - res["rss_after_imports_bytes"]) / res["cells"]
     res["bytes_per_cell_whole_process"] = res["max_rss_bytes"] / res["cells"]
     res["memory_note"] = ("bytes_per_cell: RSS delta (the child's peak RSS, VmHWM, minus its RSS after "
-                          "importing numpy/scipy/fowt); "
+                          "importing numpy/scipy/numba/fowt and loading the compiled kernels on a tiny grid, "
+                          "a fixed cost independent of the grid); bytes_per_cell_over_imports: the same over "
+                          "the RSS before loading the kernels; "
                           "tracemalloc_peak_bytes: state arrays + transient peak of one step")
     return res
+
+
+def child_compile():
+    """Run in a child with an empty numba cache (NUMBA_CACHE_DIR): time the first compile of the kernels."""
+    from fowt.solver import _kernels
+
+    t0 = time.perf_counter()
+    _kernels.warm_up()
+    print(json.dumps({"seconds": time.perf_counter() - t0, "enabled": _kernels.ENABLED}))
+
+
+def numba_compile_times(workdir: Path) -> dict:
+    """First-use compile time of fowt's solver kernels (a child with an empty cache directory) and the time
+    to load them from that cache in a second child (what every later run pays)."""
+    cache = workdir / "numba_cache"
+    cache.mkdir()
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache), PYTHONPATH=str(ROOT / "src"), OMP_NUM_THREADS="1")
+    out = {}
+    for key in ("compile_empty_cache_s", "load_from_cache_s"):
+        r = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--child-compile"], env=env,
+                           capture_output=True, text=True)
+        if r.returncode != 0:
+            return {"error": r.stderr[-800:]}
+        res = json.loads(r.stdout.strip().splitlines()[-1])
+        if not res["enabled"]:
+            return {"note": "numba not available or FOWT_SOLVER_KERNELS=0: numpy kernels"}
+        out[key] = res["seconds"]
+    out["note"] = ("fowt.solver._kernels.warm_up() in a fresh process: numba compiles every kernel on first "
+                   "use (then cached on disk next to the sources) and loads them from the cache afterwards")
+    return out
 
 
 # ------------------------------------------------------------------------------------------------ OpenFOAM
@@ -323,6 +370,9 @@ def _verdict(row):
 
 def main(argv=None):
     argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["--child-compile"]:
+        child_compile()
+        return 0
     if argv[:1] == ["--child"]:
         _, kind, nx, ny, nz, steps, out_dir, pressure = argv
         child_fowt(kind, (int(nx), int(ny), int(nz)), int(steps), out_dir, pressure)
@@ -345,6 +395,9 @@ def main(argv=None):
     elif not run_foam:
         out["note"] = "--fowt-only: OpenFOAM not run"
     with tempfile.TemporaryDirectory(prefix="fowt_bench_") as tmp:
+        if "--no-compile-time" not in argv:
+            print("[bench] numba compile time (empty cache) ...", file=sys.stderr, flush=True)
+            out["numba_kernels"] = numba_compile_times(Path(tmp))
         for kind in kinds:
             for shape, steps in sizes:
                 work = Path(tmp) / f"fowt_{kind}_{shape[0]}"

@@ -93,6 +93,19 @@ def test_stress_kernels_equal_numpy(stretched, periodic):
         _close(a, b)
 
 
+@pytest.mark.parametrize("stretched,periodic", CASES, ids=IDS)
+def test_projection_kernels_equal_numpy(stretched, periodic):
+    g = _grid(stretched)
+    u, v, w, bc, rng = _fields(g, periodic, seed=4)
+    m = ops.Metrics(g)
+    _close(ops.divergence(u, v, w, m, compiled=True), ops.divergence(u, v, w, m, compiled=False))
+    p = rng.normal(size=g.padded)
+    bc.fill_scalar(p)
+    for fn in (ops.gradient, ops.face_average):
+        for a, b in zip(fn(p, m, compiled=True), fn(p, m, compiled=False)):
+            _close(a, b)
+
+
 def _fraction(g, rng):
     """A wavy interface with cells exactly 0 and 1, mixed cells, and some noise (non-monotone stencils)."""
     x = g.xc[:, None, None]
@@ -133,6 +146,22 @@ def test_vof_sweep_kernel_equals_numpy(stretched, periodic):
                 assert np.array_equal(np.take(flux, 0, axis=ax), np.take(flux, -1, axis=ax))
             checked += 1
     assert checked == 9
+
+
+@pytest.mark.parametrize("stretched,periodic", CASES, ids=IDS)
+def test_interface_geometry_kernels_equal_numpy(stretched, periodic):
+    g = _grid(stretched)
+    _, _, _, bc, rng = _fields(g, periodic, seed=5)
+    a = _fraction(g, rng)
+    bc.fill_fraction(a, 0.0)
+    for x, y in zip(vof.wlic_weights(a, g, compiled=True), vof.wlic_weights(a, g, compiled=False)):
+        _close(x, y)
+    for hw in (1, 3):
+        fast = vof.height_function_slopes(a, g, hw, compiled=True)
+        ref = vof.height_function_slopes(a, g, hw, compiled=False)
+        for x, y in zip(fast[:2], ref[:2]):
+            _close(x, y)
+        assert fast[2] is None and ref[2] is None
 
 
 def _wave_tank(stretched: bool):

@@ -216,6 +216,53 @@ def convection_central(u, v, w, dx, dy, dz, dzc, fz, au, av, aw):
                 aw[i, j, k] = (x_hi - x_lo) / dx + (y_hi - y_lo) / dy + (c_hi * c_hi - c_lo * c_lo) / dzc[R]
 
 
+# ------------------------------------------------------------------------------------------ projection pieces
+@_jit
+def divergence(u, v, w, dx, dy, dz, out):
+    """Discrete divergence on the interior cells (operators.divergence)."""
+    nx, ny, nz = out.shape
+    for i in range(nx):
+        P = i + 1
+        for j in range(ny):
+            Q = j + 1
+            for k in range(nz):
+                R = k + 1
+                out[i, j, k] = ((u[P, Q, R] - u[P - 1, Q, R]) / dx + (v[P, Q, R] - v[P, Q - 1, R]) / dy
+                                + (w[P, Q, R] - w[P, Q, R - 1]) / dz[k])
+
+
+@_jit
+def gradient(p, dx, dy, dzc, gx, gy, gz):
+    """Gradient of a padded cell scalar at the interior u, v, w faces (operators.gradient)."""
+    nx, ny, nz = gx.shape
+    for i in range(nx):
+        P = i + 1
+        for j in range(ny):
+            Q = j + 1
+            for k in range(nz):
+                R = k + 1
+                c = p[P, Q, R]
+                gx[i, j, k] = (p[P + 1, Q, R] - c) / dx
+                gy[i, j, k] = (p[P, Q + 1, R] - c) / dy
+                gz[i, j, k] = (p[P, Q, R + 1] - c) / dzc[R]
+
+
+@_jit
+def face_average(q, dz_g, qu, qv, qw):
+    """Padded cell scalar averaged to the interior u, v, w faces, volume-weighted in z (operators.face_average)."""
+    nx, ny, nz = qu.shape
+    for i in range(nx):
+        P = i + 1
+        for j in range(ny):
+            Q = j + 1
+            for k in range(nz):
+                R = k + 1
+                c = q[P, Q, R]
+                qu[i, j, k] = 0.5 * (c + q[P + 1, Q, R])
+                qv[i, j, k] = 0.5 * (c + q[P, Q + 1, R])
+                qw[i, j, k] = (c * dz_g[R] + q[P, Q, R + 1] * dz_g[R + 1]) / (dz_g[R] + dz_g[R + 1])
+
+
 # ------------------------------------------------------------------------------------------ stresses
 @_jit
 def strain_edges(u, v, w, dx, dy, dzc, gxy, gxz, gyz):
@@ -463,6 +510,53 @@ def vof_sweep(am, uf, cc, hi, dt, wt, ts, mode, periodic, beta, eps, lines, new,
                                 + dt * cc[m, j, k] * (uf[m + 1, j, k] - uf[m, j, k]) / h)
 
 
+@_jit
+def wlic_weights(a, dx, dy, zc, wx, wy, wz):
+    """WLIC weights |n_d| / sum |n| of n = grad(alpha) by central differences (vof.wlic_weights)."""
+    nx, ny, nz = wx.shape
+    for i in range(nx):
+        P = i + 1
+        for j in range(ny):
+            Q = j + 1
+            for k in range(nz):
+                R = k + 1
+                gx = abs(a[P + 1, Q, R] - a[P - 1, Q, R]) / (2.0 * dx)
+                gy = abs(a[P, Q + 1, R] - a[P, Q - 1, R]) / (2.0 * dy)
+                gz = abs(a[P, Q, R + 1] - a[P, Q, R - 1]) / (zc[R + 1] - zc[R - 1])
+                tot = gx + gy + gz
+                if tot > 0.0:
+                    wx[i, j, k] = gx / tot
+                    wy[i, j, k] = gy / tot
+                    wz[i, j, k] = gz / tot
+                else:
+                    wx[i, j, k] = 1.0
+                    wy[i, j, k] = 1.0
+                    wz[i, j, k] = 1.0
+
+
+@_jit
+def height_function_slopes(a, dx, dy, dz, half_width, hgt, sx, sy):
+    """Local heights (sum of alpha dz over cells k-w..k+w of each column, ``hgt`` (nx+2, ny+2, nz) work array)
+    and their unit-cell slopes in x and y by central differences (vof.height_function_slopes)."""
+    nx, ny, nz = sx.shape
+    cs = np.empty(nz + 1)
+    for p in range(nx + 2):
+        for q in range(ny + 2):
+            cs[0] = 0.0
+            for k in range(nz):
+                cs[k + 1] = cs[k] + a[p, q, k + 1] * dz[k]
+            for k in range(nz):
+                lo = min(max(k - half_width, 0), nz)
+                hi = min(max(k + half_width + 1, 0), nz)
+                hgt[p, q, k] = cs[hi] - cs[lo]
+    for i in range(nx):
+        P = i + 1
+        for j in range(ny):
+            Q = j + 1
+            for k in range(nz):
+                sx[i, j, k] = (hgt[P + 1, Q, k] - hgt[P - 1, Q, k]) / (2.0 * dx) * (dx / dz[k])
+                sy[i, j, k] = (hgt[P, Q + 1, k] - hgt[P, Q - 1, k]) / (2.0 * dy) * (dy / dz[k])
+
 def sweep_kernel():
     """:func:`vof_sweep`, compiled (or loaded from the cache) once for strided ('A' layout) arrays: the solver
     passes axis-moved views whose layouts (C, F or strided) differ per axis and per input, which would
@@ -505,7 +599,12 @@ def warm_up() -> float:
     edges = ops.strain_edges(u, v, w, m, compiled=True)
     ops.smagorinsky_nu(u, v, w, edges, m, 0.14, compiled=True)
     ops.viscous(u, v, w, np.ones(g.padded), edges, m, compiled=True)
+    ops.divergence(u, v, w, m, compiled=True)
+    ops.gradient(u, m, compiled=True)
+    ops.face_average(u, m, compiled=True)
     a = rng.uniform(size=g.padded)
+    vof.wlic_weights(a, g, compiled=True)
+    vof.height_function_slopes(a, g, compiled=True)
     c = (a[1:-1, 1:-1, 1:-1] >= 0.5).astype(float)
     widths = (np.full(g.nx + 2, g.dx), np.full(g.ny + 2, g.dy), g.dz_g)
     for ax in range(3):   # as FlowSolver._advect_fraction: WLIC weights, height-function slopes in x and y

@@ -635,35 +635,14 @@ class FlowSolver:
         bc.fill_fraction(a, self.time + dt)
 
     def _wlic_weights(self, a):
-        """WLIC weights |n_d| / (|n_x| + |n_y| + |n_z|) of the interface normal n = grad(alpha) (central
-        differences; Yokoi 2007), one interior array per direction; 1 where alpha is locally uniform."""
-        g = self.grid
+        """WLIC weights of the interface normal (:func:`fowt.solver.vof.wlic_weights`)."""
         self.bc.fill_fraction(a, self.time)
-        zc = g.zc_g
-        nx = np.abs(a[2:, I, I] - a[:-2, I, I]) / (2.0 * g.dx)
-        ny = np.abs(a[I, 2:, I] - a[I, :-2, I]) / (2.0 * g.dy)
-        nz = np.abs(a[I, I, 2:] - a[I, I, :-2]) / (zc[2:] - zc[:-2])[None, None, :]
-        tot = nx + ny + nz
-        safe = np.where(tot > 0.0, tot, 1.0)
-        return [np.where(tot > 0.0, q / safe, 1.0) for q in (nx, ny, nz)]
+        return vof.wlic_weights(a, self.grid)
 
     def _height_function_slopes(self, a, half_width: int = 3):
-        """Interface slopes for the horizontal sweeps from local height functions (Cummins, Francois & Kothe
-        2005): heights h = sum of alpha dz over the cells k-3..k+3 of each column, slope dh/dx by central
-        differences, in unit-cell form (dh/dx) dx / dz for the x sweep (and likewise y); None for z."""
-        g = self.grid
+        """Height-function interface slopes of the horizontal sweeps (:func:`fowt.solver.vof.height_function_slopes`)."""
         self.bc.fill_fraction(a, self.time)
-        nz = g.nz
-        col = a[:, :, I] * g.dz[None, None, :]
-        cs = np.concatenate([np.zeros(col.shape[:2] + (1,)), np.cumsum(col, axis=2)], axis=2)
-        k = np.arange(nz)
-        lo = np.clip(k - half_width, 0, nz)
-        hi = np.clip(k + half_width + 1, 0, nz)
-        hgt = cs[:, :, hi] - cs[:, :, lo]              # (nx+2, ny+2, nz): local heights with x/y ghosts
-        dz = g.dz[None, None, :]
-        sx = (hgt[2:, I] - hgt[:-2, I]) / (2.0 * g.dx) * (g.dx / dz)
-        sy = (hgt[I, 2:] - hgt[I, :-2]) / (2.0 * g.dy) * (g.dy / dz)
-        return [sx, sy, None]
+        return vof.height_function_slopes(a, self.grid, half_width)
 
     def _fill_flux_ghosts(self, f):
         """Ghost values of staggered face fluxes: periodic copies, else zero-gradient copies (the boundary faces

@@ -39,6 +39,12 @@ class Metrics:
         self.k_dzc = np.ascontiguousarray(dzc, dtype=float)
         self.k_fz = np.ascontiguousarray(self.fz.ravel(), dtype=float)
         self.k_delta = np.ascontiguousarray(np.broadcast_to(self.delta, g.dz.shape), dtype=float)
+        self.k_padded = g.padded
+
+
+def _padded_like(m: Metrics, *arrays) -> bool:
+    """All arrays are float64 fields of the grid's padded shape (the compiled kernels' contract)."""
+    return all(a.shape == m.k_padded and a.dtype == np.float64 for a in arrays)
 
 
 def _interior_outputs(u: np.ndarray, n: int = 3):
@@ -53,8 +59,9 @@ def zinterp(q: np.ndarray, m: Metrics) -> np.ndarray:
 
 def convection(u, v, w, m: Metrics, compiled: bool | None = None):
     """div(u u_i) at the u, v, w points (interior). ``compiled``: use the numba kernel (None: the module
-    switch :data:`fowt.solver._kernels.ENABLED`); False: this numpy formulation, the reference."""
-    if _kernels.enabled(compiled):
+    switch :data:`fowt.solver._kernels.ENABLED`; used for float64 fields of the grid's padded shape); False:
+    this numpy formulation, the reference."""
+    if _kernels.enabled(compiled) and _padded_like(m, u, v, w):
         out = _interior_outputs(u)
         _kernels.convection_central(u, v, w, float(m.dx), float(m.dy), m.k_dz, m.k_dzc, m.k_fz, *out)
         return out
@@ -102,7 +109,7 @@ def convection_tvd(u, v, w, m: Metrics, compiled: bool | None = None):
     """div(u u_i) with upwind-biased, van Leer-limited advected velocities (robust at density ratio 1000);
     advecting velocities are the central averages, so the flux divergence is still conservative.
     ``compiled`` as in :func:`convection`."""
-    if _kernels.enabled(compiled):
+    if _kernels.enabled(compiled) and _padded_like(m, u, v, w):
         out = _interior_outputs(u)
         nx, ny, nz = out[0].shape
         work = (np.empty((nx + 1, ny, nz)), np.empty((nx, ny + 1, nz)), np.empty((nx, ny, nz + 1)))
@@ -144,7 +151,7 @@ def strain_edges(u, v, w, m: Metrics, compiled: bool | None = None):
 
     Shapes: xy (nx+1, ny+1, nz) over edges i=0..nx, j=0..ny; xz (nx+1, ny, nz+1); yz (nx, ny+1, nz+1).
     ``compiled`` as in :func:`convection`."""
-    if _kernels.enabled(compiled):
+    if _kernels.enabled(compiled) and _padded_like(m, u, v, w):
         nx, ny, nz = (s - 2 for s in u.shape)
         out = (np.empty((nx + 1, ny + 1, nz)), np.empty((nx + 1, ny, nz + 1)), np.empty((nx, ny + 1, nz + 1)))
         _kernels.strain_edges(u, v, w, float(m.dx), float(m.dy), m.k_dzc, *out)
@@ -159,7 +166,7 @@ def smagorinsky_nu(u, v, w, edges, m: Metrics, cs: float, compiled: bool | None 
     """Smagorinsky eddy viscosity at the interior cell centres (nx, ny, nz). ``compiled`` as in
     :func:`convection`."""
     gxy, gxz, gyz = edges
-    if _kernels.enabled(compiled):
+    if _kernels.enabled(compiled) and _padded_like(m, u, v, w):
         (nut,) = _interior_outputs(u, 1)
         _kernels.smagorinsky_nu(u, v, w, gxy, gxz, gyz, float(m.dx), float(m.dy), m.k_dz, m.k_delta,
                                 float(cs), nut)
@@ -178,7 +185,7 @@ def viscous(u, v, w, mu, edges, m: Metrics, compiled: bool | None = None):
     """div(mu (grad u + grad u^T)) at the u, v, w points (interior); ``mu`` cell-centred with ghosts.
     ``compiled`` as in :func:`convection`."""
     gxy, gxz, gyz = edges
-    if _kernels.enabled(compiled):
+    if _kernels.enabled(compiled) and _padded_like(m, u, v, w, mu):
         out = _interior_outputs(u)
         _kernels.viscous(u, v, w, mu, gxy, gxz, gyz, float(m.dx), float(m.dy), m.k_dz, m.k_dzc, m.k_dz_g,
                          m.k_fz, *out)
@@ -216,14 +223,23 @@ def laplacian(u, v, w, m: Metrics):
     return lap(u, False), lap(v, False), lap(w, True)
 
 
-def divergence(u, v, w, m: Metrics) -> np.ndarray:
-    """Discrete divergence on the interior cells."""
+def divergence(u, v, w, m: Metrics, compiled: bool | None = None) -> np.ndarray:
+    """Discrete divergence on the interior cells. ``compiled`` as in :func:`convection`."""
+    if _kernels.enabled(compiled) and _padded_like(m, u, v, w):
+        (out,) = _interior_outputs(u, 1)
+        _kernels.divergence(u, v, w, float(m.dx), float(m.dy), m.k_dz, out)
+        return out
     return ((u[1:-1, I, I] - u[:-2, I, I]) / m.dx + (v[I, 1:-1, I] - v[I, :-2, I]) / m.dy
             + (w[I, I, 1:-1] - w[I, I, :-2]) / m.dz)
 
 
-def face_average(q: np.ndarray, m: Metrics):
-    """Cell-centred padded scalar averaged to the interior u, v, w faces (volume-weighted in z)."""
+def face_average(q: np.ndarray, m: Metrics, compiled: bool | None = None):
+    """Cell-centred padded scalar averaged to the interior u, v, w faces (volume-weighted in z). ``compiled``
+    as in :func:`convection`."""
+    if _kernels.enabled(compiled) and _padded_like(m, q):
+        out = _interior_outputs(q)
+        _kernels.face_average(q, m.k_dz_g, *out)
+        return out
     qu = 0.5 * (q[1:-1, I, I] + q[2:, I, I])
     qv = 0.5 * (q[I, 1:-1, I] + q[I, 2:, I])
     dzg = m.dz_g
@@ -232,8 +248,13 @@ def face_average(q: np.ndarray, m: Metrics):
     return qu, qv, qw
 
 
-def gradient(p: np.ndarray, m: Metrics):
-    """Pressure gradient at the interior u, v, w faces (p padded, ghosts filled)."""
+def gradient(p: np.ndarray, m: Metrics, compiled: bool | None = None):
+    """Pressure gradient at the interior u, v, w faces (p padded, ghosts filled). ``compiled`` as in
+    :func:`convection`."""
+    if _kernels.enabled(compiled) and _padded_like(m, p):
+        out = _interior_outputs(p)
+        _kernels.gradient(p, float(m.dx), float(m.dy), m.k_dzc, *out)
+        return out
     return ((p[2:, I, I] - p[1:-1, I, I]) / m.dx, (p[I, 2:, I] - p[I, 1:-1, I]) / m.dy,
             (p[I, I, 2:] - p[I, I, 1:-1]) / m.dzc_in)
 

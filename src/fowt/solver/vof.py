@@ -178,3 +178,46 @@ def _sweep_compiled(a, vel, axis, dt, h, c, return_flux, periodic, weight, tange
     if return_flux:
         return new, flux
     return new
+
+
+def wlic_weights(a: np.ndarray, g, compiled: bool | None = None) -> list[np.ndarray]:
+    """WLIC weights |n_d| / (|n_x| + |n_y| + |n_z|) of the interface normal n = grad(alpha) (central
+    differences; Yokoi 2007), one interior array per direction; 1 where alpha is locally uniform. ``a``: padded
+    fraction with ghosts filled, ``g`` the :class:`~fowt.solver.grid.Grid`; ``compiled`` as in :func:`sweep`."""
+    zc = g.zc_g
+    if _kernels.enabled(compiled):
+        out = [np.empty(g.shape) for _ in range(3)]
+        _kernels.wlic_weights(a, float(g.dx), float(g.dy), np.ascontiguousarray(zc, dtype=float), *out)
+        return out
+    I = slice(1, -1)
+    nx = np.abs(a[2:, I, I] - a[:-2, I, I]) / (2.0 * g.dx)
+    ny = np.abs(a[I, 2:, I] - a[I, :-2, I]) / (2.0 * g.dy)
+    nz = np.abs(a[I, I, 2:] - a[I, I, :-2]) / (zc[2:] - zc[:-2])[None, None, :]
+    tot = nx + ny + nz
+    safe = np.where(tot > 0.0, tot, 1.0)
+    return [np.where(tot > 0.0, q / safe, 1.0) for q in (nx, ny, nz)]
+
+
+def height_function_slopes(a: np.ndarray, g, half_width: int = 3, compiled: bool | None = None):
+    """Interface slopes for the horizontal sweeps from local height functions (Cummins, Francois & Kothe
+    2005): heights h = sum of alpha dz over the cells k-3..k+3 of each column, slope dh/dx by central
+    differences, in unit-cell form (dh/dx) dx / dz for the x sweep (and likewise y); None for z. ``a``: padded
+    fraction with ghosts filled; ``compiled`` as in :func:`sweep`."""
+    nz = g.nz
+    if _kernels.enabled(compiled):
+        sx, sy = np.empty(g.shape), np.empty(g.shape)
+        hgt = np.empty((g.nx + 2, g.ny + 2, nz))
+        _kernels.height_function_slopes(a, float(g.dx), float(g.dy), np.ascontiguousarray(g.dz, dtype=float),
+                                        int(half_width), hgt, sx, sy)
+        return [sx, sy, None]
+    I = slice(1, -1)
+    col = a[:, :, I] * g.dz[None, None, :]
+    cs = np.concatenate([np.zeros(col.shape[:2] + (1,)), np.cumsum(col, axis=2)], axis=2)
+    k = np.arange(nz)
+    lo = np.clip(k - half_width, 0, nz)
+    hi = np.clip(k + half_width + 1, 0, nz)
+    hgt = cs[:, :, hi] - cs[:, :, lo]              # (nx+2, ny+2, nz): local heights with x/y ghosts
+    dz = g.dz[None, None, :]
+    sx = (hgt[2:, I] - hgt[:-2, I]) / (2.0 * g.dx) * (g.dx / dz)
+    sy = (hgt[I, 2:] - hgt[I, :-2]) / (2.0 * g.dy) * (g.dy / dz)
+    return [sx, sy, None]

@@ -63,7 +63,7 @@ def test_convection_kernels_equal_numpy(stretched, periodic):
     g = _grid(stretched)
     u, v, w, _, _ = _fields(g, periodic)
     m = ops.Metrics(g)
-    for fn in (ops.convection, ops.convection_tvd):
+    for fn in (ops.convection, ops.convection_tvd, ops.laplacian):
         ref = fn(u, v, w, m, compiled=False)
         out = fn(u, v, w, m, compiled=True)
         for a, b in zip(out, ref):

@@ -216,6 +216,22 @@ def convection_central(u, v, w, dx, dy, dz, dzc, fz, au, av, aw):
                 aw[i, j, k] = (x_hi - x_lo) / dx + (y_hi - y_lo) / dy + (c_hi * c_hi - c_lo * c_lo) / dzc[R]
 
 
+@_jit
+def laplacian_component(q, dx2, dy2, hp, hm, h, out):
+    """Laplacian of one velocity component at its interior points (operators.laplacian): ``hp``/``hm`` the
+    distances to the upper/lower neighbour and ``h`` the control-volume height, per interior k."""
+    nx, ny, nz = out.shape
+    for i in range(nx):
+        P = i + 1
+        for j in range(ny):
+            Q = j + 1
+            for k in range(nz):
+                R = k + 1
+                c = q[P, Q, R]
+                val = (q[P + 1, Q, R] - 2.0 * c + q[P - 1, Q, R]) / dx2 + (q[P, Q + 1, R] - 2.0 * c + q[P, Q - 1, R]) / dy2
+                out[i, j, k] = val + ((q[P, Q, R + 1] - c) / hp[k] - (c - q[P, Q, R - 1]) / hm[k]) / h[k]
+
+
 # ------------------------------------------------------------------------------------------ projection pieces
 @_jit
 def divergence(u, v, w, dx, dy, dz, out):
@@ -600,6 +616,7 @@ def warm_up() -> float:
     ops.smagorinsky_nu(u, v, w, edges, m, 0.14, compiled=True)
     ops.viscous(u, v, w, np.ones(g.padded), edges, m, compiled=True)
     ops.divergence(u, v, w, m, compiled=True)
+    ops.laplacian(u, v, w, m, compiled=True)
     ops.gradient(u, m, compiled=True)
     ops.face_average(u, m, compiled=True)
     a = rng.uniform(size=g.padded)

@@ -209,8 +209,17 @@ def viscous(u, v, w, mu, edges, m: Metrics, compiled: bool | None = None):
     return du, dv, dw
 
 
-def laplacian(u, v, w, m: Metrics):
-    """Vector Laplacian of the velocity at the u, v, w points (constant-viscosity fast path)."""
+def laplacian(u, v, w, m: Metrics, compiled: bool | None = None):
+    """Vector Laplacian of the velocity at the u, v, w points (constant-viscosity fast path). ``compiled`` as in
+    :func:`convection`."""
+    if _kernels.enabled(compiled) and _padded_like(m, u, v, w):
+        out = _interior_outputs(u)
+        dx2, dy2 = float(m.dx**2), float(m.dy**2)
+        dzc, dzg = m.k_dzc, m.k_dz_g
+        _kernels.laplacian_component(u, dx2, dy2, dzc[1:], dzc[:-1], m.k_dz, out[0])
+        _kernels.laplacian_component(v, dx2, dy2, dzc[1:], dzc[:-1], m.k_dz, out[1])
+        _kernels.laplacian_component(w, dx2, dy2, dzg[2:], dzg[1:-1], dzc[1:], out[2])
+        return out
     def lap(q, zc):
         c = q[I, I, I]
         out = (q[2:, I, I] - 2.0 * c + q[:-2, I, I]) / m.dx**2 + (q[I, 2:, I] - 2.0 * c + q[I, :-2, I]) / m.dy**2

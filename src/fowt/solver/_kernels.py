@@ -1,22 +1,23 @@
 """Compiled (numba) kernels of the flow solver's hot loops: momentum convection (central and van Leer TVD),
-edge strain rates, Smagorinsky viscosity, the variable-viscosity stress divergence and the THINC/WLIC VOF
-sweep.
+the constant-viscosity Laplacian, edge strain rates, Smagorinsky viscosity, the variable-viscosity stress
+divergence, divergence / gradient / face averages, and the VOF pieces (WLIC weights, height-function slopes,
+the THINC/WLIC/line-flux directional sweep).
 
 Measured first (``FlowSolver.advance`` on the 64 x 32 x 32 wave tank of ``benchmarks/solver_vs_openfoam.py``,
-RK3, split pressure): ~160 ms per step, of which the TVD convection took ~53 ms, the VOF sweeps ~40 ms, the
-stress divergence with Smagorinsky ~25 ms. The numpy formulation of :mod:`fowt.solver.operators` and
-:mod:`fowt.solver.vof` builds every face value from shifted views, ``np.where`` on both branches and a fresh
-temporary per operation (the TVD face value alone makes ~20 full-size temporaries, 27 face evaluations per
-RK3 substep); one pass over the cells computing each face value where it is needed does the same arithmetic
-without the memory traffic. The numpy functions stay the reference and the fallback (numba missing, or
-``FOWT_SOLVER_KERNELS=0``); ``tests/solver/test_solver_kernels.py`` checks that both agree to round-off.
+RK3, split pressure, numpy): ~156 ms per step, of which the TVD convection took ~52 ms, the VOF sweeps ~36 ms,
+the stress divergence with Smagorinsky ~24 ms. The numpy formulation of :mod:`fowt.solver.operators` and
+:mod:`fowt.solver.vof` builds every face value from shifted views, evaluates ``np.where`` on both branches and
+allocates a temporary per operation (each limited face value ~20 full-size temporaries, nine per RK3 substep);
+one pass over the cells computing each value where it is needed does the same arithmetic without the memory
+traffic (measured: 53 ms per step, docs/solver.md). The numpy functions stay the reference and the fallback
+(numba missing, ``compiled=False`` on an operator, or ``FOWT_SOLVER_KERNELS=0`` for the process);
+``tests/solver/test_solver_kernels.py`` checks that both agree to round-off.
 
-Every kernel evaluates the formulas of its numpy counterpart in the same operation order (so the two agree to
-a few ulp; the only differences are libm vs numpy transcendental functions in the THINC profile and the
-evaluation of only the branch that is used), writing into preallocated outputs. Index conventions: ``u, v, w``
-and cell scalars are padded arrays (one ghost layer), P = i + 1, Q = j + 1, R = k + 1 are the padded indices
-of interior point (i, j, k); a face value of a node sequence (the ``_tvd_*`` functions) clamps its stencil at
-the ends of the padded axis as the numpy ``_tvd_face`` does (edge padding).
+Every kernel evaluates the formulas of its numpy counterpart in the same operation order (measured: bit-for-bit
+equal; a numpy whose SIMD exp/log differ from libm could differ by an ulp in the THINC profile), writing into
+preallocated outputs. Index conventions: ``u, v, w`` and cell scalars are padded arrays (one ghost layer),
+P = i + 1, Q = j + 1, R = k + 1 are the padded indices of interior point (i, j, k); a limited face value clamps
+its four-node stencil at the ends of the padded axis as the numpy ``_tvd_face`` does (edge padding).
 
 All kernels live in this one module and call only functions defined here, so numba's per-file cache
 invalidation covers them (``fowt._jit.flush_cache_when_callees_change`` is only needed for kernels composed
@@ -55,8 +56,6 @@ def _jit(fn):
     if numba is None:  # pragma: no cover
         return fn
     return numba.njit(cache=True, fastmath=False, nogil=True, error_model="numpy")(fn)
-
-
 
 
 def enabled(compiled: bool | None) -> bool:
@@ -228,7 +227,8 @@ def laplacian_component(q, dx2, dy2, hp, hm, h, out):
             for k in range(nz):
                 R = k + 1
                 c = q[P, Q, R]
-                val = (q[P + 1, Q, R] - 2.0 * c + q[P - 1, Q, R]) / dx2 + (q[P, Q + 1, R] - 2.0 * c + q[P, Q - 1, R]) / dy2
+                val = ((q[P + 1, Q, R] - 2.0 * c + q[P - 1, Q, R]) / dx2
+                       + (q[P, Q + 1, R] - 2.0 * c + q[P, Q - 1, R]) / dy2)
                 out[i, j, k] = val + ((q[P, Q, R + 1] - c) / hp[k] - (c - q[P, Q, R - 1]) / hm[k]) / h[k]
 
 
@@ -291,11 +291,13 @@ def strain_edges(u, v, w, dx, dy, dzc, gxy, gxz, gyz):
                 gxy[a, b, k] = (u[a, b + 1, k + 1] - u[a, b, k + 1]) / dy + (v[a + 1, b, k + 1] - v[a, b, k + 1]) / dx
         for j in range(ny):
             for c in range(nz + 1):
-                gxz[a, j, c] = (u[a, j + 1, c + 1] - u[a, j + 1, c]) / dzc[c] + (w[a + 1, j + 1, c] - w[a, j + 1, c]) / dx
+                gxz[a, j, c] = ((u[a, j + 1, c + 1] - u[a, j + 1, c]) / dzc[c]
+                                + (w[a + 1, j + 1, c] - w[a, j + 1, c]) / dx)
     for i in range(nx):
         for b in range(ny + 1):
             for c in range(nz + 1):
-                gyz[i, b, c] = (v[i + 1, b, c + 1] - v[i + 1, b, c]) / dzc[c] + (w[i + 1, b + 1, c] - w[i + 1, b, c]) / dy
+                gyz[i, b, c] = ((v[i + 1, b, c + 1] - v[i + 1, b, c]) / dzc[c]
+                                + (w[i + 1, b + 1, c] - w[i + 1, b, c]) / dy)
 
 
 @_jit
@@ -350,14 +352,18 @@ def viscous(u, v, w, mu, gxy, gxz, gyz, dx, dy, dz, dzc, dz_g, fz, du, dv, dw):
                 R = k + 1
                 fr, fl = fz[R], fz[R - 1]
                 txy_pq = _edge_mu_xy(mu[P, Q, R], mu[P + 1, Q, R], mu[P, Q + 1, R], mu[P + 1, Q + 1, R]) * gxy[P, Q, k]
-                txy_pl = _edge_mu_xy(mu[P, Q - 1, R], mu[P + 1, Q - 1, R], mu[P, Q, R], mu[P + 1, Q, R]) * gxy[P, Q - 1, k]
-                txy_lq = _edge_mu_xy(mu[P - 1, Q, R], mu[P, Q, R], mu[P - 1, Q + 1, R], mu[P, Q + 1, R]) * gxy[P - 1, Q, k]
-                txz_pr = _edge_mu_z(mu[P, Q, R], mu[P, Q, R + 1], mu[P + 1, Q, R], mu[P + 1, Q, R + 1], fr) * gxz[P, j, R]
+                txy_pl = _edge_mu_xy(mu[P, Q - 1, R], mu[P + 1, Q - 1, R], mu[P, Q, R], mu[P + 1, Q, R]) \
+                    * gxy[P, Q - 1, k]
+                txy_lq = _edge_mu_xy(mu[P - 1, Q, R], mu[P, Q, R], mu[P - 1, Q + 1, R], mu[P, Q + 1, R]) \
+                    * gxy[P - 1, Q, k]
+                txz_pr = _edge_mu_z(mu[P, Q, R], mu[P, Q, R + 1], mu[P + 1, Q, R], mu[P + 1, Q, R + 1], fr) \
+                    * gxz[P, j, R]
                 txz_pl = _edge_mu_z(mu[P, Q, R - 1], mu[P, Q, R], mu[P + 1, Q, R - 1], mu[P + 1, Q, R], fl) \
                     * gxz[P, j, R - 1]
                 txz_lr = _edge_mu_z(mu[P - 1, Q, R], mu[P - 1, Q, R + 1], mu[P, Q, R], mu[P, Q, R + 1], fr) \
                     * gxz[P - 1, j, R]
-                tyz_qr = _edge_mu_z(mu[P, Q, R], mu[P, Q, R + 1], mu[P, Q + 1, R], mu[P, Q + 1, R + 1], fr) * gyz[i, Q, R]
+                tyz_qr = _edge_mu_z(mu[P, Q, R], mu[P, Q, R + 1], mu[P, Q + 1, R], mu[P, Q + 1, R + 1], fr) \
+                    * gyz[i, Q, R]
                 tyz_ql = _edge_mu_z(mu[P, Q, R - 1], mu[P, Q, R], mu[P, Q + 1, R - 1], mu[P, Q + 1, R], fl) \
                     * gyz[i, Q, R - 1]
                 tyz_lr = _edge_mu_z(mu[P, Q - 1, R], mu[P, Q - 1, R + 1], mu[P, Q, R], mu[P, Q, R + 1], fr) \

@@ -640,7 +640,7 @@ class FlowSolver:
         return vof.wlic_weights(a, self.grid)
 
     def _height_function_slopes(self, a, half_width: int = 3):
-        """Height-function interface slopes of the horizontal sweeps (:func:`fowt.solver.vof.height_function_slopes`)."""
+        """Height-function slopes of the horizontal sweeps (:func:`fowt.solver.vof.height_function_slopes`)."""
         self.bc.fill_fraction(a, self.time)
         return vof.height_function_slopes(a, self.grid, half_width)
 

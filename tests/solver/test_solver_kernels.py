@@ -13,7 +13,7 @@ from fowt.solver.flow import FlowSolver, Sponge, TwoPhase
 from fowt.solver.grid import Grid, stretched_faces
 from fowt.solver.inflow import StokesWave2
 
-pytestmark = pytest.mark.skipif(_kernels.numba is None, reason="numba not installed")
+pytestmark = pytest.mark.skipif(_kernels.numba is None, reason="numba not available (not installed, or FOWT_SOLVER_KERNELS=0)")
 
 I = slice(1, -1)
 

@@ -1,10 +1,13 @@
 """Real-time factor of the coupled engineering model (OC3 case 1 at dt = 0.01 s, one core) and the cost of each
 component, measured side by side in one run. Prints JSON.
 
-real_time_factor = simulated seconds / wall seconds of the whole loop (output writing included) on the default
-path -- the fused compiled step of :mod:`fowt.coupling.fused` (chunks of coupling steps in one numba call, the
-same output bit for bit) -- and real_time_factor_cpu the same against the process's CPU time (robust on a
-shared, loaded machine); ``fused_vs_per_step`` compares it with the per-step path (fused=False) side by side;
+real_time_factor (the headline, ``full_case``) = simulated seconds / wall seconds of OC3 case 1 for its whole
+300 s as ``fowt run`` runs it (start-up equilibrium, HDF5 output and final checkpoint included; periodic
+checkpoints off), on the default path -- the fused compiled step of :mod:`fowt.coupling.fused` (chunks of
+coupling steps in one numba call, the same output bit for bit) -- best of three; real_time_factor_cpu the same
+against the process's CPU time (robust on a shared, loaded machine). ``full_case.fused_kernels``: the CPU cost
+per step of each compiled kernel inside a chunk (kinematics, sampling, forces, blades, platform, BEM re-solve,
+the rest of the chunk). ``breakdown_run`` (default 60 s; first argument): ``fused_vs_per_step`` compares it with the per-step path (fused=False) side by side;
 per-component costs are wall milliseconds per coupling step from the loop's own timers (the slots that are
 part of the run: rotor kinematics and forces, flow sampling incl. the BEM induction update, controllers and
 drivetrain, blade beams, platform). Peak memory from tracemalloc. The target of issue 6 is >= 100.
@@ -20,6 +23,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import os
 import resource
 import sys
@@ -339,8 +343,191 @@ def numba_compile_time() -> dict:
     return res
 
 
+def _arrays_copy(args):
+    import numpy as np
+
+    return [x.copy() if isinstance(x, np.ndarray) else x for x in args]
+
+
+def fused_kernel_costs(case, t_record: float = 20.0, reps: int = 2000) -> dict:
+    """CPU microseconds per step of each compiled kernel inside the fused chunk, called in a compiled loop
+    with the very arguments of a real chunk (recorded at t ~ t_record s of ``case``): point kinematics,
+    engineering sampling (incl. induction), forces, the blade Newmark step, the platform step (Morison + RK4 +
+    mooring), the BEM re-solve (every ``induction_update``, per solve and amortised), against a whole chunk of
+    the same state (the rest: controller, output row, commits, guard)."""
+    import numba
+    import numpy as np
+
+    from fowt.alm import _kernel as K
+    from fowt.coupling import _step_kernel as SK
+    from fowt.coupling._platform_kernel import platform_step
+    from fowt.coupling.components import build_simulation
+    from fowt.coupling.loop import run_simulation
+    from fowt.struct._kernels import blades_step
+
+    names = ("n_max step0 ls cv rows bound_index bound_value kc sc drag_s n_nacelle pitch_ws pitch_rate dfm pts bv "
+             "bs rv pbuf ubuf wind shadow tower_z tower_d tip_radius rotation_sign r_sec a ap F a_t ap_t w_sec "
+             "w_sum wind_dir airfoil drag fo grid bucket bconst polars force so io kconst fb ib dims bu bvv ba "
+             "scal pit bout uva react kband kcoef tips root blob iv st pose6 vel6 tens comp ws aero6 bem_sc "
+             "bem_twist bem_airfoil bem_radius bem_grid bem_bucket bem_bconst bem_polars scan best_scan bem_out "
+             "twist_w vy_w").split()
+    rec = {}
+    real = SK.advance_steps
+    step_rec = int(round(t_record / case.dt))
+
+    def wrap(*a):
+        c = _arrays_copy(a) if "a" not in rec and a[1] >= step_rec else None
+        k, why = real(*a)
+        if c is not None and k == a[0]:
+            rec["a"] = c
+        return k, why
+
+    SK.advance_steps = wrap
+    try:
+        with tempfile.TemporaryDirectory() as d:
+            run_simulation(build_simulation(dataclasses.replace(case, duration=t_record + 10.0)),
+                           Path(d) / "r.h5", progress=False)
+    finally:
+        SK.advance_steps = real
+    if "a" not in rec:
+        return {"note": "no full chunk recorded"}
+    a = rec["a"]
+    A = dict(zip(names, a))
+    assert len(names) == len(a)
+
+    @numba.njit
+    def loop_kin(n, kc, sc, drag_s, n_nac, pose6, vel6, az, om, pitch_ws, pitch_rate, dfm, pts, bv, bs, rv):
+        for i in range(n):
+            K.rotor_kinematics(kc, sc, drag_s, n_nac, pose6, vel6, az + 1e-4 * i, om, 0.0, 0.0, pitch_ws,
+                               pitch_rate, dfm[0], dfm[1], dfm[2], dfm[3], dfm[4], dfm[5], pts, bv, bs, rv)
+
+    @numba.njit
+    def loop_sample(n, pbuf, ubuf, wind, shadow, rv, tower_z, tower_d, om, tip_r, rsign, r_sec, a_, ap, F, w_sec,
+                    w_sum, pts, nb):
+        for i in range(n):
+            K.engineering_sample(pbuf, ubuf, 0, wind, shadow, rv[K.RV_TOWER_BASE], rv[K.RV_TOWER_TOP], tower_z,
+                                 tower_d, True, rv[K.RV_APEX], rv[K.RV_SHAFT], rv[K.RV_HUB_VEL], np.nan, om, tip_r,
+                                 rsign, r_sec, a_, ap, F, w_sec, w_sum, pts[2, 0:nb])
+
+    @numba.njit
+    def loop_forces(n, sc, airfoil, drag, fo, grid, bucket, bconst, polars, n_nac, om, pts, bv, bs, rv, u, force,
+                    so, io):
+        for i in range(n):
+            K.rotor_forces(sc, airfoil, drag, fo, grid, bucket, bconst, polars, n_nac, om, pts, bv, bs, rv, u,
+                           force, so, io)
+
+    @numba.njit
+    def loop_blades(n, fb, ib, dims, bu, bvv, ba, f1, f2, f3, g, scal, pit, bout, uva, react):
+        for i in range(n):
+            blades_step(fb, ib, dims, bu, bvv, ba, f1, f2, f3, g, scal, pit, bout, uva, react)
+
+    @numba.njit
+    def loop_platform(n, blob, iv, st, st0, aero6, t, dt):
+        for i in range(n):
+            for j in range(st.shape[0]):
+                st[j] = st0[j]
+            platform_step(blob, iv, st, aero6, t, dt)
+
+    @numba.njit
+    def loop_bem(n, sc, tw, af, vx, vy, nb_, R, Rh, tsr, g, b, bc, pol, scan, best, out):
+        for i in range(n):
+            K.bem_induction(sc, tw, af, vx, vy, nb_, R, Rh, 1, True, tsr, g, b, bc, pol, scan, best, 1e-10, 100,
+                            out)
+
+    def cpu_us(f, *args, n=reps):
+        f(1, *args)
+        best = math.inf
+        for _ in range(5):
+            c0 = time.process_time()
+            f(n, *args)
+            best = min(best, (time.process_time() - c0) / n)
+        return 1e6 * best
+
+    C = {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in A.items()}
+    om, az = C["ls"][SK.L_OMEGA], C["ls"][SK.L_AZ]
+    C["pose6"][:] = C["st"][:6]
+    out = {}
+    out["rotor_kinematics"] = cpu_us(loop_kin, C["kc"], C["sc"], C["drag_s"], C["n_nacelle"], C["pose6"], C["vel6"],
+                                     az, om, C["pitch_ws"], C["pitch_rate"], C["dfm"], C["pts"], C["bv"], C["bs"],
+                                     C["rv"])
+    SK.sample_points(C["pts"], C["rv"], C["pbuf"])
+    nb = C["bs"].shape[1]
+    N = C["pts"].shape[1]
+    out["flow_sample"] = cpu_us(loop_sample, C["pbuf"], C["ubuf"], C["wind"], C["shadow"], C["rv"], C["tower_z"],
+                                C["tower_d"], om, C["tip_radius"], C["rotation_sign"], C["r_sec"], C["a"], C["ap"],
+                                C["F"], C["w_sec"], C["w_sum"], C["pts"], nb)
+    out["rotor_forces"] = cpu_us(loop_forces, C["sc"], C["airfoil"], C["drag"], C["fo"], C["grid"], C["bucket"],
+                                 C["bconst"], C["polars"], C["n_nacelle"], om, C["pts"], C["bv"], C["bs"], C["rv"],
+                                 C["ubuf"][:N], C["force"], C["so"], C["io"])
+    B, n = C["pitch_ws"].shape[0], C["sc"].shape[1]
+    so, r0 = C["so"], K.RV_ROOTS
+    out["blades"] = cpu_us(loop_blades, C["fb"], C["ib"], C["dims"], C["bu"], C["bvv"], C["ba"],
+                           so[K.SO_FLAP].reshape((B, n)).copy(), so[K.SO_EDGE].reshape((B, n)).copy(),
+                           so[K.SO_TORSION].reshape((B, n)).copy(), C["rv"][r0 + 4 * B:r0 + 5 * B].copy(),
+                           C["scal"], C["pit"], C["bout"], C["uva"], C["react"])
+    out["platform"] = cpu_us(loop_platform, C["blob"], C["iv"], C["st"].copy(), C["st"].copy(), C["aero6"],
+                             float(C["step0"]) * case.dt, case.dt)
+    cv = C["cv"]
+    V = 11.4
+    bem = cpu_us(loop_bem, C["bem_sc"], C["bem_twist"] + C["ls"][SK.L_PITCH], C["bem_airfoil"], V,
+                 np.maximum(om * C["bem_radius"], 1e-9), int(cv[SK.C_BEM_NB]), cv[SK.C_BEM_R], cv[SK.C_BEM_RH],
+                 om * cv[SK.C_BEM_R] / V, C["bem_grid"], C["bem_bucket"], C["bem_bconst"], C["bem_polars"],
+                 C["scan"], C["best_scan"], C["bem_out"], n=200)
+    out["bem_resolve_per_solve"] = bem
+    out["bem_resolve"] = bem * case.dt / case.wind.induction_update
+    best = math.inf
+    for _ in range(5):
+        args = _arrays_copy(a)
+        c0 = time.process_time()
+        k, _why = real(*args)
+        best = min(best, (time.process_time() - c0) / max(k, 1))
+    chunk = 1e6 * best
+    parts = sum(v for key, v in out.items() if key != "bem_resolve_per_solve")
+    out["whole_chunk"] = chunk
+    out["rest_of_chunk"] = chunk - parts
+    return {"cpu_us_per_step": out, "chunk_steps": int(a[0]), "actuator_points": int(A["pts"].shape[1]),
+            "blade_dofs": int(A["dims"][0]), "morison_strips": int(A["iv"][1]),
+            "note": "each kernel run alone in a compiled loop on the arguments of a chunk recorded at t = "
+                    f"{t_record:g} s (its inputs held: a steady-state cost), best of 5 x {reps}; rest_of_chunk = "
+                    "controller, output row, commits and guard inside advance_steps"}
+
+
+def full_case(duration: float | None = None, repeats: int = 3) -> dict:
+    """The headline: OC3 case 1 for its whole duration (300 s, the controller study's length) as ``fowt run``
+    runs it on the default (fused) path -- start-up equilibrium, output file and final checkpoint included,
+    periodic checkpoints off -- best of ``repeats`` runs (a shared machine), wall and CPU."""
+    from fowt.cases.oc3 import oc3_case
+    from fowt.coupling.components import build_simulation
+    from fowt.coupling.loop import run_simulation
+
+    case = oc3_case(1) if duration is None else oc3_case(1, duration=duration)
+    case = dataclasses.replace(case, output=dataclasses.replace(case.output, checkpoint_every=0.0))
+    runs = []
+    with tempfile.TemporaryDirectory() as d:
+        run_simulation(build_simulation(dataclasses.replace(case, duration=0.1)), Path(d) / "w.h5", progress=False)
+        for _ in range(repeats):
+            sim = build_simulation(case, timing=False)
+            t0, c0 = time.perf_counter(), time.process_time()
+            run_simulation(sim, Path(d) / "run.h5", progress=False)
+            runs.append((time.perf_counter() - t0, time.process_time() - c0))
+        fused_share = sim._fused.n_steps / case.n_steps if sim._fused is not None else 0.0
+    wall, cpu = min(w for w, _ in runs), min(c for _, c in runs)
+    return {"case": case.name, "simulated_s": case.duration, "dt_s": case.dt, "wall_s": wall, "cpu_s": cpu,
+            "real_time_factor": case.duration / wall, "real_time_factor_cpu": case.duration / cpu,
+            "ms_per_step": 1e3 * wall / case.n_steps, "cpu_ms_per_step": 1e3 * cpu / case.n_steps,
+            "fused_steps_share": fused_share, "runs_wall_cpu_s": runs, "load_average_1min": os.getloadavg()[0],
+            "fused_kernels": fused_kernel_costs(case)}
+
+
 if __name__ == "__main__":
-    res = main(float(sys.argv[1]) if len(sys.argv) > 1 else 10.0)
+    args = [a for a in sys.argv[1:] if not a.startswith("--")]
+    full = full_case()
+    res = {"real_time_factor": full["real_time_factor"], "real_time_factor_cpu": full["real_time_factor_cpu"],
+           "target_real_time_factor": 100.0, "headline": "OC3 case 1, its full 300 s at dt = 0.01 s, one core, "
+           "whole `fowt run` loop incl. start-up and output (full_case); breakdown_run: the same on a shorter "
+           "run with the per-slot timers, the per-step path and the numpy path side by side",
+           "full_case": full}
+    res["breakdown_run"] = main(float(args[0]) if args else 60.0)
     res["hydro_structure_old_vs_new"] = hydro_structure_old_vs_new()
     if "--no-compile-time" not in sys.argv:
         res["numba_first_run"] = numba_compile_time()

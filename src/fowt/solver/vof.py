@@ -12,8 +12,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from fowt.solver import _kernels
+
 BETA = 3.5       # THINC steepness (Xiao et al. 2005; Ii et al. 2012)
 EPS = 1e-8       # cells closer than EPS to empty/full are advected by donor-cell upwinding
+assert (BETA, EPS) == (_kernels.THINC_BETA, _kernels.THINC_EPS)
+_NO_FIELD = np.zeros((1, 1, 1))   # placeholder of an absent weight / slope field in the compiled sweep
 
 
 def _lncosh(x: np.ndarray) -> np.ndarray:
@@ -101,7 +105,7 @@ def _line_fluxes(a_0, b, s_right, s_left):
 
 def sweep(a: np.ndarray, vel: np.ndarray, axis: int, dt: float, h: np.ndarray, c: np.ndarray,
           return_flux: bool = False, periodic: bool = False, weight: np.ndarray | None = None,
-          tangent_slope: np.ndarray | None = None):
+          tangent_slope: np.ndarray | None = None, compiled: bool | None = None):
     """One directional THINC/WY update of the padded fraction ``a`` (ghosts filled); returns the new interior
     (and, with ``return_flux``, the liquid volume per face area that crossed faces 0..n along ``axis`` during
     ``dt``, positive along the axis, shape of the interior with n+1 along ``axis``).
@@ -114,7 +118,11 @@ def sweep(a: np.ndarray, vel: np.ndarray, axis: int, dt: float, h: np.ndarray, c
     (which anti-diffuses a gently sloping free surface: standing waves grew ~1 % per period).
     Ghost donors (inflow through a boundary) are advected by donor-cell upwinding; on a ``periodic`` axis face 0
     is face n, and takes its (THINC) flux, so the volume is conserved across the periodic boundary.
+    ``compiled``: the numba kernel :func:`fowt.solver._kernels.vof_sweep` (None: the module switch
+    :data:`fowt.solver._kernels.ENABLED`); False: this numpy formulation, the reference.
     """
+    if _kernels.enabled(compiled):
+        return _sweep_compiled(a, vel, axis, dt, h, c, return_flux, periodic, weight, tangent_slope)
     am = np.moveaxis(a, axis, 0)[:, 1:-1, 1:-1]
     uf = np.moveaxis(vel, axis, 0)[:-1, 1:-1, 1:-1]          # faces 0..n
     cc = np.moveaxis(c, axis, 0)
@@ -145,3 +153,71 @@ def sweep(a: np.ndarray, vel: np.ndarray, axis: int, dt: float, h: np.ndarray, c
     if return_flux:
         return np.moveaxis(new, 0, axis), np.moveaxis(flux, 0, axis)
     return np.moveaxis(new, 0, axis)
+
+
+def _sweep_compiled(a, vel, axis, dt, h, c, return_flux, periodic, weight, tangent_slope):
+    """:func:`sweep` by the compiled kernel (same arguments; outputs in the layout of the interior)."""
+    am = np.moveaxis(a, axis, 0)[:, 1:-1, 1:-1]
+    uf = np.moveaxis(vel, axis, 0)[:-1, 1:-1, 1:-1]
+    cc = np.moveaxis(np.asarray(c, dtype=float), axis, 0)
+    hi = np.ascontiguousarray(np.asarray(h, dtype=float)[1:-1])
+    if weight is None:
+        mode, wt, ts = 0, _NO_FIELD, _NO_FIELD
+    else:
+        wt = np.moveaxis(weight, axis, 0)
+        if tangent_slope is None:
+            mode, ts = 1, _NO_FIELD
+        else:
+            mode, ts = 2, np.moveaxis(tangent_slope, axis, 0)
+    new = np.empty(c.shape)
+    fshape = list(c.shape)
+    fshape[axis] += 1
+    flux = np.empty(fshape)
+    _kernels.sweep_kernel()(am, uf, cc, hi, float(dt), wt, ts, mode, bool(periodic), BETA, EPS, axis == a.ndim - 1,
+                       np.moveaxis(new, axis, 0), np.moveaxis(flux, axis, 0))
+    if return_flux:
+        return new, flux
+    return new
+
+
+def wlic_weights(a: np.ndarray, g, compiled: bool | None = None) -> list[np.ndarray]:
+    """WLIC weights |n_d| / (|n_x| + |n_y| + |n_z|) of the interface normal n = grad(alpha) (central
+    differences; Yokoi 2007), one interior array per direction; 1 where alpha is locally uniform. ``a``: padded
+    fraction with ghosts filled, ``g`` the :class:`~fowt.solver.grid.Grid`; ``compiled`` as in :func:`sweep`."""
+    zc = g.zc_g
+    if _kernels.enabled(compiled):
+        out = [np.empty(g.shape) for _ in range(3)]
+        _kernels.wlic_weights(a, float(g.dx), float(g.dy), np.ascontiguousarray(zc, dtype=float), *out)
+        return out
+    I = slice(1, -1)
+    nx = np.abs(a[2:, I, I] - a[:-2, I, I]) / (2.0 * g.dx)
+    ny = np.abs(a[I, 2:, I] - a[I, :-2, I]) / (2.0 * g.dy)
+    nz = np.abs(a[I, I, 2:] - a[I, I, :-2]) / (zc[2:] - zc[:-2])[None, None, :]
+    tot = nx + ny + nz
+    safe = np.where(tot > 0.0, tot, 1.0)
+    return [np.where(tot > 0.0, q / safe, 1.0) for q in (nx, ny, nz)]
+
+
+def height_function_slopes(a: np.ndarray, g, half_width: int = 3, compiled: bool | None = None):
+    """Interface slopes for the horizontal sweeps from local height functions (Cummins, Francois & Kothe
+    2005): heights h = sum of alpha dz over the cells k-3..k+3 of each column, slope dh/dx by central
+    differences, in unit-cell form (dh/dx) dx / dz for the x sweep (and likewise y); None for z. ``a``: padded
+    fraction with ghosts filled; ``compiled`` as in :func:`sweep`."""
+    nz = g.nz
+    if _kernels.enabled(compiled):
+        sx, sy = np.empty(g.shape), np.empty(g.shape)
+        hgt = np.empty((g.nx + 2, g.ny + 2, nz))
+        _kernels.height_function_slopes(a, float(g.dx), float(g.dy), np.ascontiguousarray(g.dz, dtype=float),
+                                        int(half_width), hgt, sx, sy)
+        return [sx, sy, None]
+    I = slice(1, -1)
+    col = a[:, :, I] * g.dz[None, None, :]
+    cs = np.concatenate([np.zeros(col.shape[:2] + (1,)), np.cumsum(col, axis=2)], axis=2)
+    k = np.arange(nz)
+    lo = np.clip(k - half_width, 0, nz)
+    hi = np.clip(k + half_width + 1, 0, nz)
+    hgt = cs[:, :, hi] - cs[:, :, lo]              # (nx+2, ny+2, nz): local heights with x/y ghosts
+    dz = g.dz[None, None, :]
+    sx = (hgt[2:, I] - hgt[:-2, I]) / (2.0 * g.dx) * (g.dx / dz)
+    sy = (hgt[I, 2:] - hgt[I, :-2]) / (2.0 * g.dy) * (g.dy / dz)
+    return [sx, sy, None]

@@ -53,6 +53,9 @@ def csr_pattern_values(mats) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return pat.indptr.astype(np.int64), pat.indices.astype(np.int64), np.ascontiguousarray(vals, dtype=float)
 
 
+#: local element DOFs of each output field (w, w', v, v', phi): 4 Hermite DOFs, 2 linear for the torsion
+_FIELD_DOF = np.array([[0, 1, 5, 6], [0, 1, 5, 6], [2, 3, 7, 8], [2, 3, 7, 8], [4, 9, -1, -1]], dtype=np.int64)
+
 if HAVE_NUMBA:
 
     @njit(cache=True)
@@ -198,7 +201,7 @@ if HAVE_NUMBA:
                 a1[i, b] = an
                 v1[i, b] = v[i, b] + dt * ((1.0 - gamma) * a[i, b] + gamma * an)
         # outputs at the sampling points: fields 0, 1 (w, w') on local DOFs 0,1,5,6; 2, 3 (v, v') on
-        # 2,3,7,8; 4 (phi) on 4, 9
+        # 2,3,7,8; 4 (phi) on 4, 9 (_FIELD_DOF)
         nq = qidx.shape[0]
         for iq in range(nq if nb == 3 else 0):
             # three blades: the six sums in registers (the same additions in the same order as below)
@@ -206,12 +209,7 @@ if HAVE_NUMBA:
                 su0 = su1 = su2 = sv0 = sv1 = sv2 = 0.0
                 nt = 4 if f < 4 else 2
                 for t in range(nt):
-                    if f < 2:
-                        l = t if t < 2 else t + 3
-                    elif f < 4:
-                        l = t + 2 if t < 2 else t + 5
-                    else:
-                        l = 4 if t == 0 else 9
+                    l = _FIELD_DOF[f, t]
                     j = qidx[iq, l]
                     if j >= 5:
                         w = qval[f, iq, l]
@@ -231,12 +229,7 @@ if HAVE_NUMBA:
                     out[b, 1, f, iq] = 0.0
                 nt = 4 if f < 4 else 2
                 for t in range(nt):
-                    if f < 2:
-                        l = t if t < 2 else t + 3
-                    elif f < 4:
-                        l = t + 2 if t < 2 else t + 5
-                    else:
-                        l = 4 if t == 0 else 9
+                    l = _FIELD_DOF[f, t]
                     j = qidx[iq, l]
                     if j >= 5:
                         w = qval[f, iq, l]

@@ -179,3 +179,11 @@ def test_flow_solver_mg_non_convergence_names_time_and_step():
     s.pcg_tol, s.pcg_maxiter = 1e-15, 1
     with pytest.raises(ConvergenceError, match=r"multigrid.*at t = .* s \(step 0\)"):
         s.advance(0.5 * s.stable_dt())
+
+
+def test_mg_bad_options_refused():
+    from fowt.errors import InputError
+    s, _ = _field(SIDES["open top, walls"], (4, 2))
+    for kw in ({"smoothing": 0}, {"tol": 1.5}, {"maxiter": 0}):
+        with pytest.raises(InputError):
+            MultigridPCG(s.grid, (False, False), True, **kw)

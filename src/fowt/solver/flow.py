@@ -125,9 +125,7 @@ class FlowSolver:
         self._mg, self._mg_rho = None, None     # multigrid hierarchy and the face densities it was built for
         self.mg_smoothing = mg_smoothing
         if pressure == "mg" and two_phase:
-            from fowt.solver import multigrid
-            if multigrid.numba is None:  # pragma: no cover
-                raise InputError("pressure", pressure, "numba installed (pip install numba), or 'pcg'")
+            self._mg = self._new_multigrid()    # validates the options now; the hierarchy follows the density
         self._lu, self._pinned = None, False    # variable-coefficient LU of the current step (pressure='direct')
         # density of the momentum step: 'new' (fraction after this step's advection; the scheme) or 'mid'
         # (mean of old and new, the earlier choice, kept only so benchmarks/solver_wave_energy.py can compare)
@@ -484,8 +482,7 @@ class FlowSolver:
         densities of a step are one tuple shared by its substeps (kept referenced, so its identity is a safe
         test)."""
         g, mg = self.grid, self._mg
-        if mg is None:                          # built at the first solve (after the solver's own arrays)
-            self._mg = mg = self._new_multigrid()
+        mg.tol, mg.maxiter = self.pcg_tol, self.pcg_maxiter    # the solver's attributes stay the settings
         if self._mg_rho is not rho_f:
             mg.set_density(rho_f)
             self._mg_rho = rho_f

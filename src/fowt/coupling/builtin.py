@@ -56,6 +56,14 @@ class LESSettings:
     advances every coupling step when that is shorter than the coupling step); 0: every coupling step;
     domain_length_d: box length (inlet to outlet) in rotor diameters (None: the reference study's 784 m for a
     126 m rotor, 6.2 D, which ends about 4 D behind the rotor; longer boxes for wakes to x/D = 8).
+
+    Free surface (two-phase VOF, off by default): free_surface: a water layer below the still-water level with
+    the case's second-order Stokes wave entering at the inlet under the power-law wind (pressure='mg', the
+    wave-accurate variable-density solve); water_depth_wavelengths: depth of the LES water layer in wavelengths
+    (>= 0.5: deep water for the wave's kinematics; the bed is a slip plane); surface_cells_per_height: dz at
+    the surface = wave height / this (capped at dx); surface_stretch: geometric growth of dz away from the
+    surface band (above to dx, below to 4 dx); wave_sponge_wavelengths: the outlet relaxation layer is at least
+    this many wavelengths long (and at least sponge_length_d), its rate at least 10 / T.
     """
 
     cells_per_radius: float = 8.0
@@ -71,6 +79,28 @@ class LESSettings:
     cutoff: float = 3.0
     flow_dt: float | None = None
     domain_length_d: float | None = None
+    free_surface: bool = False
+    water_depth_wavelengths: float = 0.5
+    surface_cells_per_height: float = 4.0
+    surface_stretch: float = 1.3
+    wave_sponge_wavelengths: float = 1.5
+
+
+def validate_free_surface_settings(st: LESSettings, file: str | None = None) -> None:
+    """InputError naming the field, value and what was expected for a bad free-surface setting."""
+    if not isinstance(st.free_surface, bool):
+        raise InputError("free_surface", st.free_surface, "true or false", file=file)
+    if not float(st.water_depth_wavelengths) >= 0.5:
+        raise InputError("water_depth_wavelengths", st.water_depth_wavelengths,
+                         "a water-layer depth >= 0.5 wavelengths (deep water for the wave kinematics)", file=file)
+    if not float(st.surface_cells_per_height) >= 1.0:
+        raise InputError("surface_cells_per_height", st.surface_cells_per_height,
+                         "at least 1 cell per wave height (4-8 to carry the wave)", file=file)
+    if not 1.0 < float(st.surface_stretch) <= 1.5:
+        raise InputError("surface_stretch", st.surface_stretch, "a growth factor of dz in (1, 1.5]", file=file)
+    if not float(st.wave_sponge_wavelengths) >= 0.0:
+        raise InputError("wave_sponge_wavelengths", st.wave_sponge_wavelengths,
+                         "a sponge length >= 0 wavelengths (1-2 absorb the wave)", file=file)
 
 
 class LoopLiftingLineCorrection:
@@ -140,7 +170,7 @@ class LESFlow:
     def __init__(self, solver, *, inflow=None, eps_factor: float = 2.0, safety: float = 0.9,
                  average_start: float | None = None, renormalise: bool = True,
                  fllc: "LoopLiftingLineCorrection | None" = None, cutoff: float = 3.0,
-                 flow_dt: float | None = None):
+                 flow_dt: float | None = None, surface: float | None = None):
         from fowt.alm.grids import CartesianGrid
 
         if not eps_factor > 0:
@@ -152,6 +182,18 @@ class LESFlow:
         self.grid = g
         self.mesh = CartesianGrid(g.x0 + g.dx * np.arange(g.nx + 1), g.y0 + g.dy * np.arange(g.ny + 1),
                                   np.asarray(g.zf, dtype=float))
+        # two-phase: the kernels are spread into the cells above the still-water plane only (cut there and
+        # re-normalised, as at the single-phase slip bottom), so no actuator force goes into the water
+        self.surface = surface
+        self.wave = None        # the inlet wave (fowt.solver.inflow.StokesWave2) of a free-surface model
+        self._k_air = 0
+        self.spread_mesh = self.mesh
+        if surface is not None and getattr(solver, "two_phase", None) is not None:
+            zf = np.asarray(g.zf, dtype=float)
+            self._k_air = int(np.searchsorted(zf, float(surface) - 1e-9 * max(1.0, abs(float(surface)))))
+            if self._k_air >= g.nz:
+                raise InputError("surface", surface, f"a still-water level below the domain top {zf[-1]:.1f} m")
+            self.spread_mesh = CartesianGrid(self.mesh.x_faces, self.mesh.y_faces, zf[self._k_air:])
         self.inflow = inflow
         self.eps_factor = float(eps_factor)
         self.safety = float(safety)
@@ -240,14 +282,21 @@ class LESFlow:
                              f"y {self.mesh.y_faces[0]:.1f}..{self.mesh.y_faces[-1]:.1f}, "
                              f"z {self.mesh.z_faces[0]:.1f}..{self.mesh.z_faces[-1]:.1f} m")
         e = self.kernel_widths(p, eps)
+        mesh = self.spread_mesh
         if axis is not None:
             ea = np.minimum(np.broadcast_to(np.asarray(eps_axis, dtype=float), (p.shape[0],)), e)
-            inter = P.grid_interaction(self.mesh, p, e, cutoff=self.cutoff, axis=axis, eps_axis=ea)
+            inter = P.grid_interaction(mesh, p, e, cutoff=self.cutoff, axis=axis, eps_axis=ea)
         else:
-            inter = P.grid_interaction(self.mesh, p, e, cutoff=self.cutoff)
+            inter = P.grid_interaction(mesh, p, e, cutoff=self.cutoff)
         density = P.spread(inter, f, renormalise=self.renormalise)
         g = self.grid
-        self.solver.set_force(np.moveaxis(density.reshape(g.nx, g.ny, g.nz, 3), -1, 0))
+        nza = g.nz - self._k_air
+        dens = np.moveaxis(density.reshape(g.nx, g.ny, nza, 3), -1, 0)
+        if self._k_air:
+            full = np.zeros((3, g.nx, g.ny, g.nz))
+            full[..., self._k_air:] = dens
+            dens = full
+        self.solver.set_force(dens)
         self.eps_last = e
         self.force_total = f.sum(axis=0)
         c = self.fllc
@@ -337,13 +386,16 @@ class LESFlow:
 
     def fields(self):
         """The current (and, if averaging, time-mean) fields as a :class:`fowt.post.fields.RectField` on the
-        cell centres: ``U`` (3), ``p``, and ``UMean`` (3), ``UPrime2Mean`` (6, VTK order xx yy zz xy yz xz)."""
+        cell centres: ``U`` (3), ``p``, ``alpha.water`` (free surface only), and ``UMean`` (3), ``UPrime2Mean`` (6,
+        VTK order xx yy zz xy yz xz)."""
         from fowt.post.fields import RectField
 
         s, g = self.solver, self.grid
         xc, yc, zc = self.mesh.centres_1d
         arrays = {"U": np.moveaxis(s.cell_velocity()[:, 1:-1, 1:-1, 1:-1], 0, -1).copy(),
                   "p": s.p[1:-1, 1:-1, 1:-1].copy()}
+        if getattr(s, "alpha", None) is not None:      # the water volume fraction (OpenFOAM's name)
+            arrays["alpha.water"] = s.alpha[1:-1, 1:-1, 1:-1].copy()
         if s.averages is not None and s.averages["weight"][0] > 0:
             mean, stress = s.mean_and_stresses()
             arrays["UMean"] = np.moveaxis(mean, 0, -1).copy()
@@ -391,12 +443,51 @@ def _z_faces_centred(zc: float, z0: float, z1: float, h: float, half: float, str
     return np.concatenate([down[::-1], up[1:]])
 
 
+def _growth(d0: float, d_max: float, ratio: float, length: float | None = None, until: float | None = None):
+    """Spacings growing geometrically from d0 * ratio by ``ratio`` (capped at d_max): either until they reach
+    ``until`` (returned unscaled) or summing to ``length`` exactly (the last cells rescaled, as in
+    :func:`fowt.solver.grid.stretched_faces`)."""
+    out, d = [], d0
+    if until is not None:
+        while d * ratio < until * (1 - 1e-9):
+            d *= ratio
+            out.append(d)
+        return np.array(out)
+    total = 0.0
+    while total < length - 1e-9 * max(1.0, length):
+        d = min(d * ratio, d_max)
+        out.append(d)
+        total += d
+    out = np.array(out)
+    if out.size > 1 and (total - length) > 0.5 * out[-1]:
+        out = out[:-1]
+    return out * (length / out.sum())
+
+
+def free_surface_z_faces(depth: float, top: float, h: float, dz_s: float, band: float, fine_top: float,
+                         stretch: float, surface_stretch: float, surface: float = 0.0) -> np.ndarray:
+    """z faces of the two-phase domain: uniform ``dz_s`` in surface +- ``band`` (whole cells), growing by
+    ``surface_stretch`` downwards to at most 4 h at the bed (surface - ``depth``) and upwards to h, then
+    uniform h to ``fine_top`` (the rotor) and growing by ``stretch`` (at most 4 h) to ``top``."""
+    n_b = max(1, int(math.ceil(band / dz_s - 1e-9)))
+    zb = surface + dz_s * np.arange(-n_b, n_b + 1)
+    down = _growth(dz_s, 4.0 * h, surface_stretch, length=zb[0] - (surface - depth))
+    up = _growth(dz_s, h, surface_stretch, until=h)
+    z_lo = zb[0] - np.cumsum(down)[::-1]
+    z_tr = zb[-1] + np.cumsum(up)
+    z_start = z_tr[-1] if z_tr.size else zb[-1]
+    upper = _z_faces(z_start, top, h, max(fine_top, z_start + h), stretch)
+    zf = np.concatenate([z_lo, zb, z_tr, upper[1:]])
+    zf[0] = surface - depth
+    return zf
+
+
 def build_les_flow(turbine, *, wind_speed: float, shear_exponent: float = 0.14, reference_height: float = 90.0,
                    rho: float = 1.225, nu: float = 1.5e-5, settings: LESSettings | None = None,
                    domain: tuple[float, float, float] | None = None, x0: float | None = None,
                    hub: tuple[float, float, float] | None = None, uniform: bool = False,
                    surface: float = 0.0, n_points: int | None = None,
-                   fine_half_height: float | None = None) -> LESFlow:
+                   fine_half_height: float | None = None, waves=None) -> LESFlow:
     """An :class:`LESFlow` for ``turbine``: domain (lx, ly, lz) in m (default: the reference study's, scaled by
     the rotor diameter), inlet at ``x0`` (default 2 D upstream of the rotor), slip bottom at ``surface``.
 
@@ -404,13 +495,19 @@ def build_les_flow(turbine, *, wind_speed: float, shear_exponent: float = 0.14, 
     setup (for the rotor validation); with ``fine_half_height`` (m) its z spacing is dx only within hub +- that
     height and grows by ``settings.stretch`` per cell (to at most 4 dx) above and below (a tall, cheap box: less
     blockage). ``n_points``: actuator points per blade of the loop (for the in-model filtered lifting-line
-    correction, ``settings.fllc``)."""
+    correction, ``settings.fllc``).
+
+    ``settings.free_surface``: a two-phase domain (:func:`_free_surface_setup`) with ``waves`` (the case's
+    :class:`fowt.cases.case.WaveSpec`: kind, period, amplitude, ramp) entering at the inlet."""
     from fowt.solver.boundary import Boundaries, Inlet, Outlet, Slip
     from fowt.solver.flow import FlowSolver, Sponge
     from fowt.solver.grid import Grid
     from fowt.solver.inflow import power_law_wind
 
     st = settings or LESSettings()
+    validate_free_surface_settings(st)
+    if st.free_surface and uniform:
+        raise InputError("free_surface", True, "false for the uniform-inflow box (no sea surface)")
     R = float(turbine.geometry.tip_radius)
     D = 2.0 * R
     scale = D / REFERENCE_DIAMETER
@@ -432,12 +529,22 @@ def build_les_flow(turbine, *, wind_speed: float, shear_exponent: float = 0.14, 
         nz = max(4, int(round(lz / h)))
         zf = z0 + h * np.arange(nz + 1)
         y0 = hy - 0.5 * ny * h
+    elif st.free_surface:
+        wave = _case_wave(waves, st, surface)
+        fs = _free_surface_geometry(wave, st, h, surface)
+        zf = free_surface_z_faces(fs["depth"], surface + lz, h, fs["dz_surface"], fs["band"],
+                                  min(surface + lz, hz + 1.5 * R), st.stretch, st.surface_stretch, surface)
+        y0 = hy - 0.5 * ny * h
     else:
         z0 = surface
         fine_top = min(z0 + lz, hz + 1.5 * R)
         zf = _z_faces(z0, z0 + lz, h, fine_top, st.stretch)
         y0 = hy - 0.5 * ny * h
     grid = Grid(nx, ny, nx * h, ny * h, zf, x_start, y0)
+    if st.free_surface:
+        return _free_surface_flow(turbine, grid, st, wave, fs, wind_speed=wind_speed,
+                                  shear_exponent=shear_exponent, reference_height=reference_height, rho=rho, nu=nu,
+                                  surface=surface, n_points=n_points, D=D)
     if uniform:
         u0 = float(wind_speed)
 
@@ -466,6 +573,137 @@ def build_les_flow(turbine, *, wind_speed: float, shear_exponent: float = 0.14, 
                    average_start=st.average_start, fllc=fllc, cutoff=st.cutoff, flow_dt=st.flow_dt)
 
 
+#: sea water of the LES water layer (kg/m^3, OC3) and its kinematic viscosity (m^2/s)
+RHO_SEA_WATER = 1025.0
+NU_SEA_WATER = 1.0e-6
+
+
+def _case_wave(waves, st: LESSettings, surface: float):
+    """The LES inlet wave (:class:`fowt.solver.inflow.StokesWave2`) of the case's sea state, or None (still
+    water: kind 'none' or zero amplitude). Its kinematics use the LES layer depth (water_depth_wavelengths x the
+    wavelength of the case's depth): the slip bed of the LES is where the wave's vertical velocity vanishes."""
+    from fowt.solver.inflow import StokesWave2
+
+    if waves is None or waves.kind == "none" or not waves.amplitude > 0:
+        return None
+    if waves.kind != "stokes2":
+        raise InputError("waves.kind", waves.kind, "'stokes2' or 'none' with the LES free surface (the inlet "
+                         "carries second-order Stokes kinematics)")
+    if abs(float(waves.heading)) > 1e-12:
+        raise InputError("waves.heading_deg", float(np.rad2deg(waves.heading)),
+                         "0 with the LES free surface (the waves enter at the x- inlet)")
+    lam = StokesWave2(height=2.0 * waves.amplitude, period=waves.period, depth=waves.depth).wavelength
+    depth = min(float(waves.depth), float(st.water_depth_wavelengths) * lam)
+    return StokesWave2(height=2.0 * float(waves.amplitude), period=float(waves.period), depth=depth,
+                       z0=float(surface), ramp_time=float(waves.ramp))
+
+
+def _free_surface_geometry(wave, st: LESSettings, h: float, surface: float) -> dict:
+    """Water depth, surface dz and the half height of the fine surface band (1.5 amplitudes + one cell)."""
+    if wave is None:
+        return {"depth": max(2.0 * h, 4.0 * h), "dz_surface": h, "band": h, "wavelength": None, "period": None}
+    H = wave.height
+    dz_s = min(h, H / float(st.surface_cells_per_height))
+    return {"depth": wave.depth, "dz_surface": dz_s, "band": 0.75 * H + dz_s, "wavelength": wave.wavelength,
+            "period": wave.period}
+
+
+def wind_over_wave_inlet(wave, wind, x_inlet: float, surface: float = 0.0):
+    """An :class:`fowt.solver.boundary.Inlet`: the Stokes wave's kinematics (and its surface for the inflowing
+    volume fraction) below the instantaneous surface at ``x_inlet``, the wind profile ``wind`` above it."""
+    from fowt.solver.boundary import Inlet
+
+    def elevation(t):
+        return surface + (wave.elevation(t, x_inlet) if wave is not None else 0.0)
+
+    def surface_elevation(t, y):
+        return elevation(t) + 0.0 * np.asarray(y)
+
+    def velocity(t, x, y, z):
+        z = np.asarray(z, dtype=float)
+        ua = wind(t, x, y, z)[0]
+        if wave is None:
+            return ua + 0.0 * y, 0.0, 0.0
+        uw, ww = wave.velocity(t, x_inlet, z)
+        wet = z <= elevation(t)
+        return np.where(wet, uw, ua) + 0.0 * y, 0.0, np.where(wet, ww, 0.0) + 0.0 * y
+
+    return Inlet(velocity=velocity, surface_elevation=surface_elevation)
+
+
+def _air_les_solver_class():
+    """A :class:`fowt.solver.flow.FlowSolver` whose Smagorinsky eddy viscosity is mu_t = rho_gas (Cs Delta)^2 |S|
+    in every cell: the LES is of the air; the water layer carries the wave with (nearly) its molecular viscosity.
+
+    Why: the solver's two-phase mu_t = rho_mixture nu_t puts ~1000 nu_t of water viscosity on the stress edges
+    next to the sheared wind-over-water interface, where it is divided by the air's face density: measured, the
+    coupled case blew up in the first step (|u| 14 -> 5e9 m/s, the explicit diffusion limit exceeded ~400-fold
+    at the interface cells). The eddy viscosity of the water side does not matter for the wind."""
+    from fowt.solver import operators as ops
+    from fowt.solver.flow import FlowSolver
+
+    class AirLESSolver(FlowSolver):
+        def _stress_divergence(self, u, v, w, rho_c, mu_c):
+            m = self.m
+            edges = ops.strain_edges(u, v, w, m)
+            if self.cs is None:
+                return ops.viscous(u, v, w, mu_c, edges, m)
+            nut = ops.smagorinsky_nu(u, v, w, edges, m, self.cs)
+            self.nut_max = float(nut.max())
+            mu = mu_c.copy()
+            mu[1:-1, 1:-1, 1:-1] += self.two_phase.rho_gas * nut
+            self.bc.fill_scalar(mu)
+            return ops.viscous(u, v, w, mu, edges, m)
+
+    return AirLESSolver
+
+
+def _free_surface_flow(turbine, grid, st: LESSettings, wave, fs: dict, *, wind_speed, shear_exponent,
+                       reference_height, rho, nu, surface, n_points, D) -> LESFlow:
+    """The two-phase LES: water below ``surface`` (slip bed), the wave and wind at the inlet, convective
+    outlet behind a sponge (velocity to the wind profile, fraction to still water), slip sides and top,
+    pressure='mg' (multigrid-preconditioned CG of the variable-density equation: the split mode over-damps
+    gravity waves at density ratio 1000, docs/solver.md)."""
+    from fowt.solver.boundary import Boundaries, Outlet, Slip
+    from fowt.solver.flow import Sponge, TwoPhase
+    from fowt.solver.inflow import power_law_wind
+
+    wind = power_law_wind(float(wind_speed), float(reference_height), float(shear_exponent), surface)
+    inlet = wind_over_wave_inlet(wave, wind, grid.x0, surface)
+    bc = Boundaries(grid, **{"x-": inlet, "x+": Outlet(), "y-": Slip(), "y+": Slip(), "z-": Slip(),
+                             "z+": Slip()})
+    lx = grid.lx
+    length = st.sponge_length_d * D
+    rate = 3.0 * max(wind_speed, 1.0) / max(length, 1e-9)
+    if wave is not None and st.wave_sponge_wavelengths > 0:
+        length = max(length, st.wave_sponge_wavelengths * fs["wavelength"])
+        rate = max(3.0 * max(wind_speed, 1.0) / length, 10.0 / fs["period"])
+    sponge = None
+    if length > 0:
+        length = min(length, 0.3 * lx)
+        x_end = grid.x0 + lx
+        sponge = Sponge(x_start=x_end - length, x_end=x_end, rate=rate, velocity=wind,
+                        still_water_level=float(surface))
+    tp = TwoPhase(rho_liquid=RHO_SEA_WATER, rho_gas=float(rho), mu_liquid=RHO_SEA_WATER * NU_SEA_WATER,
+                  mu_gas=float(rho) * float(nu))
+    solver = _air_les_solver_class()(grid, bc, rho=float(rho), nu=float(nu), two_phase=tp, smagorinsky=st.smagorinsky,
+                        gravity=(0.0, 0.0, -9.81), sponge=sponge, scheme=st.scheme, pressure="mg")
+    solver.set_fraction(lambda x, y, z: z < surface)
+    solver.set_velocity(u=lambda x, y, z: wind(0.0, x, y, z)[0] + 0.0 * x)
+    solver.hydrostatic_pressure()
+    fllc = None
+    if st.fllc and n_points is not None:
+        from fowt.alm.blade import blade_sections
+
+        fllc = LoopLiftingLineCorrection(turbine.geometry.n_blades, blade_sections(turbine, n_points),
+                                         relaxation=st.fllc_relaxation)
+    flow = LESFlow(solver, inflow=wind, eps_factor=st.eps_factor, safety=st.safety,
+                   average_start=st.average_start, fllc=fllc, cutoff=st.cutoff, flow_dt=st.flow_dt,
+                   surface=float(surface))
+    flow.wave = wave
+    return flow
+
+
 def flow_model_for_case(case, turbine, settings: LESSettings | None = None) -> LESFlow:
     """``model: les``: the built-in LES flow model for ``case`` (see the module docstring)."""
     if case.wind.direction != 0.0:
@@ -486,7 +724,8 @@ def flow_model_for_case(case, turbine, settings: LESSettings | None = None) -> L
     hub_height = _hub_height(turbine)
     return build_les_flow(turbine, wind_speed=case.wind.speed, shear_exponent=case.wind.shear_exponent,
                           reference_height=case.wind.reference_height, rho=case.aero.rho_air, settings=st,
-                          hub=(0.0, 0.0, hub_height), n_points=case.aero.n_points)
+                          hub=(0.0, 0.0, hub_height), n_points=case.aero.n_points,
+                          waves=case.waves if st.free_surface else None)
 
 
 def _hub_height(turbine) -> float:
@@ -529,6 +768,7 @@ def load_les_settings(path) -> LESSettings:
     if not st.cells_per_radius > 0 or not st.eps_factor > 0:
         raise InputError("cells_per_radius/eps_factor", (st.cells_per_radius, st.eps_factor), "positive values",
                          file=str(p))
+    validate_free_surface_settings(st, file=str(p))
     if st.domain_length_d is not None and not float(st.domain_length_d) > ROTOR_FROM_INLET_D + 1.0:
         raise InputError("domain_length_d", st.domain_length_d,
                          f"a box length in rotor diameters > {ROTOR_FROM_INLET_D + 1.0:g} (the rotor sits "

@@ -608,10 +608,23 @@ def _free_surface_geometry(wave, st: LESSettings, h: float, surface: float) -> d
             "period": wave.period}
 
 
-def wind_over_wave_inlet(wave, wind, x_inlet: float, surface: float = 0.0):
+def wind_over_wave_inlet(wave, wind, x_inlet: float, surface: float = 0.0, z_faces=None):
     """An :class:`fowt.solver.boundary.Inlet`: the Stokes wave's kinematics (and its surface for the inflowing
-    volume fraction) below the instantaneous surface at ``x_inlet``, the wind profile ``wind`` above it."""
+    volume fraction) below the instantaneous surface at ``x_inlet``, the wind profile ``wind`` above it.
+
+    With ``z_faces`` (the grid's), a cell is wet -- gets the water's velocity -- when its bottom face is below
+    the surface: the inflowing water of a partly wet cell then moves with the wave, not with the wind (measured:
+    with the cell centre deciding, the wind carried ~3x the wave's own volume flux of water in through the
+    crests)."""
     from fowt.solver.boundary import Inlet
+
+    zf = None if z_faces is None else np.asarray(z_faces, dtype=float)
+
+    def bottom(z):
+        if zf is None:
+            return z
+        k = np.clip(np.searchsorted(zf, z * (1 + 1e-12) + 1e-12, side="right") - 1, 0, zf.size - 2)
+        return zf[k]
 
     def elevation(t):
         return surface + (wave.elevation(t, x_inlet) if wave is not None else 0.0)
@@ -625,7 +638,7 @@ def wind_over_wave_inlet(wave, wind, x_inlet: float, surface: float = 0.0):
         if wave is None:
             return ua + 0.0 * y, 0.0, 0.0
         uw, ww = wave.velocity(t, x_inlet, z)
-        wet = z <= elevation(t)
+        wet = bottom(z) <= elevation(t)
         return np.where(wet, uw, ua) + 0.0 * y, 0.0, np.where(wet, ww, 0.0) + 0.0 * y
 
     return Inlet(velocity=velocity, surface_elevation=surface_elevation)
@@ -669,7 +682,7 @@ def _free_surface_flow(turbine, grid, st: LESSettings, wave, fs: dict, *, wind_s
     from fowt.solver.inflow import power_law_wind
 
     wind = power_law_wind(float(wind_speed), float(reference_height), float(shear_exponent), surface)
-    inlet = wind_over_wave_inlet(wave, wind, grid.x0, surface)
+    inlet = wind_over_wave_inlet(wave, wind, grid.x0, surface, z_faces=grid.zf)
     bc = Boundaries(grid, **{"x-": inlet, "x+": Outlet(), "y-": Slip(), "y+": Slip(), "z-": Slip(),
                              "z+": Slip()})
     lx = grid.lx

@@ -76,6 +76,27 @@ def test_free_surface_wave_at_the_inlet_and_water_volume_budget():
     assert np.corrcoef(ref, eta[w])[0, 1] > 0.95
 
 
+def test_still_water_under_the_wind_keeps_its_volume():
+    # sea state 'none': still water under the power-law wind; no water crosses the inlet. The VOF conserves
+    # volume to round-off; what is left is exchanged by the sponge (relaxing the fraction to the still-water
+    # profile) and the open outlet with the wind-driven surface drift: measured 2e-7 of the volume in 5 s
+    from fowt.cases.presets import nrel5mw_oc3
+    from fowt.coupling.builtin import default_les_case
+
+    case = default_les_case(duration=5.0)
+    case = case.replace(waves=dataclasses.replace(case.waves, kind="none"))
+    flow = flow_model_for_case(case, nrel5mw_oc3(), LESSettings(free_surface=True, cells_per_radius=4.0))
+    s = flow.solver
+    assert flow.wave is None and s.two_phase is not None
+    v0 = s.liquid_volume()
+    while s.time < 5.0 - 1e-9:
+        flow.advance(flow.flow_dt)
+    a = s.alpha[1:-1, 1:-1, 1:-1]
+    assert abs(s.liquid_volume() - v0) < 1e-6 * v0
+    assert a.min() >= -1e-6 and a.max() <= 1.0 + 1e-6
+    assert np.abs(s.u[1:-1, 1:-1, -2]).max() > 10.0          # the wind blows above it
+
+
 def test_free_surface_settings_are_validated(tmp_path):
     from fowt.cases.presets import nrel5mw_oc3
     from fowt.coupling.builtin import default_les_case

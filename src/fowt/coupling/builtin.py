@@ -18,9 +18,12 @@
 :func:`flow_model_for_case` builds the grid, boundaries and solver for a case: the domain of the reference
 study (784 x 384 x 504 m for the 126 m rotor) scaled by the rotor diameter, the rotor 2 D downstream of the
 inlet, the power-law wind profile at the inlet, a convective outlet behind a relaxation layer, slip sides and
-bottom (the still-water plane), a slip top; single-phase air. Two-phase flow with waves is not wired here (see
-``docs/les.md``): the platform's hydrodynamics still come from the Morison / potential-flow model, and the
-water surface of the LES is a fixed slip plane.
+bottom (the still-water plane), a slip top; single-phase air by default. With ``LESSettings.free_surface`` the
+domain is two-phase (VOF): a water layer below the still-water level (half a wavelength deep by default, dz
+fine at the surface and stretched coarse downwards), the case's second-order Stokes wave entering at the inlet
+under the wind, a sponge of at least 1.5 wavelengths before the outlet, pressure='mg' (see ``docs/les.md``).
+Either way the platform's hydrodynamics come from the Morison / potential-flow model (the spar is not a body
+in the LES): the LES waves are what the wind sees.
 """
 
 from __future__ import annotations

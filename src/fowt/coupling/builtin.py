@@ -93,6 +93,11 @@ def validate_free_surface_settings(st: LESSettings, file: str | None = None) -> 
     """InputError naming the field, value and what was expected for a bad free-surface setting."""
     if not isinstance(st.free_surface, bool):
         raise InputError("free_surface", st.free_surface, "true or false", file=file)
+    for name in ("water_depth_wavelengths", "surface_cells_per_height", "surface_stretch",
+                 "wave_sponge_wavelengths"):
+        v = getattr(st, name)
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
+            raise InputError(name, v, "a finite number", file=file)
     if not float(st.water_depth_wavelengths) >= 0.5:
         raise InputError("water_depth_wavelengths", st.water_depth_wavelengths,
                          "a water-layer depth >= 0.5 wavelengths (deep water for the wave kinematics)", file=file)
@@ -604,7 +609,7 @@ def _case_wave(waves, st: LESSettings, surface: float):
 def _free_surface_geometry(wave, st: LESSettings, h: float, surface: float) -> dict:
     """Water depth, surface dz and the half height of the fine surface band (1.5 amplitudes + one cell)."""
     if wave is None:
-        return {"depth": max(2.0 * h, 4.0 * h), "dz_surface": h, "band": h, "wavelength": None, "period": None}
+        return {"depth": 4.0 * h, "dz_surface": h, "band": h, "wavelength": None, "period": None}
     H = wave.height
     dz_s = min(h, H / float(st.surface_cells_per_height))
     return {"depth": wave.depth, "dz_surface": dz_s, "band": 0.75 * H + dz_s, "wavelength": wave.wavelength,

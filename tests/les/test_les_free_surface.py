@@ -167,3 +167,40 @@ def test_coupled_loop_on_the_free_surface_les_matches_single_phase_and_restarts_
     out = write_les_outputs(sim, tmp_path / "fs")
     fld = read_vtk_field(out["vtk"])
     assert fld.has("alpha.water") and fld.arrays["alpha.water"].shape[:3] == sim.flow.grid.shape
+
+
+def test_free_surface_flow_state_restarts_bit_for_bit_with_the_fraction():
+    # the flow model alone: forces spread, three flow steps, state -> a new model -> three more steps each; the
+    # velocity, pressure and volume fraction arrays are identical (the fraction is part of the solver state)
+    from fowt.cases.presets import nrel5mw_oc3
+    from fowt.coupling.builtin import default_les_case
+
+    t = nrel5mw_oc3()
+    case = default_les_case(duration=5.0)
+    case = case.replace(waves=dataclasses.replace(case.waves, ramp=1.0))
+    st = LESSettings(free_surface=True, cells_per_radius=3.0, average_start=0.0, flow_dt=0.0)
+
+    def make():
+        return flow_model_for_case(case, t, st)
+
+    pts = np.array([[-5.0, 0.0, 90.0], [-5.0, 30.0, 40.0]])
+    f = np.array([[2e4, 0.0, 0.0], [1e4, 3e3, 0.0]])
+    a = make()
+    for _ in range(3):
+        a.spread(pts, f, 5.0)
+        a.advance(0.3)
+    st_a = {k: ({kk: vv.copy() for kk, vv in v.items()} if isinstance(v, dict) else v.copy())
+            for k, v in a.state().items()}
+    assert "alpha" in st_a["solver"]
+    b = make()
+    b.load_state(st_a)
+    for flow in (a, b):
+        for _ in range(3):
+            flow.spread(pts, f, 5.0)
+            flow.advance(0.3)
+    for name in ("u", "v", "w", "p", "alpha"):
+        assert np.array_equal(getattr(a.solver, name), getattr(b.solver, name)), name
+    assert a.time == b.time
+    # sampling works on the two-phase field: in the air the wind, at depth the (slow) water
+    u = a.sample(np.array([[-100.0, 0.0, 90.0], [-100.0, 0.0, -40.0]]))
+    assert 8.0 < u[0, 0] < 14.0 and abs(u[1, 0]) < 1.0

@@ -432,17 +432,16 @@ class FusedStep:
     def _take_factorisation(self, n_fact: int) -> None:
         """After a chunk that refactorised the blades in place (the factor in the packed blob): the model takes
         the new factorised point and factor, as its own refactorisation would have left them."""
+        from fowt.struct._kernels import packed_factor_offset
+
         cv, SK = self.cv, self.SK
         st_ = self.sim_blades_stepper
-        m = st_.model
-        m._fact = (float(cv[SK.C_F_DT]), float(cv[SK.C_F_OMEGA]), float(cv[SK.C_F_PITCH]))
         d = st_._dims
         p1, n_ = int(d[6]) + 1, int(d[0])
-        o = 30 * int(d[2]) + int(d[4]) + 4 * int(d[5]) + 6
-        m._chol_band = st_._fb[o:o + p1 * n_].reshape((p1, n_)).copy()
-        m._points_kinv = {}
-        m.n_factorisations += n_fact
-        st_._packed_for = m._fact
+        o = int(packed_factor_offset(d))
+        st_.model._adopt_factorisation(float(cv[SK.C_F_DT]), float(cv[SK.C_F_OMEGA]), float(cv[SK.C_F_PITCH]),
+                                       st_._fb[o:o + p1 * n_].reshape((p1, n_)).copy(), n_fact)
+        st_._packed_for = st_.model._fact
 
     def _refactorise(self, sim) -> None:
         """The blades' refactorisation at the next step's rotor speed and pitch, exactly as

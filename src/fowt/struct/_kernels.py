@@ -294,10 +294,16 @@ if HAVE_NUMBA:
         """:func:`effective_cholesky` at (omega, pitch) into the factor held in the blob ``fb`` of
         :func:`blades_step` (RotorBlades._pack_step), kcoef = (c0, c1). Returns False (fb unchanged) when the
         effective matrix is not positive definite."""
-        n, npt, na, nd, p = dims[0], dims[2], dims[4], dims[5], dims[6]
-        o = 30 * npt + na + 4 * nd + 6
+        n, p = dims[0], dims[6]
+        o = packed_factor_offset(dims)
         cb = fb[o:o + (p + 1) * n].reshape((p + 1, n))
         return effective_cholesky(kb, omega, pitch, kcoef[0], kcoef[1], cb)
+
+    @njit(cache=True)
+    def packed_factor_offset(dims):  # pragma: no cover - compiled
+        """Offset of the Cholesky factor in the float blob of :func:`blades_step` (after the point shape
+        values, the CSR values of [M | K_ref] and of the four explicit matrices, and zc)."""
+        return 30 * dims[2] + dims[4] + 4 * dims[5] + 6
 
     @njit(cache=True)
     def blades_step(fb, ib, dims, u, v, a, flap, edge, tors, g, scal, pit, out, uva, react):  # pragma: no cover
@@ -534,6 +540,6 @@ if HAVE_NUMBA:
             return 2
         return 0
 else:  # pragma: no cover
-    effective_cholesky = refactorise_packed = None
+    effective_cholesky = refactorise_packed = packed_factor_offset = None
     advance_kernel = None
     rigid_rk4 = None

@@ -290,6 +290,18 @@ class RotorBlades:
         self._points_kinv: dict[bytes, np.ndarray] = {}
         self.n_factorisations += 1
 
+    def _adopt_factorisation(self, dt: float, omega: float, pitch: float, chol_band: np.ndarray,
+                             count: int = 1) -> None:
+        """Take a factorisation made elsewhere by :func:`fowt.struct._kernels.effective_cholesky` at the
+        current dt (the fused loop refactorises inside its compiled chunk): the state :meth:`_factorise` leaves
+        on the numba backend at (dt, omega, pitch); ``count`` factorisations are counted."""
+        if self.backend != "numba" or self._fact is None or self._fact[0] != dt:
+            raise InputError("dt", dt, "the dt of the current factorisation, on the numba backend")
+        self._chol_band = chol_band
+        self._fact = (float(dt), float(omega), float(pitch))
+        self._points_kinv = {}
+        self.n_factorisations += int(count)
+
     def _ensure_factorised(self, dt: float, omega: float, pitch: float) -> None:
         f = self._fact
         if f is not None and f[0] == dt:

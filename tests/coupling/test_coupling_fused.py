@@ -96,3 +96,18 @@ def test_fused_output_equals_the_per_step_output_over_15_s_with_blade_refactoris
     a, b = read_run(tmp_path / "a" / "run.h5"), read_run(tmp_path / "b" / "run.h5")
     for name in a.channels:
         assert np.array_equal(a[name], b[name]), name
+
+
+def test_fused_decimated_output_keeps_every_nth_step(tmp_path):
+    """output.every = 7: the fused chunks hand the writer blocks of rows; it keeps exactly the rows of steps
+    0, 7, 14 ... that the per-step path writes, bit for bit."""
+    case = _case(1, 3.0)
+    case = dataclasses.replace(case, output=dataclasses.replace(case.output, every=7))
+    _run(case, tmp_path / "a" / "run.h5", fused=False)
+    _run(case, tmp_path / "b" / "run.h5", fused=True)
+    a, b = read_run(tmp_path / "a" / "run.h5"), read_run(tmp_path / "b" / "run.h5")
+    n = int(round(case.duration / case.dt))
+    np.testing.assert_allclose(b.time, case.dt * np.arange(0, n, 7), rtol=0, atol=1e-9)
+    assert a.time.size == b.time.size
+    for name in a.channels:
+        assert np.array_equal(a[name], b[name]), name

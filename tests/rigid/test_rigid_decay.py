@@ -12,7 +12,7 @@ import pytest
 from fowt.cases.platform import oc3hywind
 from fowt.cases.presets import nrel5mw_oc3
 from fowt.cli import main
-from fowt.cli.decay import FloatingSystem, decay_metrics, free_decay
+from fowt.coupling.decay import FloatingSystem, decay_metrics, free_decay
 
 PUBLISHED_HZ = {"surge": 0.0080, "heave": 0.0324, "pitch": 0.0343, "yaw": 0.1210}
 RUN = {"surge": (500.0, 0.2), "heave": (150.0, 0.1), "pitch": (150.0, 0.1), "yaw": (40.0, 0.05)}

@@ -370,7 +370,7 @@ def fused_kernel_costs(case, t_record: float = 20.0, reps: int = 2000) -> dict:
              "w_sum wind_dir airfoil drag fo grid bucket bconst polars force so io kconst fb ib dims bu bvv ba "
              "scal pit bout uva react kband kcoef tips root blob iv st pose6 vel6 tens comp ws aero6 bem_sc "
              "bem_twist bem_airfoil bem_radius bem_grid bem_bucket bem_bconst bem_polars scan best_scan bem_out "
-             "twist_w vy_w").split()
+             "twist_w vy_w bem_cache").split()
     rec = {}
     real = SK.advance_steps
     step_rec = int(round(t_record / case.dt))
@@ -429,10 +429,10 @@ def fused_kernel_costs(case, t_record: float = 20.0, reps: int = 2000) -> dict:
             platform_step(blob, iv, st, aero6, t, dt)
 
     @numba.njit
-    def loop_bem(n, sc, tw, af, vx, vy, nb_, R, Rh, tsr, g, b, bc, pol, scan, best, out):
+    def loop_bem(n, sc, tw, af, vx, vy, nb_, R, Rh, tsr, g, b, bc, pol, scan, best, out, cache):
         for i in range(n):
             K.bem_induction(sc, tw, af, vx, vy, nb_, R, Rh, 1, True, tsr, g, b, bc, pol, scan, best, 1e-10, 100,
-                            out)
+                            out, cache)
 
     def cpu_us(f, *args, n=reps):
         f(1, *args)
@@ -472,7 +472,7 @@ def fused_kernel_costs(case, t_record: float = 20.0, reps: int = 2000) -> dict:
     bem = cpu_us(loop_bem, C["bem_sc"], C["bem_twist"] + C["ls"][SK.L_PITCH], C["bem_airfoil"], V,
                  np.maximum(om * C["bem_radius"], 1e-9), int(cv[SK.C_BEM_NB]), cv[SK.C_BEM_R], cv[SK.C_BEM_RH],
                  om * cv[SK.C_BEM_R] / V, C["bem_grid"], C["bem_bucket"], C["bem_bconst"], C["bem_polars"],
-                 C["scan"], C["best_scan"], C["bem_out"], n=200)
+                 C["scan"], C["best_scan"], C["bem_out"], C["bem_cache"], n=200)
     out["bem_resolve_per_solve"] = bem
     out["bem_resolve"] = bem * case.dt / case.wind.induction_update
     best = math.inf

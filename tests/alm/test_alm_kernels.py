@@ -215,6 +215,16 @@ def test_compiled_bem_induction_matches_bem_rotor(turbine, wind, rpm, pitch_deg,
     close(out[2], ref.tip_loss, what="F")
     close(out[3], ref.phi, what="phi")
     assert np.array_equal(out[4].astype(bool), ref.section_converged)
+    # the rotor's scan cache (geometry-only part of the residual, evaluated once) gives the very same bits
+    from fowt.alm.compiled import bem_scan_cache, section_constants
+
+    sections = blade_sections(turbine, N_PER)
+    sc = section_constants(sections, turbine.blade_aero)
+    cache = bem_scan_cache(sc, g.n_blades, g.tip_radius, g.hub_radius, tip_loss=tip_loss)
+    fast = bem_induction(sections, airfoil_table(turbine), g.n_blades, g.tip_radius, g.hub_radius, wind, omega,
+                         pitch, shaft_tilt=g.shaft_tilt, precone=g.precone, twist_offset=twist, tip_loss=tip_loss,
+                         sc=sc, cache=cache)
+    assert np.array_equal(fast, out)
 
 
 def test_compiled_engineering_flow_matches_numpy(turbine):

@@ -587,21 +587,46 @@ def rotor_forces(sc, airfoil, drag, fo, grid, bucket, bconst, polars, n_nacelle,
 
 
 # -------------------------------------------------------------------------------------------- BEM induction
+def _bem_loss(s, d, B, R, Rh, tip_mode, hub):
+    """Prandtl tip x hub loss F of :func:`_bem_eval` at sin(phi) = s (Prandtl/Glauert, as fowt.alm.bem)."""
+    F = 1.0
+    sphi = max(abs(s), _TINY)
+    if tip_mode != 0:
+        F = F * _prandtl(B * (R - d) / (2.0 * max(d, _TINY) * sphi))
+    if hub and Rh > 0.0:
+        F = F * _prandtl(B * (d - Rh) / (2.0 * Rh * sphi))
+    return max(F, 1e-12)
+
+
+def bem_scan_cache(sc, scan, B, R, Rh, tip_mode, hub, cache):
+    """sin, cos and the loss F of :func:`_bem_eval` at every scan angle of every section, cache (n, ns, 3):
+    the part of the residual that depends on the rotor's geometry only, evaluated once per rotor (the same
+    operations as in :func:`_bem_eval`, so :func:`bem_induction` gives the same bits with or without it)."""
+    for i in range(sc.shape[1]):
+        d = sc[SC_DIST, i]
+        for m in range(scan.shape[0]):
+            s = math.sin(scan[m])
+            cache[i, m, 0] = s
+            cache[i, m, 1] = math.cos(scan[m])
+            cache[i, m, 2] = _bem_loss(s, d, B, R, Rh, tip_mode, hub)
+
+
 def _bem_eval(phi, d, chord, twist, af, vx, vy, B, R, Rh, tip_mode, hub, tsr, grid, bucket, b0_, bscale, polars,
               out):
     """Residual of Ning's phi equation with a, a', F (fowt.alm.bem._Rotor.evaluate for one section)."""
     s, c = math.sin(phi), math.cos(phi)
-    F = 1.0
+    return _bem_eval_at(phi, s, c, _bem_loss(s, d, B, R, Rh, tip_mode, hub), d, chord, twist, af, vx, vy, B, R,
+                        tip_mode, tsr, grid, bucket, b0_, bscale, polars, out)
+
+
+def _bem_eval_at(phi, s, c, F, d, chord, twist, af, vx, vy, B, R, tip_mode, tsr, grid, bucket, b0_, bscale,
+                 polars, out):
+    """:func:`_bem_eval` with s = sin(phi), c = cos(phi) and the loss F given."""
     F1 = 1.0
-    sphi = max(abs(s), _TINY)
-    if tip_mode != 0:
-        F = F * _prandtl(B * (R - d) / (2.0 * max(d, _TINY) * sphi))
-        if tip_mode == 2:
-            g = math.exp(-0.125 * (B * tsr - 21.0)) + 0.1
-            F1 = _prandtl(g * B * (R - d) / (2.0 * max(d, _TINY) * sphi))
-    if hub and Rh > 0.0:
-        F = F * _prandtl(B * (d - Rh) / (2.0 * Rh * sphi))
-    F = max(F, 1e-12)
+    if tip_mode == 2:
+        sphi = max(abs(s), _TINY)
+        g = math.exp(-0.125 * (B * tsr - 21.0)) + 0.1
+        F1 = _prandtl(g * B * (R - d) / (2.0 * max(d, _TINY) * sphi))
     alpha = phi - (0.0 + twist)
     k_, w = _locate(alpha, grid, bucket, b0_, bscale)
     cl = (1.0 - w) * polars[af, k_, 0] + w * polars[af, k_ + 1, 0]
@@ -646,9 +671,10 @@ def _sign(x):
 
 
 def bem_induction(sc, twist_total, airfoil, vx, vy, B, R, Rh, tip_mode, hub, tsr, grid, bucket, bconst, polars,
-                  scan, best_scan, tol, max_iter, out):
+                  scan, best_scan, tol, max_iter, out, cache):
     """Steady BEM induction of :func:`fowt.alm.bem._solve_phi` section by section (same scan, brackets and
-    Illinois iteration). out (5, n): a, a', F, phi, converged (1/0); a, a' not finite -> 0."""
+    Illinois iteration). out (5, n): a, a', F, phi, converged (1/0); a, a' not finite -> 0. cache: the
+    :func:`bem_scan_cache` of (sc, scan, B, R, Rh, tip_mode, hub), or shape (0, 0, 3) to evaluate it here."""
     n = sc.shape[1]
     b0_, bscale = bconst[0], bconst[1]
     tmp = np.empty(3)
@@ -662,9 +688,14 @@ def bem_induction(sc, twist_total, airfoil, vx, vy, B, R, Rh, tip_mode, hub, tsr
         af = airfoil[i]
         # the scan stops at the first sign change (the numpy path evaluates all angles, then takes the first)
         first = -1
+        cached = cache.shape[0] == n
         for m in range(ns):
-            res[m] = _bem_eval(scan[m], d, ch, tw, af, vx, vy[i], B, R, Rh, tip_mode, hub, tsr, grid, bucket, b0_,
-                               bscale, polars, tmp)
+            if cached:
+                res[m] = _bem_eval_at(scan[m], cache[i, m, 0], cache[i, m, 1], cache[i, m, 2], d, ch, tw, af, vx,
+                                      vy[i], B, R, tip_mode, tsr, grid, bucket, b0_, bscale, polars, tmp)
+            else:
+                res[m] = _bem_eval(scan[m], d, ch, tw, af, vx, vy[i], B, R, Rh, tip_mode, hub, tsr, grid, bucket,
+                                   b0_, bscale, polars, tmp)
             if m > 0 and math.isfinite(res[m - 1]) and math.isfinite(res[m]) and res[m - 1] * res[m] <= 0:
                 first = m - 1
                 break
@@ -857,7 +888,10 @@ if numba is not None:
     _bracket = numba.njit(**_opts)(_bracket)
     _interp_at = numba.njit(**_opts)(_interp_at)
     _sign = numba.njit(**_opts)(_sign)
+    _bem_loss = numba.njit(**_opts)(_bem_loss)
+    _bem_eval_at = numba.njit(**_opts)(_bem_eval_at)
     _bem_eval = numba.njit(**_opts)(_bem_eval)
+    bem_scan_cache = numba.njit(**_opts)(bem_scan_cache)
     _t = numba.types
     _A1, _A2 = _t.Array(_t.float64, 1, "A"), _t.Array(_t.float64, 2, "A")
     _C1, _C2, _C3 = (_t.Array(_t.float64, d, "C") for d in (1, 2, 3))

@@ -221,9 +221,12 @@ class CompiledLine:
 def bem_induction(sections, table, n_blades: int, tip_radius: float, hub_radius: float, wind_speed: float,
                   rotor_speed: float, pitch: float, *, shaft_tilt: float = 0.0, precone: float = 0.0,
                   yaw: float = 0.0, twist_offset=None, tip_loss=True, hub_loss: bool = True,
-                  sc: np.ndarray | None = None, out: np.ndarray | None = None) -> np.ndarray:
+                  sc: np.ndarray | None = None, out: np.ndarray | None = None,
+                  cache: np.ndarray | None = None) -> np.ndarray:
     """Compiled steady-BEM induction of :func:`fowt.alm.bem.bem_rotor` (same residual, scan, brackets and
-    Illinois iteration): returns out (5, n) = a, a', F (Prandtl tip x hub), phi, converged (1/0)."""
+    Illinois iteration): returns out (5, n) = a, a', F (Prandtl tip x hub), phi, converged (1/0). ``cache``: the
+    rotor's :func:`bem_scan_cache` (the residual's geometry-only part at the scan angles; same result, faster
+    repeated solves)."""
     n = len(sections)
     if sc is None:
         sc = np.zeros((K.SC_SIZE, n))
@@ -246,8 +249,22 @@ def bem_induction(sections, table, n_blades: int, tip_radius: float, hub_radius:
         out = np.zeros((5, n))
     K.bem_induction(sc, twist, np.ascontiguousarray(sections.airfoil, dtype=np.int64), vx, vy, int(n_blades),
                     float(tip_radius), float(hub_radius), mode, bool(hub_loss), tsr, t.grid, t.bucket, t.bconst,
-                    t.polars, _SCAN, _BEST_SCAN, 1e-10, 100, out)
+                    t.polars, _SCAN, _BEST_SCAN, 1e-10, 100, out, _NO_CACHE if cache is None else cache)
     return out
 
 
-__all__ = ["AVAILABLE", "BLADE", "CompiledLine", "PolarTable", "bem_induction", "section_constants"]
+_NO_CACHE = np.zeros((0, 0, 3))
+
+
+def bem_scan_cache(sc: np.ndarray, n_blades: int, tip_radius: float, hub_radius: float, tip_loss=True,
+                   hub_loss: bool = True) -> np.ndarray:
+    """The (n, n_scan, 3) scan cache of :func:`bem_induction` for section constants ``sc`` (sin, cos and the
+    Prandtl tip x hub loss at every scan angle of every section)."""
+    mode = 2 if tip_loss == "shen" else (1 if tip_loss else 0)
+    cache = np.empty((sc.shape[1], _SCAN.size, 3))
+    K.bem_scan_cache(sc, _SCAN, int(n_blades), float(tip_radius), float(hub_radius), mode, bool(hub_loss), cache)
+    return cache
+
+
+__all__ = ["AVAILABLE", "BLADE", "CompiledLine", "PolarTable", "bem_induction", "bem_scan_cache",
+           "section_constants"]

@@ -127,7 +127,7 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value,
                   kconst, fb, ib, dims, bu, bvv, ba, scal, pit, bout, uva, react, kband, kcoef, tips, root,
                   blob, iv, st, pose6, vel6, tens, comp, ws, aero6,
                   bem_sc, bem_twist, bem_airfoil, bem_radius, bem_grid, bem_bucket, bem_bconst, bem_polars, scan,
-                  best_scan, bem_out, twist_w, vy_w):
+                  best_scan, bem_out, twist_w, vy_w, bem_cache):
     """Up to n_max coupling steps of the engineering model from step index step0, in the order of
     :meth:`fowt.coupling.loop.Simulation.step_into`, each output row into rows[k]. Stops before a step the
     per-step path must run (a BEM re-solve, a blade refactorisation, any bad input), after a row the guard
@@ -224,7 +224,7 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value,
                 tsr = omega * cv[C_BEM_R] / V
                 K.bem_induction(bem_sc, twist_w, bem_airfoil, vx, vy_w, int(cv[C_BEM_NB]), cv[C_BEM_R], cv[C_BEM_RH],
                                 int(cv[C_BEM_TIP_MODE]), cv[C_BEM_HUB] != 0.0, tsr, bem_grid, bem_bucket, bem_bconst,
-                                bem_polars, scan, best_scan, 1e-10, 100, bem_out)
+                                bem_polars, scan, best_scan, 1e-10, 100, bem_out, bem_cache)
                 for j in range(a_t.shape[0]):
                     a_t[j] = bem_out[0, j]
                     ap_t[j] = bem_out[1, j]

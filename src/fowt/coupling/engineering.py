@@ -137,6 +137,8 @@ class EngineeringFlow:
                 self._table = airfoil_table(turbine)
                 self._bem_sc = fast.section_constants(self._sections, turbine.blade_aero)
                 self._bem_out = np.zeros((5, self._r.size))
+                g_ = turbine.geometry
+                self._bem_cache = fast.bem_scan_cache(self._bem_sc, g_.n_blades, g_.tip_radius, g_.hub_radius)
 
     # -- the free wind ---------------------------------------------------------------------------------------
     def free_wind(self, points: np.ndarray) -> np.ndarray:
@@ -197,7 +199,7 @@ class EngineeringFlow:
                 self._sections, self._table, g.n_blades, g.tip_radius, g.hub_radius,
                 un / np.cos(g.shaft_tilt), obs.rotor_speed, float(np.clip(obs.pitch, -1.5, 1.5)),
                 shaft_tilt=g.shaft_tilt, precone=g.precone, twist_offset=obs.torsion, sc=self._bem_sc,
-                out=self._bem_out)
+                out=self._bem_out, cache=self._bem_cache)
             self._a_target[:] = out[0]
             self._ap_target[:] = out[1]
             self._F[:] = out[2]

@@ -268,12 +268,12 @@ class FusedStep:
                               np.ascontiguousarray(sec.airfoil, dtype=np.int64),
                               np.ascontiguousarray(sec.radius, dtype=float), tb.grid, tb.bucket, tb.bconst,
                               tb.polars, ac._SCAN, ac._BEST_SCAN, fl._bem_out, np.zeros(len(sec)),
-                              np.zeros(len(sec)))
+                              np.zeros(len(sec)), fl._bem_cache)
         else:
             z = np.zeros(1)
             t = f.table
             self._bem_args = (np.zeros((11, 1)), z, np.zeros(1, dtype=np.int64), z, t.grid, t.bucket, t.bconst,
-                              t.polars, z, z, np.zeros((5, 1)), z, z)
+                              t.polars, z, z, np.zeros((5, 1)), z, z, np.zeros((0, 0, 3)))
         self.dfm = np.zeros((6, B, n))
         self.tips = np.zeros((3, B))
         self.root = np.zeros((2, B))

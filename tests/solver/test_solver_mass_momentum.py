@@ -69,3 +69,34 @@ def test_height_function_line_flux_geometry():
     # level interface: swept volume = fraction x swept width
     fr, fl = _line_fluxes(np.array([0.3]), np.array([0.0]), np.array([0.4]), np.array([0.2]))
     assert abs(fr[0] - 0.12) < 1e-14 and abs(fl[0] - 0.06) < 1e-14
+
+
+def test_two_phase_eddy_viscosity_density_option():
+    """eddy_density='gas': the Smagorinsky eddy viscosity of a two-phase LES is rho_gas nu_t in every cell (the
+    air's LES over a laminar liquid), 'mixture' rho nu_t; other values are refused by name."""
+    import numpy as np
+    import pytest as _pytest
+
+    from fowt.errors import InputError
+    from fowt.solver.boundary import Boundaries, Slip
+    from fowt.solver.flow import FlowSolver, TwoPhase
+    from fowt.solver.grid import Grid
+
+    g = Grid(8, 4, 8.0, 4.0, np.linspace(-2.0, 2.0, 9))
+    bc = Boundaries(g, **{k: Slip() for k in ("x-", "x+", "y-", "y+", "z-", "z+")})
+    rng = np.random.default_rng(3)
+    out = {}
+    for mode in ("mixture", "gas"):
+        s = FlowSolver(g, bc, two_phase=TwoPhase(), smagorinsky=0.14, eddy_density=mode, pressure="split")
+        s.set_fraction(lambda x, y, z: z < 0.0)
+        s.set_velocity(u=lambda x, y, z: 1.0 + 0.3 * np.sin(x) * np.cos(z))
+        u, v, w = s.u, s.v, s.w
+        rho_c = s._density_cells(s.alpha)
+        mu_c = s._viscosity_cells(s.alpha)
+        out[mode] = [np.array(x) for x in s._stress_divergence(u, v, w, rho_c, mu_c)]
+    # in the air (top half) both models agree; in the water the gas-density eddy viscosity is ~1000x smaller
+    top = slice(g.nz // 2 + 1, None)
+    assert np.allclose(out["gas"][0][..., top], out["mixture"][0][..., top], rtol=1e-6, atol=1e-12)
+    assert not np.allclose(out["gas"][0], out["mixture"][0])
+    with _pytest.raises(InputError, match="eddy_density"):
+        FlowSolver(g, bc, two_phase=TwoPhase(), smagorinsky=0.14, eddy_density="liquid")

@@ -652,33 +652,6 @@ def wind_over_wave_inlet(wave, wind, x_inlet: float, surface: float = 0.0, z_fac
     return Inlet(velocity=velocity, surface_elevation=surface_elevation)
 
 
-def _air_les_solver_class():
-    """A :class:`fowt.solver.flow.FlowSolver` whose Smagorinsky eddy viscosity is mu_t = rho_gas (Cs Delta)^2 |S|
-    in every cell: the LES is of the air; the water layer carries the wave with (nearly) its molecular viscosity.
-
-    Why: the solver's two-phase mu_t = rho_mixture nu_t puts ~1000 nu_t of water viscosity on the stress edges
-    next to the sheared wind-over-water interface, where it is divided by the air's face density: measured, the
-    coupled case blew up in the first step (|u| 14 -> 5e9 m/s, the explicit diffusion limit exceeded ~400-fold
-    at the interface cells). The eddy viscosity of the water side does not matter for the wind."""
-    from fowt.solver import operators as ops
-    from fowt.solver.flow import FlowSolver
-
-    class AirLESSolver(FlowSolver):
-        def _stress_divergence(self, u, v, w, rho_c, mu_c):
-            m = self.m
-            edges = ops.strain_edges(u, v, w, m)
-            if self.cs is None:
-                return ops.viscous(u, v, w, mu_c, edges, m)
-            nut = ops.smagorinsky_nu(u, v, w, edges, m, self.cs)
-            self.nut_max = float(nut.max())
-            mu = mu_c.copy()
-            mu[1:-1, 1:-1, 1:-1] += self.two_phase.rho_gas * nut
-            self.bc.fill_scalar(mu)
-            return ops.viscous(u, v, w, mu, edges, m)
-
-    return AirLESSolver
-
-
 def _free_surface_flow(turbine, grid, st: LESSettings, wave, fs: dict, *, wind_speed, shear_exponent,
                        reference_height, rho, nu, surface, n_points, D) -> LESFlow:
     """The two-phase LES: water below ``surface`` (slip bed), the wave and wind at the inlet, convective
@@ -686,7 +659,7 @@ def _free_surface_flow(turbine, grid, st: LESSettings, wave, fs: dict, *, wind_s
     pressure='mg' (multigrid-preconditioned CG of the variable-density equation: the split mode over-damps
     gravity waves at density ratio 1000, docs/solver.md)."""
     from fowt.solver.boundary import Boundaries, Outlet, Slip
-    from fowt.solver.flow import Sponge, TwoPhase
+    from fowt.solver.flow import FlowSolver, Sponge, TwoPhase
     from fowt.solver.inflow import power_law_wind
 
     wind = power_law_wind(float(wind_speed), float(reference_height), float(shear_exponent), surface)
@@ -707,8 +680,13 @@ def _free_surface_flow(turbine, grid, st: LESSettings, wave, fs: dict, *, wind_s
                         still_water_level=float(surface))
     tp = TwoPhase(rho_liquid=RHO_SEA_WATER, rho_gas=float(rho), mu_liquid=RHO_SEA_WATER * NU_SEA_WATER,
                   mu_gas=float(rho) * float(nu))
-    solver = _air_les_solver_class()(grid, bc, rho=float(rho), nu=float(nu), two_phase=tp, smagorinsky=st.smagorinsky,
-                        gravity=(0.0, 0.0, -9.81), sponge=sponge, scheme=st.scheme, pressure="mg")
+    # eddy viscosity at the air's density: the LES is of the air; with the mixture density ~1000 nu_t of water
+    # viscosity lands on the sheared interface's stress edges, divided there by the air's face density
+    # (measured: the coupled case blew up in its first step, |u| 14 -> 5e9 m/s); the water side's eddy
+    # viscosity does not matter for the wind
+    solver = FlowSolver(grid, bc, rho=float(rho), nu=float(nu), two_phase=tp, smagorinsky=st.smagorinsky,
+                        gravity=(0.0, 0.0, -9.81), sponge=sponge, scheme=st.scheme, pressure="mg",
+                        eddy_density="gas")
     solver.set_fraction(lambda x, y, z: z < surface)
     solver.set_velocity(u=lambda x, y, z: wind(0.0, x, y, z)[0] + 0.0 * x)
     solver.hydrostatic_pressure()

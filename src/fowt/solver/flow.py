@@ -83,7 +83,10 @@ class FlowSolver:
     'pcg' (the same equation by CG preconditioned with the FFT solver: 5-10x more iterations than 'mg') or
     'direct' (sparse LU, small 2-D grids). ``pcg_tol`` / ``pcg_maxiter``: relative residual and iteration
     limit of 'mg' and 'pcg' (ConvergenceError beyond); ``mg_smoothing``: z-line sweeps before and after each
-    coarse correction.
+    coarse correction. ``eddy_density`` (two-phase LES): the density that turns the Smagorinsky nu_t into the
+    eddy dynamic viscosity, 'mixture' (rho of each cell) or 'gas' (rho_gas everywhere: an LES of the air over
+    a laminar liquid; the mixture's 1000:1 factor puts ~1000 x the air's eddy viscosity on the air side of a
+    sheared wind-over-water interface, far beyond the explicit diffusion limit).
     """
 
     def __init__(self, grid: Grid, boundaries: Boundaries, *, nu: float = 1.5e-5, rho: float = 1.225,
@@ -91,7 +94,7 @@ class FlowSolver:
                  gravity=(0.0, 0.0, 0.0), sponge: Sponge | None = None, scheme: str = "rk3",
                  courant_max: float | None = None, convection: str | None = None,
                  pressure: str = "split", pcg_tol: float = 1e-6, pcg_maxiter: int = 500,
-                 mg_smoothing: int = 2):
+                 mg_smoothing: int = 2, eddy_density: str = "mixture"):
         if scheme not in ("rk3", "ab2"):
             raise InputError("scheme", scheme, "'rk3' or 'ab2'")
         if boundaries.grid is not grid:
@@ -120,6 +123,9 @@ class FlowSolver:
                              "'direct' (variable-coefficient, sparse LU; small grids) or "
                              "'split' (Dodd-Ferrante constant-coefficient splitting only)")
         self.pressure = pressure
+        if eddy_density not in ("mixture", "gas"):
+            raise InputError("eddy_density", eddy_density, "'mixture' (rho of each cell) or 'gas' (rho_gas)")
+        self.eddy_density = eddy_density
         self.pcg_tol, self.pcg_maxiter = pcg_tol, pcg_maxiter
         self.pcg_iterations = 0
         self._mg, self._mg_rho = None, None     # multigrid hierarchy and the face densities it was built for
@@ -267,7 +273,10 @@ class FlowSolver:
             nut = ops.smagorinsky_nu(u, v, w, edges, m, self.cs)
             self.nut_max = float(nut.max())
             mu = mu_c.copy()
-            mu[I, I, I] += rho_c[I, I, I] * nut
+            if self.two_phase is not None and self.eddy_density == "gas":
+                mu[I, I, I] += self.two_phase.rho_gas * nut
+            else:
+                mu[I, I, I] += rho_c[I, I, I] * nut
             self.bc.fill_scalar(mu)
         else:
             mu = mu_c

@@ -130,7 +130,8 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value,
                   best_scan, bem_out, twist_w, vy_w, bem_cache):
     """Up to n_max coupling steps of the engineering model from step index step0, in the order of
     :meth:`fowt.coupling.loop.Simulation.step_into`, each output row into rows[k]. Stops before a step the
-    per-step path must run (a BEM re-solve, a blade refactorisation, any bad input), after a row the guard
+    per-step path must run (the first step, any bad input, a blade refactorisation the compiled factorisation
+    refuses), after a row the guard
     rejects and after a platform step with a status other than OK. A blade refactorisation due at (Omega, new
     pitch) runs here (:func:`fowt.struct._kernels.refactorise_packed`, the call RotorBlades makes on the
     per-step path) and is counted in ls[L_N_FACT]; the new factorised point is cv[C_F_OMEGA], cv[C_F_PITCH].

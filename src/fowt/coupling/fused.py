@@ -445,7 +445,9 @@ class FusedStep:
 
     def _refactorise(self, sim) -> None:
         """The blades' refactorisation at the next step's rotor speed and pitch, exactly as
-        :meth:`fowt.struct.blades.BladeStepper.advance` does it (then the chunk resumes)."""
+        :meth:`fowt.struct.blades.BladeStepper.advance` does it (then the chunk resumes). Reached only when the
+        chunk's own compiled refactorisation refused the point (not positive definite, non-finite): the model's
+        refactorisation then names it."""
         st_ = self.sim_blades_stepper
         m = st_.model
         p = float(self.ls[self.SK.L_REFACTOR_PITCH])

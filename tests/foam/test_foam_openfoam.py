@@ -17,25 +17,16 @@ import numpy as np
 import pytest
 
 from fowt.cases.foam import FoamCaseSpec, write_foam_case
-from fowt.errors import InputError
+from fowt.cli.couple import openfoam_adapter
 
 pytestmark = [pytest.mark.openfoam, pytest.mark.slow]
 
 SRC = str(Path(__file__).resolve().parents[2] / "src")
 
 
-def _adapter():
-    from fowt.cli.couple import adapter_info
-
-    try:
-        return adapter_info()
-    except InputError as exc:
-        return exc
-
-
-INFO = _adapter()
-if shutil.which("pimpleFoam") is None or isinstance(INFO, Exception):
-    pytest.skip(f"OpenFOAM or the fowt adapter is not installed ({INFO})", allow_module_level=True)
+INFO, WHY = openfoam_adapter()
+if INFO is None:
+    pytest.skip(f"OpenFOAM or the fowt adapter is not installed ({WHY})", allow_module_level=True)
 
 # two ranks split at y = 0, through the rotor: blade points and their kernels straddle the ranks
 SPEC = FoamCaseSpec(scale=0.5, cell_size=24.0, rotor_refinement=1, dt=0.1, n_steps=20, write_interval=10,

@@ -24,32 +24,22 @@ from __future__ import annotations
 
 import json
 import re
-import shutil
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from fowt.cli import main
-from fowt.errors import InputError
+from fowt.cli.couple import openfoam_adapter
 
 pytestmark = [pytest.mark.openfoam, pytest.mark.slow]
 
 D = 126.0
 
 
-def _adapter():
-    from fowt.cli.couple import adapter_info
-
-    try:
-        return adapter_info()
-    except InputError as exc:
-        return exc
-
-
-INFO = _adapter()
-if shutil.which("pimpleFoam") is None or isinstance(INFO, Exception):
-    pytest.skip(f"OpenFOAM or the fowt adapter is not installed ({INFO})", allow_module_level=True)
+INFO, WHY = openfoam_adapter()
+if INFO is None:
+    pytest.skip(f"OpenFOAM or the fowt adapter is not installed ({WHY})", allow_module_level=True)
 
 
 def _spec():

@@ -44,6 +44,18 @@ def adapter_info() -> dict:
     return info
 
 
+def openfoam_adapter(solver: str = "pimpleFoam") -> tuple[dict | None, str]:
+    """(:func:`adapter_info`, "") when ``solver`` is on the PATH and the adapter is built, else (None, why not)."""
+    import shutil
+
+    if shutil.which(solver) is None:
+        return None, f"{solver} not on the PATH"
+    try:
+        return adapter_info(), ""
+    except InputError as exc:
+        return None, str(exc)
+
+
 def foam_env(info: dict) -> dict:
     env = dict(os.environ)
     env["WM_PROJECT_DIR"] = info["wm_project_dir"]

@@ -178,10 +178,9 @@ class FusedStep:
         m = st.model
         if not isinstance(pitch, float) or not math.isfinite(pitch) or not (dt > 0 and math.isfinite(omega)):
             return None
-        fact = m._fact
-        if fact is None or fact[0] != dt or abs(pitch - fact[2]) > m.pitch_tolerance or abs(
-                omega * omega - fact[1] ** 2) > m.rotor_speed_tolerance * max(fact[1] ** 2, 1e-12):
+        if not m._factorisation_serves(dt, omega, pitch):
             return None
+        fact = m._fact
         if st._packed_for is not fact:
             return None
         if st._pit is None or st._pit_value != pitch:

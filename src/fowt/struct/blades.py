@@ -302,14 +302,22 @@ class RotorBlades:
         self._points_kinv = {}
         self.n_factorisations += int(count)
 
-    def _ensure_factorised(self, dt: float, omega: float, pitch: float) -> None:
+    def _factorisation_serves(self, dt: float, omega: float, pitch) -> bool:
+        """Whether the current factorisation serves a step of ``dt`` at rotor speed ``omega`` and ``pitch``
+        (collective float or per blade): the same dt, Omega^2 within ``rotor_speed_tolerance`` and the pitch
+        within ``pitch_tolerance`` of the factorised point (the compiled fused chunk checks the same)."""
         f = self._fact
-        if f is not None and f[0] == dt:
-            w2f = f[1] * f[1]          # products, as the compiled fused step forms them (no pow: same rounding)
-            ok_w = abs(omega * omega - w2f) <= self.rotor_speed_tolerance * max(w2f, 1e-12)
-            ok_p = float(np.max(np.abs(pitch - f[2]))) <= self.pitch_tolerance
-            if ok_w and ok_p:
-                return
+        if f is None or f[0] != dt:
+            return False
+        w2f = f[1] * f[1]              # products, as the compiled fused step forms them (no pow: same rounding)
+        if abs(omega * omega - w2f) > self.rotor_speed_tolerance * max(w2f, 1e-12):
+            return False
+        dev = abs(pitch - f[2]) if isinstance(pitch, float) else float(np.max(np.abs(pitch - f[2])))
+        return dev <= self.pitch_tolerance
+
+    def _ensure_factorised(self, dt: float, omega: float, pitch: float) -> None:
+        if self._factorisation_serves(dt, omega, pitch):
+            return
         p = np.asarray(pitch, dtype=float)
         self._factorise(dt, omega, float(p.flat[0]) if np.all(p == p.flat[0]) else float(np.mean(p)))
 
@@ -596,11 +604,9 @@ class BladeStepper:
             p_dev = None
         if not (dt > 0 and math.isfinite(dt) and math.isfinite(omega)):
             raise InputError("dt/rotor_speed", (dt, omega), "a positive dt and a finite rotor speed")
-        fact = m._fact
-        if fact is None or fact[0] != dt or p_dev is None or abs(p_dev - fact[2]) > m.pitch_tolerance or abs(
-                omega * omega - fact[1] ** 2) > m.rotor_speed_tolerance * max(fact[1] ** 2, 1e-12):
+        if p_dev is None or not m._factorisation_serves(dt, omega, p_dev):
             m._ensure_factorised(dt, omega, pit)
-            fact = m._fact
+        fact = m._fact
         if self._packed_for is not fact:
             self._fb, self._ib, self._dims = m._pack_step(self.pts, self.outp)
             self._packed_for = fact

@@ -35,7 +35,40 @@ def build_parser() -> argparse.ArgumentParser:
         if register is not None:
             register(sub)
     _accept_negative_numbers(parser)
+    _plain_help(parser)
     return parser
+
+
+#: reStructuredText inline markup of the module docstrings the subcommands use as their descriptions:
+#: ``literal``, :role:`target` (Sphinx roles such as :func:, :mod:, :class:) and `interpreted`
+_RST_ROLE = re.compile(r":[a-z]+(?::[a-z]+)?:`~?([^`]+)`")
+_RST_LITERAL = re.compile(r"``([^`]+)``")
+_RST_INTERPRETED = re.compile(r"`([^`]+)`")
+
+
+def plain_text(text: str | None) -> str | None:
+    """Help text as plain text: the reStructuredText inline markup of docstrings removed, the words kept
+    (``fowt run`` -> fowt run, :func:`fowt.x.f` -> fowt.x.f)."""
+    if not text:
+        return text
+    text = _RST_ROLE.sub(r"\1", text)
+    text = _RST_LITERAL.sub(r"\1", text)
+    return _RST_INTERPRETED.sub(r"\1", text)
+
+
+def _plain_help(parser: argparse.ArgumentParser) -> None:
+    """Make every (sub)parser's description, epilog and argument help plain text (the terminal shows no
+    Sphinx markup)."""
+    parser.description = plain_text(parser.description)
+    parser.epilog = plain_text(parser.epilog)
+    for action in parser._actions:  # noqa: SLF001 - argparse keeps the arguments here
+        if isinstance(action.help, str):
+            action.help = plain_text(action.help)
+        if isinstance(action, argparse._SubParsersAction):  # noqa: SLF001
+            for choice in action._choices_actions:  # noqa: SLF001 - the per-command one-line help
+                choice.help = plain_text(choice.help)
+            for child in set(action.choices.values()):
+                _plain_help(child)
 
 
 #: arguments such as "-20,0,0,0,0,0", "-5:30:1", "-2.5e-3" are values, not options (argparse's default matcher

@@ -6,10 +6,12 @@
     fowt reduced realtime --duration 60             wall-clock paced 10 ms loop with the UDP rig link
     fowt reduced compare --what decay|step          the same run in the full coupled engineering model
 
-The full-model helpers here (:func:`full_model_case`, :func:`run_full_model`) build coarse but
-physics-equivalent settings of :mod:`fowt.coupling` (rigid blades, no tower/nacelle drag points, no shear,
-Airy waves) so the two models see the same physics; only the CLI combines the packages.
+``compare`` runs the full coupled engineering model with coarse but physics-equivalent settings (rigid
+blades, no tower/nacelle drag points, no shear, Airy waves) so the two models see the same physics.
 """
+
+# The full-model helpers here (full_model_case, run_full_model) build those settings of fowt.coupling; only
+# the CLI combines the packages.
 
 from __future__ import annotations
 

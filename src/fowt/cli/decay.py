@@ -54,7 +54,10 @@ def register(subparsers) -> None:
     p.add_argument("--duration", type=float, default=None, help="simulated time (s)")
     p.add_argument("--dt", type=float, default=0.05, help="time step (s, default 0.05)")
     p.add_argument("--hydrostatics", choices=("linear", "nonlinear"), default="linear")
-    p.add_argument("--png", default=None, help="figure path (default decay_<dof>.png)")
+    p.add_argument("--png", nargs="?", const="", default=None, metavar="PATH",
+                   help="write the time history to PATH (--png alone: decay_<dof>.png); without --png no "
+                        "file is written")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar (it goes to stderr)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(func=_run)
 
@@ -66,9 +69,11 @@ def _run(args) -> int:
 
     system = FloatingSystem(get_platform(args.platform), get_turbine(args.turbine), hydrostatics=args.hydrostatics)
     res = free_decay(system, args.dof, offset=args.offset, duration=args.duration, dt=args.dt,
-                     progress=not args.json)
-    png = args.png or f"decay_{args.dof}.png"
-    _plot(res, png)
+                     progress=not args.no_progress)
+    png = None
+    if args.png is not None:  # files only where the user asks for them
+        png = args.png or f"decay_{args.dof}.png"
+        _plot(res, png)
     freqs, _, names = system.linear_modes(res.equilibrium)
     linear = float(freqs[names.index(args.dof)]) if args.dof in names else float("nan")
     out = {"dof": args.dof, "period_s": res.period_s, "frequency_Hz": 1.0 / res.period_s,
@@ -77,5 +82,5 @@ def _run(args) -> int:
         print_json(out)
     else:
         print(f"{args.dof}: period {res.period_s:.3f} s ({1 / res.period_s:.5f} Hz; linearised model "
-              f"{linear:.5f} Hz), damping ratio {res.damping_ratio:.4f}; figure {png}")
+              f"{linear:.5f} Hz), damping ratio {res.damping_ratio:.4f}" + (f"; figure {png}" if png else ""))
     return 0

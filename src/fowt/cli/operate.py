@@ -33,9 +33,10 @@ def register(subparsers) -> None:
     p.add_argument("--t-end", type=float, default=300.0, help="--method march: simulated time per wind, s")
     p.add_argument("--dt", type=float, default=0.02, help="--method march: time step, s (default 0.02)")
     p.add_argument("--sections", type=int, default=None, help="BEM sections per blade (default 50)")
-    p.add_argument("--png", default=None, help="figure of the curves (default operating_curve_<turbine>_"
-                   "<controller>.png)")
-    p.add_argument("--no-plot", action="store_true", help="do not write the figure")
+    p.add_argument("--png", nargs="?", const="", default=None, metavar="PATH",
+                   help="write a figure of the curves to PATH (--png alone: operating_curve_<turbine>_"
+                        "<controller>.png); without --png no file is written")
+    p.add_argument("--no-plot", action="store_true", help="no figure even with --png")
     p.add_argument("--json", action="store_true", help="print the rows as JSON")
     p.set_defaults(func=run)
 
@@ -58,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
             rows = marched_operating_curve(turbine, constants, winds, t_end=args.t_end, dt=args.dt,
                                            n_sections=args.sections, progress=bar)
     png = None
-    if not args.no_plot:
+    if args.png is not None and not args.no_plot:  # files only where the user asks for them
         png = Path(args.png or f"operating_curve_{turbine.name}_{constants.name}.png")
         plot_operating_curve(png, rows, f"{turbine.name}, {constants.name} controller ({args.method})")
     if args.json:

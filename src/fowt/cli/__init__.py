@@ -137,6 +137,25 @@ def _to_builtin(obj: Any) -> Any:
     raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
 
 
+def drop_noise(matrix, rtol: float = 1e-6):
+    """A copy of a square matrix of coupled DoFs (a 6 x 6 stiffness or restoring matrix) with the entries
+    that are round-off set to exactly 0: ``|K_ij| < rtol sqrt(D_i D_j)``, ``D_i`` the largest magnitude in
+    row and column i. A central-difference stiffness carries the line solver's relative tolerance divided by the step
+    (about 1e-7 of the row scale); a real coupling (e.g. the OC3 surge-pitch term, 0.8 of sqrt(K11 K55)) is
+    orders of magnitude above it. Negative zeros become +0."""
+    import numpy as np
+
+    K = np.array(matrix, dtype=float)
+    d = np.maximum(np.abs(K).max(axis=1), np.abs(K).max(axis=0))
+    K[np.abs(K) < rtol * np.sqrt(np.outer(d, d))] = 0.0
+    return K + 0.0   # -0.0 -> 0.0
+
+
+def format_number(x: float, digits: int = 5) -> str:
+    """A number with ``digits`` significant digits and no noise: 0 as "0", never "-0"."""
+    return "0" if x == 0 else f"{x:.{digits}g}"
+
+
 def parse_range(text: str, field: str) -> "list[float]":
     """Parse ``start:stop:step`` (inclusive stop) or a comma list or a single number."""
     import numpy as np

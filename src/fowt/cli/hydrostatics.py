@@ -18,12 +18,12 @@ def register(subparsers) -> None:
 
 def _run(args) -> int:
     from fowt.cases.platform import platform as get_platform
-    from fowt.cli import print_json
+    from fowt.cli import drop_noise, print_json
     from fowt.hydro.hydrostatics import gravity_restoring, hydrostatics, platform_mesh
 
     plat = get_platform(args.platform)
     hs = hydrostatics(platform_mesh(plat, args.facets), plat.rho, plat.g)
-    C = hs.restoring
+    C = drop_noise(hs.restoring)   # the mesh integrals' round-off (1e-12 of the diagonal) dropped
     out = {"volume_m3": hs.volume, "centre_of_buoyancy_m": hs.centre_of_buoyancy.tolist(),
            "waterplane_area_m2": hs.waterplane_area, "C33": C[2, 2], "C44": C[3, 3], "C55": C[4, 4],
            "restoring": C.tolist()}

@@ -68,7 +68,7 @@ def parse_offset(text: str) -> np.ndarray:
 
 def _run(args) -> int:
     from fowt.cases.platform import platform as get_platform
-    from fowt.cli import print_json
+    from fowt.cli import drop_noise, format_number, print_json
     from fowt.errors import InputError
     from fowt.mooring import DEFAULT_SEGMENTS, MooringSystem
 
@@ -84,8 +84,8 @@ def _run(args) -> int:
                       "V_N": float(res.V[i]), "anchor_tension_N": float(res.anchor_tension[i]),
                       "laid_length_m": float(res.laid_length[i])} for i in range(len(res.H))],
            "force": res.force.tolist()}
-    if args.stiffness:
-        out["stiffness"] = ms.stiffness(q).tolist()
+    if args.stiffness:  # round-off of the central differences dropped (fowt.cli.drop_noise)
+        out["stiffness"] = drop_noise(ms.stiffness(q)).tolist()
     if args.png:
         plot_shapes(ms, q, args.png, f"{args.platform} mooring at offset {args.offset} (m, deg)")
         out["png"] = args.png
@@ -97,11 +97,12 @@ def _run(args) -> int:
         print(f"  line {i + 1}: fairlead tension {ln['fairlead_tension_N'] / 1e3:10.2f} kN  (H {ln['H_N'] / 1e3:.2f}, "
               f"V {ln['V_N'] / 1e3:.2f} kN), anchor {ln['anchor_tension_N'] / 1e3:.2f} kN, laid "
               f"{ln['laid_length_m']:.2f} m")
-    f = res.force
-    print("  force (N): " + ", ".join(f"{x:.4g}" for x in f[:3]) + "; moment (N m): "
-          + ", ".join(f"{x:.4g}" for x in f[3:]))
+    f = np.asarray(res.force, dtype=float)
+    f = np.where(np.abs(f) < 1e-9 * np.abs(f).max(), 0.0, f) + 0.0  # below the line solver's tolerance
+    print("  force (N): " + ", ".join(format_number(x, 4) for x in f[:3]) + "; moment (N m): "
+          + ", ".join(format_number(x, 4) for x in f[3:]))
     if args.stiffness:
-        print("  stiffness (N/m, N/rad, N m/m, N m/rad):")
+        print("  stiffness K = -dF/dq, rows Fx Fy Fz Mx My Mz, columns x y z (m) roll pitch yaw (rad):")
         for row in out["stiffness"]:
-            print("   " + " ".join(f"{x:12.4e}" for x in row))
+            print("   " + " ".join(f"{format_number(x):>12}" for x in row))
     return 0

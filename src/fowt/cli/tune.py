@@ -33,6 +33,11 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
+#: units of the PI pitch gains on the generator-speed error (Jonkman et al. 2009, Table 7-2; DISCON's PC_KP in s,
+#: PC_KI dimensionless): pitch (rad) per speed error (rad/s) and per integrated speed error (rad)
+GAIN_UNITS = {"kp": "s", "ki": "rad/rad"}
+
+
 def run(args: argparse.Namespace) -> int:
     from fowt.cases.presets import turbine as get_turbine
     from fowt.cli._rotor_control import bem_aero, frozen_wake_power_sensitivity
@@ -55,6 +60,7 @@ def run(args: argparse.Namespace) -> int:
                                 zeta=args.zeta, omega_n=args.omega, min_pitch=c.pc_min_pitch,
                                 sensitivity=sensitivity)
     out = {
+        "units": dict(GAIN_UNITS, theta_k_deg="deg", omega_rad_s="rad/s"),
         "turbine": turbine.name, "zeta": args.zeta, "omega_rad_s": args.omega, "wake": args.wake,
         "kp": res.kp, "ki": res.ki, "theta_k_deg": float(np.rad2deg(res.theta_k)),
         "dP_dtheta_W_per_rad": res.dP_dtheta, "dP_dtheta_at_rated_point_W_per_rad": res.dP_dtheta_rated,
@@ -68,8 +74,11 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json(out)
     else:
-        print(f"KP = {res.kp:.6g} s, KI = {res.ki:.6g}, theta_K = {np.rad2deg(res.theta_k):.4f} deg "
+        print(f"KP = {res.kp:.6g} {GAIN_UNITS['kp']}, KI = {res.ki:.6g} {GAIN_UNITS['ki']}, "
+              f"theta_K = {np.rad2deg(res.theta_k):.4f} deg "
               f"(dP/dtheta(0) = {res.dP_dtheta / 1e6:.3f} MW/rad, {args.wake} wake)")
-        print(f"{c.name} controller: KP = {c.pc_kp:.6g} s, KI = {c.pc_ki:.6g}, "
-              f"theta_K = {np.rad2deg(c.pc_kk):.4f} deg")
+        print(f"{c.name} controller: KP = {c.pc_kp:.6g} {GAIN_UNITS['kp']}, KI = {c.pc_ki:.6g} "
+              f"{GAIN_UNITS['ki']}, theta_K = {np.rad2deg(c.pc_kk):.4f} deg")
+        print("  (pitch command in rad per generator-speed error in rad/s (KP) and per its time integral in "
+              "rad (KI), as DISCON's PC_KP/PC_KI; gains fall as 1/(1 + theta/theta_K))")
     return 0

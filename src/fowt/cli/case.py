@@ -15,6 +15,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                                     "defaults. --schema lists keys, units, defaults and allowed values.")
     show.add_argument("case", nargs="?", help="case directory or case file (default: the built-in defaults)")
     show.add_argument("--schema", action="store_true", help="print the schema table instead")
+    show.add_argument("--markdown", action="store_true",
+                      help="with --schema: the Markdown reference tables of docs/README.md")
     show.add_argument("--json", action="store_true", help="print as JSON (file units)")
     show.set_defaults(func=run_show)
     check = s.add_parser("check", help="validate a case file", description="Validate a case file; exit 2 "
@@ -29,9 +31,15 @@ def run_show(args) -> int:
     from fowt.cases.case import Case, load_case, schema_rows
     from fowt.cli import print_json
 
+    if args.markdown and not args.schema:
+        from fowt.errors import InputError
+        raise InputError("--markdown", None, "--schema with it (the Markdown form of the schema table)")
     if args.schema:
         rows = schema_rows()
-        if args.json:
+        if args.markdown:
+            from fowt.cases.reference import schema_markdown
+            print(schema_markdown(), end="")
+        elif args.json:
             print_json(rows)
         else:
             w = max(len(r["key"]) for r in rows)

@@ -8,6 +8,8 @@ sources next to the cache and flushes the cache when it differs.
 
 from __future__ import annotations
 
+import contextlib
+
 
 def flush_cache_when_callees_change(functions, modules, tag: str) -> None:
     """Flush the numba disk cache of each dispatcher in ``functions`` when the sources of ``modules`` changed
@@ -28,3 +30,83 @@ def flush_cache_when_callees_change(functions, modules, tag: str) -> None:
                 stamp.write_text(digest)
     except Exception:  # pragma: no cover - read-only installs, unusual cache locators
         pass
+
+
+# -- first-run compilation: say so, once, and keep it out of progress-bar ETAs ----------------------------------
+#: numba compilations seen while :func:`announce_compiles` is active (top-level ones: a kernel and the kernels
+#: it calls count once): count, seconds, nesting depth, start time, whether the notice was printed
+_COMPILES = {"count": 0, "seconds": 0.0, "depth": 0, "t0": 0.0, "announced": False}
+
+COMPILE_NOTICE = ("fowt: compiling the numba kernels (once after installing or updating fowt, about a minute; "
+                  "later runs load them from numba's cache) ...")
+
+
+def compile_count() -> int:
+    """Number of numba compilations finished in this process while :func:`announce_compiles` was active."""
+    return _COMPILES["count"]
+
+
+def compiling() -> bool:
+    """True while numba compiles (inside :func:`announce_compiles`)."""
+    return _COMPILES["depth"] > 0
+
+
+@contextlib.contextmanager
+def announce_compiles(write=None):
+    """While active, the first numba compilation (a cache miss: numba fires ``numba:compile`` only when it
+    does not load the kernel from its cache) prints :data:`COMPILE_NOTICE` once through ``write`` (default:
+    ``tqdm.write`` to stderr, above any progress bar); on exit, if anything compiled, one line says how
+    many kernels took how long. Progress bars call :func:`restart_eta_after_compile`."""
+    import sys
+    import time
+
+    from numba.core import event
+
+    if write is None:
+        def write(msg):
+            from tqdm import tqdm
+            tqdm.write(msg, file=sys.stderr)
+
+    c = _COMPILES
+
+    class _Listener(event.Listener):
+        def on_start(self, ev):
+            c["depth"] += 1
+            if c["depth"] == 1:
+                c["t0"] = time.perf_counter()
+                if not c["announced"]:
+                    c["announced"] = True
+                    write(COMPILE_NOTICE)
+
+        def on_end(self, ev):
+            c["depth"] = max(0, c["depth"] - 1)
+            if c["depth"] == 0:
+                c["count"] += 1
+                c["seconds"] += time.perf_counter() - c["t0"]
+
+    n0, s0 = c["count"], c["seconds"]
+    try:
+        with event.install_listener("numba:compile", _Listener()):
+            yield
+    finally:
+        if c["count"] > n0:
+            n = c["count"] - n0
+            write(f"fowt: compiled {n} numba kernel{'s' if n > 1 else ''} in {c['seconds'] - s0:.0f} s (cached "
+                  "for later runs)")
+
+
+def restart_eta_after_compile(bar, seen: int, pending: int = 0) -> int:
+    """Call before ``bar.update(pending)``: when numba compiled since ``seen`` (a :func:`compile_count`),
+    restart the bar's rate estimate from now, the ``pending`` steps (done while compiling) left out of it, so
+    its ETA counts steps, not the one-off compilation (tqdm's smoothed rate would otherwise carry the compile
+    time for many updates). Returns the new count to pass next time."""
+    now = compile_count()
+    if now == seen or bar is None:
+        return now
+    from tqdm.std import EMA
+
+    bar.last_print_t = bar._time()      # noqa: SLF001 - tqdm's own clock
+    bar._ema_dn, bar._ema_dt = EMA(bar.smoothing), EMA(bar.smoothing)   # noqa: SLF001
+    bar._ema_miniters = EMA(bar.smoothing)                              # noqa: SLF001
+    bar.last_print_n = bar.n + pending
+    return now

@@ -1,7 +1,8 @@
 """The ``fowt`` command: a thin shell over the library.
 
 Each subcommand lives in its own module in this package and exposes ``register(subparsers)``, which adds its
-parser and sets ``func`` (called with the parsed namespace, returning an exit code). Modules are discovered
+parser and sets ``func`` (called with the parsed namespace, returning an exit code). A module whose commands
+run no numba kernels sets ``USES_KERNELS = False`` (no numba import just to watch for compilations). Modules are discovered
 automatically, so adding a command is adding a file. Angles are degrees and speeds rpm on the command line;
 the library gets radians and rad/s.
 """
@@ -95,6 +96,12 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
+        module = sys.modules.get(getattr(args.func, "__module__", ""), None)
+        if getattr(module, "USES_KERNELS", True):
+            from fowt._jit import announce_compiles
+
+            with announce_compiles():   # the first run after installing says that it compiles, once
+                return int(args.func(args) or 0)
         return int(args.func(args) or 0)
     except FowtError as exc:
         print(f"fowt {args.command}: error: {exc}", file=sys.stderr)

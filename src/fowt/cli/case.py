@@ -5,6 +5,9 @@ from __future__ import annotations
 import argparse
 
 
+#: these commands run no numba kernels (fowt.cli.main does not watch for compilations)
+USES_KERNELS = False
+
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("case", help="show or check a case (every key with unit and default)",
                        description="Show a case with every key, its unit and meaning (defaults filled in), or "

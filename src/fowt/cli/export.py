@@ -6,6 +6,9 @@ import argparse
 from pathlib import Path
 
 
+#: these commands run no numba kernels (fowt.cli.main does not watch for compilations)
+USES_KERNELS = False
+
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("export", help="export a run file (HDF5) to CSV",
                        description="Export the time channels of a run file to CSV, one column per channel "

@@ -6,6 +6,9 @@ import argparse
 from pathlib import Path
 
 
+#: these commands run no numba kernels (fowt.cli.main does not watch for compilations)
+USES_KERNELS = False
+
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("new", help="write a case directory from a preset",
                        description="Write a case directory (case.yaml with every key, its unit and meaning) "

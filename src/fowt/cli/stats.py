@@ -5,6 +5,9 @@ from __future__ import annotations
 import argparse
 
 
+#: these commands run no numba kernels (fowt.cli.main does not watch for compilations)
+USES_KERNELS = False
+
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("stats", help="mean/RMS/STD/min/max/p2p of run channels; on/off ratios with --vs",
                        description="Statistics (mean, RMS, STD, min, max, peak-to-peak) of every channel of a "

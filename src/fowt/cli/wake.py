@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 
+#: these commands run no numba kernels (fowt.cli.main does not watch for compilations)
+USES_KERNELS = False
+
 def register(sub) -> None:
     p = sub.add_parser(
         "wake", help="wake deficit and TI on the rotor axis at x/D = 1..8",

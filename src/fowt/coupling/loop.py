@@ -40,6 +40,7 @@ from typing import Any
 
 import numpy as np
 
+from fowt._jit import compile_count, restart_eta_after_compile
 from fowt.cases.case import Case
 from fowt.coupling.checkpoint import read_checkpoint, write_checkpoint
 from fowt.coupling.output import RunWriter, standard_channels
@@ -531,6 +532,7 @@ def run_simulation(sim: Simulation, output: str | Path, *, checkpoint: str | Pat
         old = signal.signal(signal.SIGINT, lambda *_: interrupted.append(True))
     except ValueError:  # not in the main thread
         pass
+    compiles = compile_count()
     try:
         last_bar = sim.step_index
         # the fused chunks unless timing, or the step replaced on the instance (fault injection in tests)
@@ -581,6 +583,7 @@ def run_simulation(sim: Simulation, output: str | Path, *, checkpoint: str | Pat
             if ck_steps and (n + 1) % ck_steps == 0:
                 save()
             if bar is not None and (n + 1 - last_bar >= 50 or n + 1 == n_end):
+                compiles = restart_eta_after_compile(bar, compiles, n + 1 - last_bar)  # ETA without the compile
                 bar.update(n + 1 - last_bar)
                 last_bar = n + 1
             if interrupted:

@@ -97,7 +97,7 @@ def test_readme_commands_on_a_fresh_clone_and_venv(tmp_path):
     import numpy as np
 
     with h5py.File(out / "run.h5", "r") as f:
-        t = np.asarray(f["time"])
+        t = np.asarray(f["time_s"])
         assert t[-1] == pytest.approx(60.0, abs=0.5)   # the default case's 60 s
     summary = log.read_text().splitlines()[-1]
     assert re.search(r"\d+ passed", summary) and "failed" not in summary and "error" not in summary, summary

@@ -9,6 +9,7 @@ import pytest
 from post_synthetic import D, HUB, run_dir, run_dir_off, write_run, write_wake_vtk  # noqa: F401 (fixtures)
 
 from fowt.cli import main
+from fowt.post.report import SWEEP_CHANNELS
 
 
 def _png_has_content(path: Path) -> bool:
@@ -111,8 +112,10 @@ def test_report_on_a_sweep_directory(tmp_path, capsys):
     assert main(["report", str(sweep), "-o", str(out), "--json"]) == 0
     res = json.loads(capsys.readouterr().out)
     assert "Sweep" in res["sections"]
-    assert {Path(f).name for f in res["figures"]} == {"sweep_ratio_bars.png", "sweep_time_inflow_speed_pitch.png",
-                                                      "sweep_time_platform.png"}
+    names = {Path(f).name for f in res["figures"]}
+    # the ratio bars and one small-multiples figure (a panel per run) per varying key channel
+    assert "sweep_ratio_bars.png" in names and "sweep_time_platform_pitch_deg.png" in names
+    assert names <= {"sweep_ratio_bars.png"} | {f"sweep_time_{c}.png" for c in SWEEP_CHANNELS}
     md = (out / "report.md").read_text()
     assert "ratio_bars" in md
     # the on/off ratio of the root-moment std is the amplitude ratio 1/1.5 of the synthetic runs

@@ -25,6 +25,7 @@ def register(sub) -> None:
     p.add_argument("--u-in", type=float, default=None, help="inflow speed for deficit and TI (m/s)")
     p.add_argument("--q-level", type=float, default=None,
                    help="Q iso-level (1/s^2); default 2 %% of the 99.9th percentile of positive Q")
+    p.add_argument("--no-progress", action="store_true", help="no progress line (it goes to stderr)")
     p.add_argument("--json", action="store_true", help="print what was written as JSON")
     p.set_defaults(func=run)
 
@@ -35,7 +36,8 @@ def run(args) -> int:
 
     hub = parse_point(args.hub, "--hub")
     res = build_report(args.path, args.output, vs=args.vs, t_start=args.t_start, ti_kind=args.ti,
-                       diameter=args.diameter, hub=hub, u_in=args.u_in, q_level=args.q_level)
+                       diameter=args.diameter, hub=hub, u_in=args.u_in, q_level=args.q_level,
+                       progress=not args.no_progress)
     if args.json:
         print_json(res)
     else:

@@ -185,7 +185,23 @@ def _write_markdown(path: Path, stats: dict, ratios: dict) -> None:
     path.write_text("\n".join(lines) + "\n")
 
 
+def figure_columns(numbers) -> list[tuple[str, list[int]]]:
+    """The columns of the sweep's time-history figures: one per OC3 on/off pair present (in the study's
+    order: 11.4 m/s, 5 m/s, 18 m/s at sea state 5, then sea states 6 and 7), titled with its conditions,
+    each holding the pair's case numbers present (controllers on first)."""
+    have = set(numbers)
+    cols = []
+    for on, off in OC3_PAIRS:
+        present = [n for n in (on, off) if n in have]
+        if present:
+            wind, sea = OC3_CASES[on][:2]
+            cols.append((f"{wind:g} m/s, sea state {sea}", present))
+    return cols
+
+
 def _figures(root: Path, runs: dict, ratios: dict) -> list[Path]:
+    """Time histories as small multiples (one column per on/off pair, one row per channel: two lines per
+    panel, shared axes) and the on/off ratio bars."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -194,21 +210,31 @@ def _figures(root: Path, runs: dict, ratios: dict) -> list[Path]:
     out = []
     panels = [("inflow_u_mps", "inflow u (m/s)"), ("rotor_speed_rpm", "rotor speed (rpm)"),
               ("blade_pitch_deg", "blade pitch (deg)")]
+    cols = figure_columns(runs)
     for fname, pans, title in (
             ("inflow_speed_pitch.png", panels, "Inflow, rotor speed and blade pitch"),
             ("torque_power.png", [("rotor_torque_Nm", "rotor torque (N m)"), ("gen_torque_Nm", "generator torque (N m)"),
                                   ("rotor_power_W", "rotor power (W)"), ("gen_power_W", "generator power (W)")],
              "Torque and power")):
-        fig, axes = plt.subplots(len(pans), 1, figsize=(9, 2.4 * len(pans)), sharex=True)
-        for ax, (ch, label) in zip(axes, pans):
-            for n, r in runs.items():
-                if ch in r.channels:
-                    wind, sea, on, _, _ = OC3_CASES[n]
-                    ax.plot(r.time, r[ch], lw=0.8, label=f"case {n} ({wind:g} m/s, ss{sea}, {'on' if on else 'off'})")
-            ax.set_ylabel(label)
-            ax.grid(alpha=0.3)
-        axes[-1].set_xlabel("time (s)")
-        axes[0].legend(fontsize=6, ncol=2, loc="best")
+        fig, axes = plt.subplots(len(pans), len(cols), figsize=(3.2 * len(cols) + 1.2, 2.1 * len(pans) + 0.8),
+                                 sharex=True, sharey="row", squeeze=False)
+        for j, (col_title, numbers) in enumerate(cols):
+            axes[0, j].set_title(col_title, fontsize=9)
+            for i, (ch, label) in enumerate(pans):
+                ax = axes[i, j]
+                for n in numbers:
+                    r = runs[n]
+                    if ch in r.channels:
+                        on = OC3_CASES[n][2]
+                        ax.plot(r.time, r[ch], lw=0.7, ls="-" if on else "--", color="C0" if on else "C3",
+                                label=f"case {n}, controllers {'on' if on else 'off'}")
+                ax.grid(alpha=0.3)
+                ax.tick_params(labelsize=7)
+                if j == 0:
+                    ax.set_ylabel(label, fontsize=8)
+                if i == len(pans) - 1:
+                    ax.set_xlabel("time (s)", fontsize=8)
+            axes[0, j].legend(fontsize=6, loc="best")
         fig.suptitle(title)
         fig.tight_layout()
         p = root / fname

@@ -101,6 +101,45 @@ def plot_time_histories(runs: Sequence[ts.Run], names: Sequence[str], title: str
     return _save(fig, path)
 
 
+def plot_small_multiples(runs: Sequence[ts.Run], name: str, path: str | Path, labels: Sequence[str] | None = None,
+                         t_start: float | None = None, ncol: int | None = None) -> Path:
+    """One channel of many runs (a sweep), one small panel per run in the order given, shared time and value
+    axes so the panels compare at a glance; a 2-D channel shows its columns (blades, lines) in colours."""
+    labels = _labels(runs, labels)
+    n = len(runs)
+    ncol = ncol or min(n, 5)
+    nrow = int(np.ceil(n / ncol))
+    ref = next(r for r in runs if name in r.channels)
+    fac, unit = _scale(ref.units.get(name, ""), ref.channels[name])
+    fig, axes = plt.subplots(nrow, ncol, figsize=(3.1 * ncol, 2.0 * nrow + 0.9), sharex=True, sharey=True,
+                             squeeze=False)
+    for k, ax in enumerate(axes.flat):
+        if k >= n:
+            ax.set_visible(False)
+            continue
+        run = runs[k]
+        ax.set_title(labels[k], fontsize=8, loc="left")
+        ax.grid(alpha=0.3)
+        if name not in run.channels:
+            ax.text(0.5, 0.5, "not in this run", ha="center", va="center", transform=ax.transAxes, fontsize=8)
+            continue
+        arr = run.channels[name].reshape(run.time.size, -1)
+        for c in range(arr.shape[1]):
+            ax.plot(run.time, fac * arr[:, c], color=f"C{c}", lw=0.6)
+        if t_start is not None:
+            ax.axvline(t_start, color="grey", lw=0.8, ls=":")
+        ax.tick_params(labelsize=7)
+    for ax in axes[-1, :]:
+        ax.set_xlabel("time (s)", fontsize=8)
+    for ax in axes[:, 0]:
+        ax.set_ylabel(f"{unit or '-'}", fontsize=8)
+    desc = ref.descriptions.get(name, "")
+    fig.suptitle(f"{ts.strip_unit(name).replace('_', ' ')} ({unit or '-'})" + (f": {desc}" if desc else ""),
+                 fontsize=10)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
 def plot_spectra(runs: Sequence[ts.Run], names: Sequence[str], title: str, path: str | Path,
                  t_start: float | None = None, labels: Sequence[str] | None = None) -> Path:
     """Welch PSD per channel (log-log) with the wave, 1P and 3P frequencies marked."""

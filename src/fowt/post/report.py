@@ -115,6 +115,11 @@ def _natural(p: Path):
     return [int(t) if t.isdigit() else t for t in re.split(r"(\d+)", p.name)]
 
 
+def natural_key(p: Path | str) -> list:
+    """Sort key of a whole path with numbers compared as numbers: case2/run.h5 before case10/run.h5."""
+    return [(1, int(t), "") if t.isdigit() else (0, 0, t) for t in re.split(r"(\d+)", str(p))]
+
+
 def discover(path: str | Path) -> Source:
     """Find run files, summary CSV, VTK fields, an OpenFOAM case and settings under ``path``."""
     path = Path(path)
@@ -132,7 +137,8 @@ def discover(path: str | Path) -> Source:
             raise InputError("report input", str(path), "a .h5 run file, a VTK field, a summary CSV or a directory")
         return src
     files = [p for p in _walk(path, depth=3) if p.is_file()]
-    src.runs = sorted(p for p in files if p.suffix.lower() in (".h5", ".hdf5") and _is_run_file(p))
+    src.runs = sorted((p for p in files if p.suffix.lower() in (".h5", ".hdf5") and _is_run_file(p)),
+                      key=natural_key)   # case1, case2, ..., case10
     csvs = sorted(p for p in files if p.suffix.lower() == ".csv" and p.parent == path)
     named = [p for p in csvs if re.search(r"summary|sweep|stats", p.name, re.I)]
     src.summary = (named or csvs or [None])[0]
@@ -286,6 +292,36 @@ def _load_runs(src: Source) -> list[ts.Run]:
     return [ts.read_run(p) for p in src.runs]
 
 
+#: at most this many runs get a panel in the sweep's time-history figures
+SWEEP_PANELS = 16
+#: the channels of a sweep's time-history figures (one figure each, a panel per run), where a run has them
+SWEEP_CHANNELS = ("inflow_u_mps", "rotor_speed_rpm", "blade_pitch_deg", "gen_power_W", "rotor_thrust_N",
+                  "platform_surge_m", "platform_heave_m", "platform_pitch_deg", "platform_yaw_deg",
+                  "mooring_tension_N")
+
+
+def _run_label(run: ts.Run, root: Path) -> str:
+    """A run's label in a sweep: its directory relative to the sweep (case1, case10), else the case name."""
+    try:
+        rel = Path(run.path).resolve().parent.relative_to(Path(root).resolve())
+    except ValueError:
+        rel = Path()
+    return rel.as_posix() if rel.parts else run.case
+
+
+def sweep_settings(runs: Sequence[ts.Run], root: Path) -> tuple[list[list[str]], list[list[str]], list[str]]:
+    """Every run's case settings: (rows common to all [key, value], rows that differ [key, value per run],
+    the run labels heading the columns), keys sorted, runs in the order given."""
+    names = [_run_label(r, root) for r in runs]
+    per_run = [{k: v for k, v in r.settings.items() if k != "fowt_version"} for r in runs]
+    keys = sorted(set().union(*per_run))
+    common, differ = [], []
+    for k in keys:
+        vals = [_fmt(s[k]) if k in s else "-" for s in per_run]
+        (common if len(set(vals)) == 1 else differ).append([k, vals[0]] if len(set(vals)) == 1 else [k] + vals)
+    return common, differ, names
+
+
 def _summary_rows(src: Source, runs: list[ts.Run], t_start: float | None) -> list[dict[str, Any]]:
     """The sweep summary: the CSV if there is one, else built from the runs (conditions + mean/std/max)."""
     if src.summary is not None:
@@ -335,6 +371,8 @@ def build_report(path: str | Path, out: str | Path, vs: str | Path | None = None
     if ti_kind not in TI_KINDS:
         raise InputError("ti kind", ti_kind, f"one of {sorted(TI_KINDS)}")
     out = Path(out)
+    stage = _Stages(progress)
+    stage("reading the inputs")
     figdir = out / "figures"
     figdir.mkdir(parents=True, exist_ok=True)
     a = discover(path)
@@ -357,6 +395,7 @@ def build_report(path: str | Path, out: str | Path, vs: str | Path | None = None
         return p
 
     # ---- case settings and resolution
+    stage("reading the flow fields")
     mean_a, inst_a = a.fields()
     mean_b, _ = b.fields() if b is not None else (None, None)
     meta_a = _meta_for_frame(a, runs_a, mean_a or inst_a)
@@ -366,22 +405,31 @@ def build_report(path: str | Path, out: str | Path, vs: str | Path | None = None
             ["generated (UTC)", _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M")]]
     if b is not None:
         rows.insert(1, ["compared with (--vs)", str(b.path)])
-    if runs_a:
-        rows.append(["runs", ", ".join(Path(r.path).name for r in runs_a[:12]) + (" ..." if len(runs_a) > 12
-                                                                                 else "")])
+    if len(runs_a) == 1:
+        rows.append(["run", str(runs_a[0].path)])
         rows.append(["case", runs_a[0].case])
+    elif runs_a:
+        rows.append(["runs", f"{len(runs_a)}: " + ", ".join(_run_label(r, a.path) for r in runs_a)])
     sec.table(["item", "value"], rows)
-    settings = dict(runs_a[0].settings) if runs_a else {}
-    settings.update(a.settings())
-    if settings:
-        srows = [[k, _fmt(v)] for k, v in sorted(settings.items()) if k not in ("fowt_version",)]
-        sec.table(["setting", "value"], srows, "case settings (from the run file and case files)")
+    if len(runs_a) > 1:   # a sweep: every run's settings, those that differ side by side
+        common, differ, names = sweep_settings(runs_a, a.path)
+        if differ:
+            sec.table(["setting"] + names, differ, "settings that differ between the runs (one column per run)")
+        if common:
+            sec.table(["setting", "value"], common, f"settings common to all {len(runs_a)} runs")
+    else:
+        settings = dict(runs_a[0].settings) if runs_a else {}
+        settings.update(a.settings())
+        if settings:
+            srows = [[k, _fmt(v)] for k, v in sorted(settings.items()) if k not in ("fowt_version",)]
+            sec.table(["setting", "value"], srows, "case settings (from the run file and case files)")
     sec.table(["resolution", "value"], resolution_rows(mean_a or inst_a, meta_a),
               "grid of the flow field and actuator-line smoothing width eps")
     sections.append(sec)
 
     # ---- single-run time series
     if len(runs_a) == 1 and (b is None or len(runs_b) <= 1):
+        stage("time histories, statistics, spectra")
         run = runs_a[0]
         compare = [run] + runs_b[:1]
         sec = Section("Time histories")
@@ -450,6 +498,7 @@ def build_report(path: str | Path, out: str | Path, vs: str | Path | None = None
 
     # ---- sweep: summary table and ratio bars
     if a.is_sweep:
+        stage("sweep table and figures")
         sec = Section("Sweep")
         rows_a = _summary_rows(a, runs_a, t_start)
         cond, stat = ts.summary_columns(rows_a)
@@ -477,17 +526,19 @@ def build_report(path: str | Path, out: str | Path, vs: str | Path | None = None
                 sec.table(pcond + stats, [[r[c] for c in pcond + stats] for r in prs], f"ratios {pa} / {pb}")
         else:
             warnings.append("sweep: no on/off pairs (no --vs sweep and no controller column with two values)")
-        if 1 < len(runs_a) <= 10:  # overlays of the main channels of every run
-            labels = [f"{r.case}" if len({x.case for x in runs_a}) == len(runs_a) else
-                      f"{Path(r.path).parent.name}/{Path(r.path).stem}" for r in runs_a]
-            for key, title, names in ts.group_channels(list(runs_a[0].channels)):
-                if key not in ("inflow_speed_pitch", "platform"):
-                    continue
-                names = [n for n in names if runs_a[0].channels[n].ndim == 1]
-                if names:
-                    p = plots.plot_time_histories(runs_a, names, f"{title}, all runs", fig(f"sweep_time_{key}.png"),
-                                                  t_start=t_start, labels=labels)
-                    sec.figure(p.relative_to(out).as_posix(), f"{title}, every run of the sweep")
+        if len(runs_a) > 1:  # small multiples: one panel per run (natural order), one figure per channel
+            shown = runs_a[:SWEEP_PANELS]
+            if len(runs_a) > SWEEP_PANELS:
+                warnings.append(f"sweep: time histories of the first {SWEEP_PANELS} of {len(runs_a)} runs")
+            labels = [_run_label(r, a.path) for r in shown]
+            for name in SWEEP_CHANNELS:
+                if name in runs_a[0].channels:
+                    if all(_is_constant(r.channels[name]) for r in shown if name in r.channels):
+                        continue
+                    p = plots.plot_small_multiples(shown, name, fig(f"sweep_time_{name}.png"), labels=labels,
+                                                   t_start=t_start)
+                    sec.figure(p.relative_to(out).as_posix(), f"{ts.strip_unit(name).replace('_', ' ')}, one "
+                               "panel per run (shared axes)")
         sections.append(sec)
 
     # ---- OpenFOAM probes
@@ -505,6 +556,7 @@ def build_report(path: str | Path, out: str | Path, vs: str | Path | None = None
 
     # ---- wake
     if mean_a is not None:
+        stage("wake planes and profiles")
         try:
             frame = rotor_frame(meta_a, diameter, hub)
         except InputError as exc:
@@ -569,6 +621,7 @@ def build_report(path: str | Path, out: str | Path, vs: str | Path | None = None
     # ---- Q-criterion
     qsrc = inst_a if inst_a is not None else (mean_a if mean_a is not None and mean_a.has("U") else None)
     if qsrc is not None:
+        stage("Q-criterion iso-surfaces")
         from fowt.post.vortex import render_q
 
         sec = Section("Vortices (Q-criterion)")
@@ -584,11 +637,33 @@ def build_report(path: str | Path, out: str | Path, vs: str | Path | None = None
 
     if not sections or all(s.title == "Case" for s in sections):
         warnings.append("nothing to report beyond the case table: no run files, summary or flow fields found")
+    stage("writing HTML and Markdown")
     title = f"fowt report: {la}" + (f" vs {lb}" if b is not None else "")
     html_path = _write_atomic(out / "index.html", _render_html(title, sections, warnings))
     md_path = _write_atomic(out / "report.md", _render_markdown(title, sections, warnings))
+    stage.close()
     return {"html": str(html_path), "markdown": str(md_path), "figures": figures,
             "sections": [s.title for s in sections], "warnings": warnings}
+
+
+class _Stages:
+    """Progress of a report on stderr: the stage running and the time so far (stages differ widely in
+    length: reading a large flow field or rendering the Q iso-surfaces dominates)."""
+
+    def __init__(self, enabled: bool):
+        import sys
+
+        from tqdm import tqdm
+
+        self.bar = tqdm(total=None, desc="report", disable=not enabled, file=sys.stderr, mininterval=0.0,
+                        bar_format="{desc} [{elapsed}]")
+
+    def __call__(self, name: str) -> None:
+        self.bar.set_description_str(f"report: {name}")   # refreshes the line: the stage running, time so far
+
+    def close(self) -> None:
+        self.bar.set_description_str("report: done")
+        self.bar.close()
 
 
 def _is_constant(arr: np.ndarray) -> bool:

@@ -147,6 +147,25 @@ def free_surface(fld: RectField, level: float = 0.5):
     return surf if surf.n_points else None
 
 
+def headless_render_window() -> str | None:
+    """Choose VTK's off-screen OpenGL window on a machine without a display, before the first render window.
+
+    VTK's default on Linux is the X window; with no ``DISPLAY`` it first tries X, prints "bad X server
+    connection" and only then falls back. Without ``DISPLAY``/``WAYLAND_DISPLAY`` (and unless the user set
+    ``VTK_DEFAULT_OPENGL_WINDOW``) this selects EGL, or OSMesa when only that library is installed (VTK's
+    documented switch, read when a render window is created). Returns the window class chosen, or None."""
+    import ctypes.util
+    import os
+
+    if os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY") or os.environ.get("VTK_DEFAULT_OPENGL_WINDOW"):
+        return None
+    for lib, window in (("EGL", "vtkEGLRenderWindow"), ("OSMesa", "vtkOSOpenGLRenderWindow")):
+        if ctypes.util.find_library(lib):
+            os.environ["VTK_DEFAULT_OPENGL_WINDOW"] = window
+            return window
+    return None
+
+
 def render_q(fld: RectField, png: str | Path, vtk: str | Path | None = None, level: float | None = None,
              title: str = "", window_size: tuple[int, int] = (1400, 900)) -> dict:
     """Render Q iso-surfaces coloured by |U| (and the free surface) off-screen to ``png``; save the
@@ -161,6 +180,7 @@ def render_q(fld: RectField, png: str | Path, vtk: str | Path | None = None, lev
 
         vtk = Path(vtk)
         atomic_write(vtk, lambda tmp: surf.save(str(tmp)))
+    headless_render_window()   # no "bad X server connection" warning on a machine without a display
     plotter = pv.Plotter(off_screen=True, window_size=list(window_size))
     plotter.set_background("white")
     if surf.n_points:

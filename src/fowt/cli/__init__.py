@@ -2,8 +2,8 @@
 
 Each subcommand lives in its own module in this package and exposes ``register(subparsers)``, which adds its
 parser and sets ``func`` (called with the parsed namespace, returning an exit code). A module whose commands
-run no numba kernels sets ``USES_KERNELS = False`` (no numba import just to watch for compilations). Modules are discovered
-automatically, so adding a command is adding a file. Angles are degrees and speeds rpm on the command line;
+run no numba kernels sets ``USES_KERNELS = False`` (no numba import just to watch for compilations). Modules
+are discovered automatically, so adding a command is adding a file. Angles are degrees and speeds rpm on the command line;
 the library gets radians and rad/s.
 """
 

@@ -137,11 +137,11 @@ def discover(path: str | Path) -> Source:
             raise InputError("report input", str(path), "a .h5 run file, a VTK field, a summary CSV or a directory")
         return src
     files = [p for p in _walk(path, depth=3) if p.is_file()]
-    src.runs = sorted((p for p in files if p.suffix.lower() in (".h5", ".hdf5") and _is_run_file(p)),
-                      key=natural_key)   # case1, case2, ..., case10
+    src.runs = sorted(p for p in files if p.suffix.lower() in (".h5", ".hdf5") and _is_run_file(p))
     csvs = sorted(p for p in files if p.suffix.lower() == ".csv" and p.parent == path)
     named = [p for p in csvs if re.search(r"summary|sweep|stats", p.name, re.I)]
     src.summary = (named or csvs or [None])[0]
+    src.runs.sort(key=natural_key)   # case1, case2, ..., case10
     src.vtk_files = sorted(p for p in files if p.suffix.lower() in VTK_SUFFIXES and "report" not in p.parts
                            and not p.name.startswith("q_iso"))
     if is_openfoam_case(path):

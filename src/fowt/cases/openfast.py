@@ -28,29 +28,143 @@ from fowt.errors import InputError
 AERODYN_BLADE_COLUMNS = ("BlSpn", "BlCrvAC", "BlSwpAC", "BlCrvAng", "BlTwist", "BlChord", "BlAFID")
 
 
+#: consecutive reads at the end of a file after which a deck reader is taken to be looping (openfast-io's
+#: ``readline_filterComments`` and its outlist readers loop forever on a file that ends early)
+_MAX_READS_AT_EOF = 8
+
+
+class TruncatedFileError(EOFError):
+    """A deck file ended while the reader still expected input."""
+
+    def __init__(self, path: str, line: int):
+        super().__init__(f"{path}: ends after line {line}")
+        self.path, self.line = path, line
+
+
+class _GuardedFile:
+    """A text file that counts the lines read and refuses to be read past its end again and again.
+
+    openfast-io reads decks line by line with loops that end only on content (a non-comment line, an ``END``
+    line); at the end of a truncated file ``readline`` returns '' for ever. This wrapper raises
+    :class:`TruncatedFileError` instead, naming the file and its last line, so every read ends.
+    """
+
+    def __init__(self, path: str, log: list):
+        self._f = open(path, errors="replace")  # noqa: SIM115 - closed by the reader through close()
+        self.path = str(path)
+        self.line = 0
+        self.text = ""  # the last line read
+        self._at_eof = 0
+        log.append(self)
+
+    def readline(self, *args) -> str:
+        text = self._f.readline(*args)
+        if text:
+            self.line += 1
+            self.text = text
+            self._at_eof = 0
+        else:
+            self._at_eof += 1
+            if self._at_eof > _MAX_READS_AT_EOF:
+                raise TruncatedFileError(self.path, self.line)
+        return text
+
+    def readlines(self, *args) -> list[str]:
+        lines = self._f.readlines(*args)
+        self.line += len(lines)
+        return lines
+
+    def read(self, *args) -> str:
+        return self._f.read(*args)
+
+    def __iter__(self):
+        for text in self._f:
+            self.line += 1
+            yield text
+
+    def close(self) -> None:
+        self._f.close()
+
+    def __getattr__(self, name: str):  # tell, seek, ...: the file's own
+        return getattr(self._f, name)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._f.close()
+
+
+@contextlib.contextmanager
+def _guarded_reads(module, log: list):
+    """Make ``open`` in ``module`` (an openfast-io reader) return :class:`_GuardedFile` objects."""
+    had = "open" in vars(module)
+    old = vars(module).get("open")
+
+    def guarded_open(path, mode="r", *args, **kwargs):
+        if "b" in mode or "w" in mode or "a" in mode:
+            return open(path, mode, *args, **kwargs)
+        return _GuardedFile(path, log)
+
+    module.open = guarded_open
+    try:
+        yield
+    finally:
+        if had:
+            module.open = old
+        else:
+            del module.open
+
+
 def read_fst(fst_path: str | os.PathLike) -> dict[str, Any]:
     """Read an OpenFAST model with openfast-io; returns its ``fst_vt`` dictionary.
 
-    Raises :class:`InputError` naming the file when the deck cannot be read.
+    Every read ends: a file that ends early, a value that does not parse or a table shorter than its header
+    says is an :class:`InputError` naming the file and the line the reader had got to.
     """
+    from openfast_io import FAST_reader
     from openfast_io.FAST_reader import InputReader_OpenFAST
 
     fst = Path(fst_path)
     if not fst.is_file():
         raise InputError("fst", str(fst), "an existing OpenFAST main input file (.fst)", file=str(fst))
+    if fst.stat().st_size == 0:
+        raise InputError("fst", "empty file", "an OpenFAST main input file (.fst)", file=str(fst))
     reader = InputReader_OpenFAST()
     reader.FAST_InputFile = fst.name
     reader.FAST_directory = str(fst.parent.resolve())
+    opened: list[_GuardedFile] = []
     try:
-        with contextlib.redirect_stdout(io.StringIO()):
+        with contextlib.redirect_stdout(io.StringIO()), _guarded_reads(FAST_reader, opened):
             reader.execute()
+    except TruncatedFileError as exc:
+        raise InputError(f"line {exc.line + 1}", "end of file",
+                         "more input (the file ends early: is it truncated?)", file=exc.path) from None
     except FileNotFoundError as exc:
         raise InputError("file", exc.filename or str(exc), "a deck file named by the OpenFAST model",
-                         file=str(fst)) from None
-    except (ValueError, IndexError, KeyError, TypeError) as exc:
-        raise InputError("deck", type(exc).__name__ + ": " + str(exc)[:120],
-                         "a readable OpenFAST deck (openfast-io could not parse it)", file=str(fst)) from None
-    return reader.fst_vt
+                         file=str(_last(opened) or fst)) from None
+    except (ValueError, IndexError, KeyError, TypeError, OverflowError, MemoryError,
+            UnicodeDecodeError) as exc:
+        # the file being read when the parse failed is still open; else the error came from the last file read
+        reading = [f for f in opened if not f._f.closed]
+        if reading:
+            last = reading[-1]
+            where, value = f"line {last.line}", f"{last.text.strip()[:60]!r} ({type(exc).__name__}: {exc})"
+        else:
+            last = opened[-1] if opened else None
+            where, value = "content", f"{type(exc).__name__}: {exc}"
+        raise InputError(where, value[:160], "a line in the OpenFAST input format that openfast-io reads "
+                         "here (a value or table row, complete)", file=last.path if last else str(fst)) from None
+    finally:
+        for f in opened:
+            f.close()
+    vt = reader.fst_vt
+    vt["_files_read"] = [f.path for f in opened]
+    return vt
+
+
+def _last(opened: list) -> str | None:
+    return opened[-1].path if opened else None
 
 
 def load_openfast(fst_path: str | os.PathLike, *, name: str | None = None, extrapolate_polars: bool = False,

@@ -48,3 +48,44 @@ def atomic_write(path, content: Content, *, encoding: str = "utf-8") -> Path:
             os.unlink(tmp)
         raise
     return path
+
+
+def output_directory(path, option: str = "-o") -> Path:
+    """Create ``path`` (with parents) as an output directory and check it can be written; returns it.
+
+    A path that cannot be a writable directory (under a regular file, on a read-only file system, without
+    permission) is an :class:`~fowt.errors.InputError` naming the option, the path and the reason, raised
+    before any work is done.
+    """
+    from fowt.errors import InputError
+
+    p = Path(path)
+    try:
+        if p.exists() and not p.is_dir():
+            raise NotADirectoryError(20, "exists and is not a directory", str(p))
+        p.mkdir(parents=True, exist_ok=True)
+        if not os.access(p, os.W_OK | os.X_OK):
+            raise PermissionError(13, "Permission denied", str(p))
+        # the last word: make and remove a file (os.access does not see read-only mounts for every user)
+        fd, probe = tempfile.mkstemp(dir=p, prefix=".fowt-write-probe.")
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise InputError(option, str(p), "a directory fowt can create and write",
+                         hint=f"{exc.filename or p}: {exc.strerror or exc}") from None
+    return p
+
+
+def output_file(path, option: str = "-o") -> Path:
+    """Check that the file ``path`` can be written (its folder is :func:`output_directory`); returns it."""
+    from fowt.errors import InputError
+
+    p = Path(path)
+    if p.is_dir():
+        raise InputError(option, str(p), "a file path (this is a directory)")
+    try:
+        output_directory(p.parent, option)
+    except InputError as exc:
+        raise InputError(option, str(p), "a file in a directory fowt can create and write",
+                         hint=exc.hint) from None
+    return p

@@ -178,30 +178,30 @@ def load_openfast(fst_path: str | os.PathLike, *, name: str | None = None, extra
     """
     fst = Path(fst_path)
     vt = read_fst(fst)
-    ed = vt["ElastoDyn"]
     base = fst.parent
     ed_file = _path(base, vt["Fst"].get("EDFile"))
     ed_dir = ed_file.parent if ed_file else base
     ad_file = _path(base, vt["Fst"].get("AeroFile"))
     ad_dir = ad_file.parent if ad_file else base
+    ed = _Values(vt["ElastoDyn"], ed_file)
 
     geometry = RotorGeometry(
-        n_blades=int(ed["NumBl"]),
-        hub_radius=float(ed["HubRad"]),
-        tip_radius=float(ed["TipRad"]),
-        precone=np.deg2rad(float(ed["PreCone(1)"])),
-        shaft_tilt=np.deg2rad(float(ed["ShftTilt"])),
-        overhang=float(ed["OverHang"]),
-        tower_top_to_shaft=float(ed["Twr2Shft"]),
-        tower_top_elevation=float(ed["TowerHt"]),
+        n_blades=ed.int("NumBl"),
+        hub_radius=ed.num("HubRad"),
+        tip_radius=ed.num("TipRad"),
+        precone=np.deg2rad(ed.num("PreCone(1)")),
+        shaft_tilt=np.deg2rad(ed.num("ShftTilt")),
+        overhang=ed.num("OverHang"),
+        tower_top_to_shaft=ed.num("Twr2Shft"),
+        tower_top_elevation=ed.num("TowerHt"),
     )
 
     blade_file = _path(ad_dir, vt["AeroDyn"].get("ADBlFile1"))
     _check_aerodyn_blade_columns(blade_file)
-    adb = _first(vt["AeroDynBlade"])
+    adb = _Values(_first(vt["AeroDynBlade"]), blade_file)
     blade_aero = BladeAero(
-        span=adb["BlSpn"], chord=adb["BlChord"], twist=np.deg2rad(np.asarray(adb["BlTwist"], dtype=float)),
-        airfoil=np.asarray(adb["BlAFID"], dtype=float) - 1.0, prebend=adb["BlCrvAC"], sweep=adb["BlSwpAC"],
+        span=adb.arr("BlSpn"), chord=adb.arr("BlChord"), twist=np.deg2rad(adb.arr("BlTwist")),
+        airfoil=adb.arr("BlAFID") - 1.0, prebend=adb.arr("BlCrvAC"), sweep=adb.arr("BlSwpAC"),
         file=_str(blade_file),
     )
 
@@ -209,19 +209,19 @@ def load_openfast(fst_path: str | os.PathLike, *, name: str | None = None, extra
     blade_structure = _blade_structure(vt, ed_dir, geometry)
     tower = _tower(vt, ed_dir, ad_dir, geometry)
 
-    nacelle = Nacelle(mass=float(ed["NacMass"]), yaw_inertia=float(ed["NacYIner"]),
-                      cm=(float(ed["NacCMxn"]), float(ed.get("NacCMyn", 0.0)), float(ed["NacCMzn"])),
+    nacelle = Nacelle(mass=ed.num("NacMass"), yaw_inertia=ed.num("NacYIner"),
+                      cm=(ed.num("NacCMxn"), ed.num("NacCMyn", 0.0), ed.num("NacCMzn")),
                       **dict(nacelle_drag or {}))
-    hub = Hub(mass=float(ed["HubMass"]), inertia=float(ed["HubIner"]))
-    sd = vt.get("ServoDyn") or {}
+    hub = Hub(mass=ed.num("HubMass"), inertia=ed.num("HubIner"))
+    sd = _Values(vt.get("ServoDyn") or {}, _path(base, vt["Fst"].get("ServoFile")))
     drivetrain = Drivetrain(
-        gearbox_ratio=float(ed["GBRatio"]), generator_inertia=float(ed["GenIner"]),
-        gearbox_efficiency=float(ed.get("GBoxEff", 100.0)) / 100.0,
-        generator_efficiency=float(sd.get("GenEff", 100.0)) / 100.0,
-        shaft_stiffness=float(ed.get("DTTorSpr", np.inf)), shaft_damping=float(ed.get("DTTorDmp", 0.0)),
+        gearbox_ratio=ed.num("GBRatio"), generator_inertia=ed.num("GenIner"),
+        gearbox_efficiency=ed.num("GBoxEff", 100.0) / 100.0,
+        generator_efficiency=sd.num("GenEff", 100.0) / 100.0,
+        shaft_stiffness=ed.num("DTTorSpr", np.inf), shaft_damping=ed.num("DTTorDmp", 0.0),
     )
-    env = vt["Fst"]
-    rho = float(env.get("AirDens", vt["AeroDyn"].get("AirDens", 1.225)) or 1.225)
+    env = _Values(vt["Fst"], fst)
+    rho = env.num("AirDens", _Values(vt["AeroDyn"], ad_file).num("AirDens", 1.225)) or 1.225
     return Turbine(
         name=name or fst.stem, geometry=geometry, blade_aero=blade_aero, polars=polars,
         blade_structure=blade_structure, tower=tower, nacelle=nacelle, hub=hub, drivetrain=drivetrain,
@@ -232,15 +232,15 @@ def load_openfast(fst_path: str | os.PathLike, *, name: str | None = None, extra
 def _polar(vt: dict, i: int, ad_dir: Path, extrapolate: bool) -> Polar:
     names = vt["AeroDyn"].get("AFNames") or []
     file = _str(_path(ad_dir, names[i])) if i < len(names) else None
-    table = vt["AeroDyn"]["af_data"][i][0]  # first Reynolds-number table
+    table = _Values(vt["AeroDyn"]["af_data"][i][0], file)  # first Reynolds-number table
     name = Path(file).stem if file else f"airfoil{i + 1}"
-    alpha = np.deg2rad(np.asarray(table["Alpha"], dtype=float))
-    cl = np.asarray(table["Cl"], dtype=float)
-    cd = np.asarray(table["Cd"], dtype=float)
-    cm = np.asarray(table.get("Cm", np.zeros_like(alpha)), dtype=float)
+    alpha = np.deg2rad(table.arr("Alpha"))
+    cl = table.arr("Cl")
+    cd = table.arr("Cd")
+    cm = table.arr("Cm") if "Cm" in table else np.zeros_like(alpha)
     if cm.shape != alpha.shape:
         cm = np.zeros_like(alpha)
-    re = float(table.get("Re", np.nan)) * 1e6
+    re = table.num("Re", np.nan) * 1e6
     covers = alpha.size > 1 and alpha[0] <= -np.pi + 1e-2 and alpha[-1] >= np.pi - 1e-2
     if extrapolate and not covers and np.all(np.isfinite(alpha)):
         alpha, cl, cd, cm = viterna_extrapolate(alpha, cl, cd, cm)
@@ -248,23 +248,23 @@ def _polar(vt: dict, i: int, ad_dir: Path, extrapolate: bool) -> Polar:
 
 
 def _blade_structure(vt: dict, ed_dir: Path, geometry: RotorGeometry) -> BladeStructure:
-    ed = vt["ElastoDyn"]
-    edb = _first(vt["ElastoDynBlade"])
+    ed = _Values(vt["ElastoDyn"], None)
     file = _str(_path(ed_dir, ed.get("BldFile1") or ed.get("BldFile(1)")))
-    frac = np.asarray(edb["BlFract"], dtype=float)
+    edb = _Values(_first(vt["ElastoDynBlade"]), file)
+    frac = edb.arr("BlFract")
     span = frac * geometry.blade_length
-    mass = np.asarray(edb["BMassDen"], dtype=float) * float(edb.get("AdjBlMs", 1.0))
-    ei_flap = np.asarray(edb["FlpStff"], dtype=float) * float(edb.get("AdjFlSt", 1.0))
-    ei_edge = np.asarray(edb["EdgStff"], dtype=float) * float(edb.get("AdjEdSt", 1.0))
-    twist = np.deg2rad(np.asarray(edb["StrcTwst"], dtype=float))
-    zeta_flap = float(edb.get("BldFlDmp1", 0.477465)) / 100.0
-    zeta_edge = float(edb.get("BldEdDmp1", 0.477465)) / 100.0
+    mass = edb.arr("BMassDen") * edb.num("AdjBlMs", 1.0)
+    ei_flap = edb.arr("FlpStff") * edb.num("AdjFlSt", 1.0)
+    ei_edge = edb.arr("EdgStff") * edb.num("AdjEdSt", 1.0)
+    twist = np.deg2rad(edb.arr("StrcTwst"))
+    zeta_flap = edb.num("BldFlDmp1", 0.477465) / 100.0
+    zeta_edge = edb.num("BldEdDmp1", 0.477465) / 100.0
 
-    bd = _first(vt.get("BeamDynBlade") or {})
+    bd = _Values(_first(vt.get("BeamDynBlade") or {}), "BeamDyn blade file")
     if bd and "beam_stiff" in bd:
-        eta = np.asarray(bd["radial_stations"], dtype=float)
-        k = np.asarray(bd["beam_stiff"], dtype=float)
-        m = np.asarray(bd["beam_inertia"], dtype=float)
+        eta = bd.arr("radial_stations")
+        k = bd.arr("beam_stiff")
+        m = bd.arr("beam_inertia")
         gj = np.interp(frac, eta, k[:, 5, 5])
         ea = np.interp(frac, eta, k[:, 2, 2])
         edge_inertia = np.interp(frac, eta, m[:, 3, 3])
@@ -279,34 +279,35 @@ def _blade_structure(vt: dict, ed_dir: Path, geometry: RotorGeometry) -> BladeSt
     return BladeStructure(span=span, mass=mass, ei_flap=ei_flap, ei_edge=ei_edge, gj=gj, ea=ea,
                           structural_twist=twist, flap_inertia=flap_inertia, edge_inertia=edge_inertia,
                           damping_ratio=(zeta_flap, zeta_edge, zeta_torsion),
-                          pitch_axis=edb.get("PitchAxis"), file=file, n_nodes=int(ed.get("BldNodes", 17)))
+                          pitch_axis=edb.arr("PitchAxis") if edb.get("PitchAxis") is not None else None,
+                          file=file, n_nodes=ed.int("BldNodes", 17))
 
 
 def _tower(vt: dict, ed_dir: Path, ad_dir: Path, geometry: RotorGeometry) -> Tower:
-    ed = vt["ElastoDyn"]
-    twr = vt["ElastoDynTower"]
+    ed = _Values(vt["ElastoDyn"], None)
     file = _str(_path(ed_dir, ed.get("TwrFile")))
-    base = float(ed.get("TowerBsHt", 0.0))
-    frac = np.asarray(twr["HtFract"], dtype=float)
+    twr = _Values(vt["ElastoDynTower"], file)
+    base = ed.num("TowerBsHt", 0.0)
+    frac = twr.arr("HtFract")
     z = base + frac * (geometry.tower_top_elevation - base)
-    ad = vt["AeroDyn"]
-    tz = np.asarray(ad.get("TwrElev") or [], dtype=float)
+    ad = _Values(vt["AeroDyn"], "AeroDyn15 file")
+    tz = ad.arr("TwrElev") if ad.get("TwrElev") else np.zeros(0)
     if tz.size >= 2:
         # AeroDyn tower elevations may be measured from the ground or from the tower base
         if tz[-1] < geometry.tower_top_elevation - 1.0 and base > 0:
             tz = tz + base
-        diameter = np.interp(z, tz, np.asarray(ad["TwrDiam"], dtype=float))
-        cd = np.interp(z, tz, np.asarray(ad["TwrCd"], dtype=float))
+        diameter = np.interp(z, tz, ad.arr("TwrDiam"))
+        cd = np.interp(z, tz, ad.arr("TwrCd"))
     else:
         raise InputError("TwrElev", "missing", "the AeroDyn15 tower table (TwrElev, TwrDiam, TwrCd)",
                          file=_str(_path(ad_dir, vt["Fst"].get("AeroFile"))))
     return Tower(
         elevation=z,
-        mass=np.asarray(twr["TMassDen"], dtype=float) * float(twr.get("AdjTwMa", 1.0)),
-        ei_fa=np.asarray(twr["TwFAStif"], dtype=float) * float(twr.get("AdjFASt", 1.0)),
-        ei_ss=np.asarray(twr["TwSSStif"], dtype=float) * float(twr.get("AdjSSSt", 1.0)),
+        mass=twr.arr("TMassDen") * twr.num("AdjTwMa", 1.0),
+        ei_fa=twr.arr("TwFAStif") * twr.num("AdjFASt", 1.0),
+        ei_ss=twr.arr("TwSSStif") * twr.num("AdjSSSt", 1.0),
         diameter=diameter, cd=cd,
-        damping_ratio=(float(twr.get("TwrFADmp1", 1.0)) / 100.0, float(twr.get("TwrSSDmp1", 1.0)) / 100.0),
+        damping_ratio=(twr.num("TwrFADmp1", 1.0) / 100.0, twr.num("TwrSSDmp1", 1.0) / 100.0),
         file=file,
     )
 
@@ -326,6 +327,66 @@ def _check_aerodyn_blade_columns(path: Path | None) -> None:
             return
     raise InputError("columns", "no header line starting with BlSpn", "an AeroDyn15 blade table",
                      file=str(path))
+
+
+class _Values:
+    """One deck file's values as openfast-io returned them, read as numbers with errors naming the file.
+
+    openfast-io keeps a value it cannot parse as the text it found (``TipRad abc`` gives ``'abc'``); ``num``,
+    ``int`` and ``arr`` turn such text into an :class:`InputError` naming the file, the key and the value.
+    """
+
+    def __init__(self, values: Mapping | None, file: Any):
+        self.values = values or {}
+        self.file = None if file is None else str(file)
+
+    def __getitem__(self, key: str) -> Any:
+        if key not in self.values:
+            raise InputError(key, "missing", "a value for it in the deck", file=self.file)
+        return self.values[key]
+
+    def __contains__(self, key: str) -> bool:
+        return key in self.values
+
+    def __bool__(self) -> bool:
+        return bool(self.values)
+
+    def get(self, key: str, default: Any = None) -> Any:
+        return self.values.get(key, default)
+
+    def num(self, key: str, default: Any = None) -> float:
+        value = self[key] if default is None else self.values.get(key, default)
+        try:
+            x = float(value)
+        except (TypeError, ValueError):
+            raise InputError(key, value, "a number", file=self.file) from None
+        if np.isnan(x):
+            raise InputError(key, value, "a number (not NaN)", file=self.file)
+        return x
+
+    def int(self, key: str, default: Any = None) -> int:
+        x = self.num(key, default)
+        if not np.isfinite(x) or x != round(x):
+            raise InputError(key, self.values.get(key, default), "an integer", file=self.file)
+        return int(round(x))
+
+    def arr(self, key: str) -> np.ndarray:
+        value = self[key]
+        try:
+            a = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            flat = np.ravel(np.asarray(value, dtype=object))
+            bad = next((v for v in flat if not _is_number(v)), value)
+            raise InputError(key, bad, "a table of numbers", file=self.file) from None
+        return a
+
+
+def _is_number(v: Any) -> bool:
+    try:
+        float(v)
+    except (TypeError, ValueError):
+        return False
+    return True
 
 
 def _first(x: Any) -> dict:

@@ -66,6 +66,12 @@ def main(argv: list[str] | None = None) -> int:
     except FowtError as exc:
         print(f"fowt {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:
+        # a file the command had to read or write: name it and the reason, no traceback
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"fowt {args.command}: error: {where}{exc.strerror or exc}; expected a path fowt can "
+              f"{'read' if isinstance(exc, FileNotFoundError) else 'read and write'}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print(f"fowt {args.command}: interrupted", file=sys.stderr)
         return 130

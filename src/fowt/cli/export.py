@@ -26,6 +26,9 @@ def run(args) -> int:
     out = Path(args.output) if args.output else r.path.with_suffix(".csv")
     if out.name.endswith(".h5.csv"):
         out = out.with_name(out.name.replace(".h5.csv", ".csv"))
+    from fowt.io import output_file
+
+    output_file(out)
     names = [c.strip() for c in args.channels.split(",")] if args.channels else None
     if names:
         for n in names:

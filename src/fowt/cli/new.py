@@ -34,7 +34,9 @@ def run(args) -> int:
         case = Case(model=args.model)
         if args.duration is not None:
             case = case.replace(duration=args.duration)
-    target = Path(args.output) / CASE_FILE
+    from fowt.io import output_directory
+
+    target = output_directory(args.output) / CASE_FILE
     if target.exists() and not args.force:
         raise InputError("output", str(target), "a directory without a case.yaml (or pass --force)")
     path = case.write(args.output)

@@ -33,6 +33,7 @@ def run(args) -> int:
     from fowt.coupling.components import build_simulation
     from fowt.coupling.loop import run_simulation
     from fowt.coupling.output import read_run
+    from fowt.io import output_directory
 
     if args.case is None:
         from fowt.coupling.builtin import default_les_case
@@ -44,7 +45,7 @@ def run(args) -> int:
     case = load_case(args.case)
     case_dir = Path(args.case) if Path(args.case).is_dir() else Path(args.case).parent
     out_dir = Path(args.output) if args.output else case_dir
-    out_dir.mkdir(parents=True, exist_ok=True)
+    output_directory(out_dir)
     if args.model:
         case = case.replace(model=args.model)
     sim = build_simulation(case)

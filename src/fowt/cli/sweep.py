@@ -42,6 +42,10 @@ def run(args) -> int:
         except ValueError:
             raise InputError("cases", args.cases, "a comma list of case numbers 1..10") from None
     window = _window(args.window)
+    if not args.summarise:
+        from fowt.io import output_directory
+
+        output_directory(args.output)
     if args.scheduler == "slurm" and not args.summarise:
         path = sweep.write_slurm_script(args.output, cases, model=args.model, duration=args.duration,
                                         time_limit=args.time_limit, partition=args.partition)

@@ -81,9 +81,13 @@ def read_checkpoint(path: str | os.PathLike) -> tuple[dict[str, dict[str, Any]],
     p = Path(path)
     if not p.is_file():
         raise InputError("checkpoint", str(p), "a checkpoint written by 'fowt run' (run without --restart first)")
-    with h5py.File(p, "r") as h5:
-        if h5.attrs.get("format") != FORMAT:
-            raise InputError("checkpoint", str(p), f"a {FORMAT} file")
-        attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in h5.attrs.items()}
-        states = {name: _read_group(g) for name, g in h5.items()}
+    try:
+        with h5py.File(p, "r") as h5:
+            if h5.attrs.get("format") != FORMAT:
+                raise InputError("checkpoint", str(p), f"a {FORMAT} file")
+            attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in h5.attrs.items()}
+            states = {name: _read_group(g) for name, g in h5.items()}
+    except (OSError, KeyError) as exc:  # truncated or damaged: h5py raises OSError (or KeyError inside a group)
+        raise InputError("checkpoint", str(p), "a complete, readable checkpoint HDF5 file (is it truncated?)",
+                         hint=str(exc)[:160]) from None
     return states, attrs

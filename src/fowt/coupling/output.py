@@ -106,12 +106,20 @@ class RunWriter:
         self._datasets = None       # channel datasets, looked up once at the first flush
         self.path.parent.mkdir(parents=True, exist_ok=True)
         if restart_rows is not None:
+            source, copied = self.part, False
             if not self.part.exists():
                 if not self.path.exists():
                     raise InputError("output", str(self.path), "the output of the interrupted run "
                                      f"({self.part.name} or {self.path.name}) to restart from")
+                source, copied = self.path, True
                 shutil.copy2(self.path, self.part)
-            self._h5 = h5py.File(self.part, "r+")
+            try:
+                self._h5 = h5py.File(self.part, "r+")
+            except OSError as exc:  # truncated or not HDF5: leave no copy behind
+                if copied:
+                    self.part.unlink()
+                raise InputError("output", str(source), "a complete, readable run HDF5 file to restart from "
+                                 "(is it truncated?)", hint=str(exc)[:160]) from None
             missing = set(self.channels) - set(self._h5.keys())
             if missing:
                 raise InputError("output", str(self.part), f"the channels of this run; missing {sorted(missing)}")

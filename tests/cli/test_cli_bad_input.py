@@ -135,3 +135,56 @@ def test_empty_elastodyn_file(deck, capsys):
 def test_garbage_main_file(deck, capsys, text):
     (deck / "NREL-5MW.fst").write_text(text)
     refused(["bem", "--turbine", deck / "NREL-5MW.fst"], capsys, "NREL-5MW.fst", roots=[deck])
+
+
+# -- an LES grid that does not fit in memory -------------------------------------------------------------------
+def test_les_grid_too_big_for_memory_is_refused_before_allocating(tmp_path, capsys):
+    d = tmp_path / "les"
+    assert main(["new", "default", "--duration", "0.1", "-o", str(d)]) == 0
+    capsys.readouterr()
+    text = (d / "case.yaml").read_text().replace("model: engineering", "model: les", 1)
+    (d / "case.yaml").write_text(text)
+    (d / "les.yaml").write_text("cells_per_radius: 400\n")       # ~2e10 cells, ~6 TiB
+    err = refused(["run", d, "--no-progress"], capsys, "les.yaml", "'cells_per_radius'", "400", "GiB",
+                  "available", roots=[d])
+    assert "cells need about" in err
+
+
+def test_les_memory_estimate():
+    from fowt.coupling.builtin import LES_BYTES_PER_CELL, LESSettings, check_les_memory
+    from fowt.errors import InputError
+    from fowt.solver.grid import Grid
+
+    g = Grid.uniform(98, 48, 38, 980.0, 480.0, 380.0)
+    need = check_les_memory(g, LESSettings(), available=10**12)
+    assert need == 100 * 50 * 40 * LES_BYTES_PER_CELL[False]
+    with pytest.raises(InputError, match="cells_per_radius"):
+        check_les_memory(g, LESSettings(), available=need - 1)
+
+
+@pytest.mark.slow
+def test_les_memory_estimate_bounds_the_measured_peak():
+    """The per-cell constant holds: tracemalloc's peak of building and stepping a small LES stays below the
+    estimate and above half of it (numpy reports its allocations to tracemalloc)."""
+    import tracemalloc
+
+    import numpy as np
+
+    from fowt.coupling.builtin import LESSettings, build_les_flow, check_les_memory
+
+    from fowt.cases.presets import turbine
+
+    t = turbine("nrel5mw")
+    st = LESSettings(cells_per_radius=8.0, average_start=0.0)
+    build_les_flow(t, wind_speed=11.4, settings=st)        # compile and warm up outside the measurement
+    tracemalloc.start()
+    f = build_les_flow(t, wind_speed=11.4, settings=st)
+    pts = np.array([[0.0, 0.0, 90.0], [0.0, 10.0, 90.0]])
+    f.spread(pts, np.ones((2, 3)), 5.0)
+    f.advance(0.05)
+    f.advance(0.05)
+    f.sample(pts)
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    need = check_les_memory(f.solver.grid, st, available=10**15)
+    assert 0.5 * need < peak <= need, (peak, need)

@@ -301,6 +301,34 @@ def from_dict(data: dict, *, file: str | None = None) -> Case:
     return dataclasses.replace(case, file=file) if file else case
 
 
+def load_yaml(text: str, *, file: str | None = None) -> Any:
+    """``yaml.safe_load`` that refuses a key given twice in one mapping (YAML 1.2 requires unique keys; PyYAML
+    would silently keep the last), naming the key and both lines."""
+    import yaml
+
+    class UniqueKeyLoader(yaml.SafeLoader):
+        pass
+
+    def construct_mapping(loader, node, deep=False):
+        seen: dict = {}
+        for key_node, _ in node.value:
+            key = loader.construct_object(key_node, deep=deep)
+            try:
+                first = seen.get(key)
+            except TypeError:  # an unhashable key: PyYAML's own constructor reports it
+                break
+            if first is not None:
+                raise InputError(f"line {key_node.start_mark.line + 1}", key,
+                                 f"each key once per section (first given on line {first})", file=file,
+                                 hint="duplicate key: YAML keeps only one of them")
+            seen[key] = key_node.start_mark.line + 1
+        return loader.construct_mapping_plain(node, deep=deep)
+
+    UniqueKeyLoader.construct_mapping_plain = yaml.SafeLoader.construct_mapping
+    UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, construct_mapping)
+    return yaml.load(text, Loader=UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
+
+
 def load_case(path: str | os.PathLike) -> Case:
     """Read a case file (YAML), or the ``case.yaml`` of a case directory."""
     import yaml
@@ -312,12 +340,16 @@ def load_case(path: str | os.PathLike) -> Case:
         raise InputError("case", str(path), f"a case directory holding {CASE_FILE} or a case file "
                          "(write one with 'fowt new oc3 --case 1 -o case1/')")
     try:
-        data = yaml.safe_load(p.read_text())
+        data = load_yaml(p.read_text(), file=str(p))
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}" if mark else "file"
         raise InputError(where, None, "valid YAML", file=str(p), hint=str(getattr(exc, "problem", exc))) from None
-    return from_dict(data or {}, file=str(p))
+    if data is None:
+        raise InputError("case", "empty file", "a mapping of case keys (name, wind, waves, ...); write a complete "
+                         "one with 'fowt new oc3 --case 1 -o case1/' and see 'fowt case show --schema'",
+                         file=str(p))
+    return from_dict(data, file=str(p))
 
 
 def schema_rows(cls=Case, prefix: str = "") -> list[dict]:

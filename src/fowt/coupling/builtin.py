@@ -89,6 +89,46 @@ class LESSettings:
     wave_sponge_wavelengths: float = 1.5
 
 
+#: peak memory of the LES per stored cell (ghost layers included), bytes: 286 measured with tracemalloc for the
+#: single-phase NREL 5-MW box at cells_per_radius 8 (213 k cells, time averages on, one spread, two steps and a
+#: sample), rounded up to 320; the two-phase VOF solver holds about ten more fields (volume fraction, density,
+#: viscosity and their VOF work arrays): 400
+LES_BYTES_PER_CELL = {False: 320, True: 400}
+
+
+def available_memory() -> int | None:
+    """Memory the process can still take, bytes: MemAvailable of /proc/meminfo (Linux), else free physical
+    pages (POSIX sysconf), else None (unknown)."""
+    import os
+
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return int(os.sysconf("SC_AVPHYS_PAGES")) * int(os.sysconf("SC_PAGE_SIZE"))
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def check_les_memory(grid, st: "LESSettings", file: str | None = None, available: int | None = None) -> int:
+    """Estimate the LES's memory before allocating it and refuse a grid that will not fit; returns the estimate
+    (bytes). available: bytes free (default :func:`available_memory`)."""
+    cells = int(np.prod(grid.padded, dtype=np.int64))
+    need = cells * LES_BYTES_PER_CELL[bool(st.free_surface)]
+    free = available_memory() if available is None else int(available)
+    if free is not None and need > free:
+        nx, ny, nz = grid.shape
+        raise InputError("cells_per_radius", st.cells_per_radius,
+                         f"a grid that fits in memory: {nx} x {ny} x {nz} = {nx * ny * nz:.3g} cells need about "
+                         f"{need / 2**30:.3g} GiB, {free / 2**30:.3g} GiB available", file=file,
+                         hint="lower cells_per_radius or the domain size in les.yaml")
+    return need
+
+
 def validate_free_surface_settings(st: LESSettings, file: str | None = None) -> None:
     """InputError naming the field, value and what was expected for a bad free-surface setting."""
     if not isinstance(st.free_surface, bool):
@@ -495,7 +535,8 @@ def build_les_flow(turbine, *, wind_speed: float, shear_exponent: float = 0.14, 
                    domain: tuple[float, float, float] | None = None, x0: float | None = None,
                    hub: tuple[float, float, float] | None = None, uniform: bool = False,
                    surface: float = 0.0, n_points: int | None = None,
-                   fine_half_height: float | None = None, waves=None) -> LESFlow:
+                   fine_half_height: float | None = None, waves=None,
+                   settings_file: str | None = None) -> LESFlow:
     """An :class:`LESFlow` for ``turbine``: domain (lx, ly, lz) in m (default: the reference study's, scaled by
     the rotor diameter), inlet at ``x0`` (default 2 D upstream of the rotor), slip bottom at ``surface``.
 
@@ -549,6 +590,7 @@ def build_les_flow(turbine, *, wind_speed: float, shear_exponent: float = 0.14, 
         zf = _z_faces(z0, z0 + lz, h, fine_top, st.stretch)
         y0 = hy - 0.5 * ny * h
     grid = Grid(nx, ny, nx * h, ny * h, zf, x_start, y0)
+    check_les_memory(grid, st, file=settings_file)
     if st.free_surface:
         return _free_surface_flow(turbine, grid, st, wave, fs, wind_speed=wind_speed,
                                   shear_exponent=shear_exponent, reference_height=reference_height, rho=rho, nu=nu,
@@ -721,10 +763,16 @@ def flow_model_for_case(case, turbine, settings: LESSettings | None = None) -> L
 
         st = dataclasses.replace(st, flow_dt=None)
     hub_height = _hub_height(turbine)
+    settings_file = None
+    if case.file:
+        from pathlib import Path
+
+        p = Path(case.file).parent / SETTINGS_FILE
+        settings_file = str(p) if p.is_file() else None
     return build_les_flow(turbine, wind_speed=case.wind.speed, shear_exponent=case.wind.shear_exponent,
                           reference_height=case.wind.reference_height, rho=case.aero.rho_air, settings=st,
                           hub=(0.0, 0.0, hub_height), n_points=case.aero.n_points,
-                          waves=case.waves if st.free_surface else None)
+                          waves=case.waves if st.free_surface else None, settings_file=settings_file)
 
 
 def _hub_height(turbine) -> float:
@@ -751,8 +799,13 @@ def load_les_settings(path) -> LESSettings:
 
     import yaml
 
+    from fowt.cases.case import load_yaml
+
     p = Path(path)
-    data = yaml.safe_load(p.read_text()) or {}
+    try:
+        data = load_yaml(p.read_text(), file=str(p)) or {}
+    except yaml.YAMLError as exc:
+        raise InputError("les settings", None, "valid YAML", file=str(p), hint=str(exc)[:160]) from None
     if not isinstance(data, dict):
         raise InputError("les settings", type(data).__name__, "a mapping of LES settings", file=str(p))
     names = [f.name for f in dataclasses.fields(LESSettings)]

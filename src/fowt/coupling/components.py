@@ -342,6 +342,19 @@ def _available(module: str) -> bool:
         return False
 
 
+def case_turbine(case: Case):
+    """The turbine of ``case``: a preset by name, or an OpenFAST ``.fst`` deck; a relative deck path is taken
+    from the case file's directory (as OpenFAST resolves the files a deck names)."""
+    from pathlib import Path
+
+    from fowt.cases.presets import TURBINES, turbine as get_turbine
+
+    name = case.turbine
+    if name not in TURBINES and case.file and not Path(name).is_absolute():
+        name = str(Path(case.file).parent / name)
+    return get_turbine(name)
+
+
 def build_simulation(case: Case, *, model: str | None = None, timing: bool = False, flow=None,
                      fused: bool = True):
     """Assemble the slots of ``case`` into a :class:`fowt.coupling.loop.Simulation`.
@@ -350,11 +363,14 @@ def build_simulation(case: Case, *, model: str | None = None, timing: bool = Fal
     modules); ``fused=False`` keeps every step on the per-step path (:mod:`fowt.coupling.fused` is the default
     where it applies). Raises InputError when the case asks for physics whose package is not installed.
     """
-    from fowt.cases.presets import turbine as get_turbine
     from fowt.coupling.loop import Simulation
 
+    from fowt.cases.limits import check_case_limits
+    from fowt.cases.platform import platform as get_platform
+
     model = model or case.model
-    turbine = get_turbine(case.turbine)
+    turbine = case_turbine(case)
+    check_case_limits(case, turbine, None if case.platform.name == "fixed" else get_platform(case.platform.name))
     if model != "engineering" and flow is None:
         flow = _cfd_flow(case, model, turbine)
     if not _available("fowt.alm.line"):

@@ -55,9 +55,9 @@ def standard_channels(n_blades: int, n_aoa: int, n_lines: int) -> list[Channel]:
         c("rotor_power_W", "W", "aerodynamic power sum((r_i x f_i) . Omega)"),
         c("gen_power_W", "W", "electrical power eta_gen M_gen Omega_gen"),
         c("rotor_thrust_N", "N", "aerodynamic thrust along the shaft"),
-        c("cp", "-", "power coefficient P_rotor / (1/2 rho A u^3), u = inflow_rel_mps"),
-        c("ct", "-", "thrust coefficient T / (1/2 rho A u^2), u = inflow_rel_mps"),
-        c("tsr", "-", "tip-speed ratio Omega R / inflow_rel_mps"),
+        c("cp", "-", "power coefficient P_rotor / (1/2 rho A u^3), u = inflow_rel_mps (NaN: undefined, no inflow)"),
+        c("ct", "-", "thrust coefficient T / (1/2 rho A u^2), u = inflow_rel_mps (NaN: undefined, no inflow)"),
+        c("tsr", "-", "tip-speed ratio Omega R / inflow_rel_mps (NaN: undefined, no inflow)"),
         c("aoa_blade1_deg", "deg", "angle of attack along blade 1 at the actuator points", (n_aoa,)),
         c("root_oop_moment_Nm", "N m", "blade-root out-of-plane bending moment", (n_blades,)),
         c("root_ip_moment_Nm", "N m", "blade-root in-plane bending moment", (n_blades,)),
@@ -79,6 +79,11 @@ def standard_channels(n_blades: int, n_aoa: int, n_lines: int) -> list[Channel]:
         c("mooring_tension_N", "N", "fairlead tension of every mooring line", (n_lines,)),
     ]
     return [x for x in ch if all(n > 0 for n in x.shape)]  # e.g. no mooring channel on a fixed platform
+
+
+#: inflow speed (m/s) below which the coefficients :data:`UNDEFINED_WITHOUT_INFLOW` are undefined (NaN)
+NO_INFLOW_MPS = 0.1
+UNDEFINED_WITHOUT_INFLOW = ("cp", "ct", "tsr")
 
 
 class RunWriter:
@@ -187,6 +192,7 @@ class RunWriter:
 
         if self._datasets is None:
             self._datasets = {name: self._h5[name] for name in self._slices}
+        self._undefined_without_inflow(n)
         for name, (o, size, shape) in self._slices.items():
             block = np.ascontiguousarray(self._block[:n, o:o + size]).reshape((n,) + shape)
             d = self._datasets[name]
@@ -199,6 +205,18 @@ class RunWriter:
         self.rows += n
         self._n = 0
         self._h5.flush()
+
+    def _undefined_without_inflow(self, n: int) -> None:
+        """cp, ct and tsr divide by the inflow speed: below :data:`NO_INFLOW_MPS` (a parked or idling rotor in
+        still air) they are undefined and written as NaN, not as the quotient by the loop's floor of 1e-6 m/s."""
+        s = self._slices
+        if "inflow_rel_mps" not in s:
+            return
+        still = self._block[:n, s["inflow_rel_mps"][0]] < NO_INFLOW_MPS
+        if still.any():
+            for name in UNDEFINED_WITHOUT_INFLOW:
+                if name in s:
+                    self._block[:n, s[name][0]][still] = np.nan
 
     @property
     def rows_total(self) -> int:

@@ -82,8 +82,13 @@ class ControlSpec:
     """Controllers on (generator torque + blade pitch + drivetrain DOF) or off (prescribed speed and pitch)."""
 
     enabled: bool = spec("enabled", True, "-", "controllers on; off = fixed rotor speed and blade pitch")
-    controller: str = spec("controller", "oc3", "-", "controller constants of the turbine definition",
-                           choices=("oc3", "baseline"))
+    controller: str = spec("controller", "oc3", "-", "controller constants of the turbine definition, or "
+                           "'discon': an external Bladed-style DISCON library (e.g. ROSCO) named by discon_library",
+                           choices=("oc3", "baseline", "discon"))
+    discon_library: str = spec("discon_library", "", "-", "DISCON shared library (.so/.dll) for controller "
+                               "'discon'; a relative path is taken from the case directory")
+    discon_infile: str = spec("discon_infile", "", "-", "the DISCON's input file (ROSCO: DISCON.IN) for controller "
+                              "'discon'; a relative path is taken from the case directory")
     rotor_speed: float = spec("rotor_speed_rpm", 12.1, "rpm",
                               "fixed rotor speed when off; initial rotor speed when on", minimum=0.0)
     pitch: float = spec("pitch_deg", 0.0, "deg", "fixed collective pitch when off; initial pitch when on",

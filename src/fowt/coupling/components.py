@@ -280,6 +280,53 @@ class BaselineControl:
         self.drive.load_state(s["drivetrain"])
 
 
+def case_path(case: Case, value: str) -> str:
+    """A path named in a case file: relative paths are taken from the case file's directory."""
+    from pathlib import Path
+
+    p = Path(value)
+    if case.file and not p.is_absolute():
+        p = Path(case.file).parent / p
+    return str(p)
+
+
+class DisconControl(BaselineControl):
+    """Control slot with an external Bladed-style DISCON library (:class:`fowt.control.discon.DisconController`,
+    e.g. ROSCO) in place of the built-in controllers, and the same rigid drivetrain. The library is called
+    every coupling step (communication interval dt) with the generator speed, the measured pitch and the
+    hub-height wind of the case."""
+
+    def __init__(self, case: Case, turbine):
+        from pathlib import Path
+
+        from fowt.control.discon import DisconController
+        from fowt.control.drivetrain import Drivetrain, DrivetrainParameters
+
+        c = case.control
+        if not c.discon_library:
+            raise InputError("control.discon_library", "", "the path of a DISCON shared library for controller "
+                             "'discon' (ROSCO's lib/libdiscon.so, for example)", file=case.file)
+        library = case_path(case, c.discon_library)
+        if not Path(library).is_file():
+            raise InputError("control.discon_library", c.discon_library, "an existing DISCON shared library "
+                             f"(looked for {library})", file=case.file)
+        infile = case_path(case, c.discon_infile) if c.discon_infile else ""
+        if infile and not Path(infile).is_file():
+            raise InputError("control.discon_infile", c.discon_infile, f"an existing DISCON input file (looked "
+                             f"for {infile})", file=case.file)
+        self.controller = DisconController(library, infile, n_blades=turbine.geometry.n_blades,
+                                           constants=turbine.controllers.get("baseline"),
+                                           generator_efficiency=turbine.drivetrain.generator_efficiency)
+        self.params = DrivetrainParameters.from_turbine(turbine)
+        self.drive = Drivetrain(self.params, c.rotor_speed, c.azimuth)
+        self.wind_speed = float(case.wind.speed)
+
+    def command(self, t, dt, gen_speed, pitch):
+        cmd = self.controller.step(t, dt, gen_speed, blade_pitch=pitch, gearbox_ratio=self.params.gearbox_ratio,
+                                   wind_speed=self.wind_speed)
+        return float(cmd.generator_torque), float(cmd.pitch)
+
+
 class ElasticBlades:
     """Blades slot: Euler-Bernoulli blade beams advanced together (:class:`fowt.struct.blades.RotorBlades`)."""
 
@@ -387,8 +434,17 @@ def build_simulation(case: Case, *, model: str | None = None, timing: bool = Fal
     if case.control.enabled:
         if not _available("fowt.control.baseline"):
             raise InputError("control.enabled", True, "fowt.control installed (or controllers off)")
-        control = BaselineControl(turbine, turbine.controller(case.control.controller), case.control.rotor_speed,
-                                  case.control.azimuth)
+        if case.control.controller == "discon":
+            control = DisconControl(case, turbine)
+        elif case.control.controller not in turbine.controllers:
+            known = ", ".join(sorted(turbine.controllers)) or "none"
+            raise InputError("control.controller", case.control.controller,
+                             f"a controller of turbine '{turbine.name}' (built-in constants: {known}), or 'discon' "
+                             "with control.discon_library (and discon_infile), or control.enabled: false",
+                             file=case.file)
+        else:
+            control = BaselineControl(turbine, turbine.controller(case.control.controller),
+                                      case.control.rotor_speed, case.control.azimuth)
     blades = None
     if case.structure.elastic_blades and _available("fowt.struct.blades"):
         blades = ElasticBlades(turbine, rotor, n_elements=case.structure.n_elements,

@@ -34,7 +34,15 @@ UNITS = {"m/s": 1.0, "m": 1.0, "s": 1.0, "deg": _DEG, "rpm": _RPM, "-": 1.0, "kg
 
 def spec(key: str, default: Any, unit: str = "-", doc: str = "", *, minimum: float | None = None,
          maximum: float | None = None, choices: tuple | None = None, exclusive_minimum: bool = False):
-    """A schema field: ``key`` is the file key (with unit suffix), the dataclass attribute holds SI values."""
+    """A schema field: ``key`` is the file key (with unit suffix), the dataclass attribute holds SI values.
+
+    ``default`` is given in the file's unit (``12.1`` for ``rotor_speed_rpm``, as ``fowt case show`` prints it)
+    and converted to SI here, once: a default written in SI by hand is the bug this rules out (12.1 rpm once
+    stood as 12.1 rad/s = 115.5 rpm)."""
+    if unit not in UNITS:
+        raise ValueError(f"schema key {key!r}: unknown unit {unit!r}")
+    if isinstance(default, float) and not isinstance(default, bool):
+        default = default * UNITS[unit]
     return field(default=default, metadata={"key": key, "unit": unit, "doc": doc, "minimum": minimum,
                                             "maximum": maximum, "choices": choices,
                                             "exclusive_minimum": exclusive_minimum})

@@ -34,6 +34,11 @@ class InputError(FowtError, ValueError):
         super().__init__(msg)
 
 
+class ResultExistsError(FowtError, FileExistsError):
+    """An output would replace an existing result: the message says what exists and that ``--overwrite``
+    replaces it (fowt never replaces a result silently)."""
+
+
 class ConvergenceError(FowtError, RuntimeError):
     """An iterative solve did not converge; the message names what was being solved and where."""
 

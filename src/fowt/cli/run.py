@@ -9,21 +9,53 @@ from pathlib import Path
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("run", help="run a case (coupled aero-hydro-servo-elastic simulation)",
                        description="Run the case in CASE_DIR (its case.yaml) with the chosen flow model; writes "
-                                   "run.h5 (HDF5 channels) and checkpoint.h5 into the case directory or -o. "
-                                   "Without CASE_DIR, runs the default case in ./fowt-default/ "
-                                   "(coarse OC3 case 1 on the built-in LES, 60 s).")
+                                   "run.h5 (HDF5 channels) and checkpoint.h5 into the case directory or -o "
+                                   "(with the case it ran as case.yaml). Without CASE_DIR, runs the default case "
+                                   "(coarse OC3 case 1 on the built-in LES, 60 s) in -o or ./fowt-default/. "
+                                   "A directory that already holds a run is not replaced without --overwrite; "
+                                   "--restart continues it.")
     p.add_argument("case", nargs="?", default=None, help="case directory or case file")
     p.add_argument("--model", choices=["engineering", "les", "external"], default=None,
                    help="flow model (default: the case's)")
     p.add_argument("--duration", type=float, default=None, help="simulated time (s); default: the case's")
     p.add_argument("--restart", action="store_true", help="continue from the checkpoint of an earlier run")
+    p.add_argument("--overwrite", action="store_true", help="replace the run already in the output directory "
+                   "(without it fowt refuses to)")
     p.add_argument("-o", "--output", default=None, help="output directory (default: the case directory)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--json", action="store_true", help="print a summary (paths, time, mean power) as JSON")
     p.set_defaults(func=run)
 
 
+def _same_case(a, b) -> bool:
+    return a.to_dict() == b.to_dict()
+
+
+def resume_command(args, out_dir: Path, case_dir: Path) -> str:
+    """The exact command that continues this run from its checkpoint."""
+    import shlex
+
+    target = str(out_dir) if out_dir != case_dir else args.case
+    cmd = ["fowt", "run", target, "--restart"]
+    if args.model:
+        cmd += ["--model", args.model]
+    if args.duration is not None:
+        cmd += ["--duration", f"{args.duration:g}"]
+    return " ".join(shlex.quote(c) for c in cmd)
+
+
+def _checkpoint_time(path: Path) -> str:
+    try:
+        import h5py
+
+        with h5py.File(path, "r", locking=False) as h5:
+            return f" (t = {float(h5.attrs['time_s']):g} s)"
+    except (OSError, KeyError, ValueError):
+        return ""
+
+
 def run(args) -> int:
+    import sys
     import time
 
     import numpy as np
@@ -32,25 +64,61 @@ def run(args) -> int:
     from fowt.cli import print_json
     from fowt.coupling.components import build_simulation
     from fowt.coupling.loop import run_simulation
-    from fowt.coupling.output import read_run
+    from fowt.coupling.output import RUN_FILES, existing_run, read_run
+    from fowt.errors import FowtError, InputError, ResultExistsError
 
-    if args.case is None:
+    if args.overwrite and args.restart:
+        raise InputError("--overwrite", "with --restart", "one of them: --restart continues the run in place, "
+                         "--overwrite replaces it")
+    default = None
+    if args.case is None:   # the default case, run in (and written into) -o or ./fowt-default/
         from fowt.coupling.builtin import default_les_case
 
-        case_dir = Path("fowt-default")
-        if not (case_dir / CASE_FILE).exists():
-            default_les_case().write(case_dir)
-        args.case = str(case_dir)
-    case = load_case(args.case)
-    case_dir = Path(args.case) if Path(args.case).is_dir() else Path(args.case).parent
+        args.case = str(Path(args.output) if args.output else Path("fowt-default"))
+        if not (Path(args.case) / CASE_FILE).exists():
+            default = default_les_case()
+    case = default if default is not None else load_case(args.case)
+    case_dir = Path(args.case) if Path(args.case).is_dir() or default is not None else Path(args.case).parent
     out_dir = Path(args.output) if args.output else case_dir
-    out_dir.mkdir(parents=True, exist_ok=True)
     if args.model:
         case = case.replace(model=args.model)
+    # the case as run, for the run directory (which always holds the case it ran) when that is not the case's
+    ran = case if args.duration is None else case.replace(duration=float(args.duration))
+    ran = _portable(ran, case_dir)
+    writes_case = default is not None or out_dir.resolve() != case_dir.resolve()
+    if not args.restart:
+        # never replace a result silently: the run files, or another case's case.yaml in the output directory
+        held = existing_run(out_dir)
+        other = None
+        if writes_case and default is None and (out_dir / CASE_FILE).exists():
+            try:
+                if not _same_case(load_case(out_dir), ran):
+                    other = f"{CASE_FILE} of another case"
+            except FowtError:
+                other = f"a {CASE_FILE} fowt cannot read"
+        if (held or other) and not args.overwrite:
+            raise ResultExistsError(f"{out_dir} already holds {'a run: ' + held if held else other}"
+                                    f"{'; and ' + other if held and other else ''}; --overwrite replaces it"
+                                    + (", --restart continues it" if held else ""))
+        if args.overwrite:
+            for name in RUN_FILES:
+                (out_dir / name).unlink(missing_ok=True)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    if writes_case:
+        ran.write(out_dir)
     sim = build_simulation(case)
+    checkpoint = out_dir / "checkpoint.h5"
+    stamp = checkpoint.stat().st_mtime_ns if checkpoint.exists() else None
     t0 = time.perf_counter()
-    path = run_simulation(sim, out_dir / "run.h5", checkpoint=out_dir / "checkpoint.h5", duration=args.duration,
-                          restart=args.restart, progress=not args.no_progress)
+    try:
+        path = run_simulation(sim, out_dir / "run.h5", checkpoint=checkpoint, duration=args.duration,
+                              restart=args.restart, progress=not args.no_progress)
+    except (KeyboardInterrupt, FowtError):
+        # Ctrl-C or a guard stop: the loop wrote its last good state; say where, and how to go on from it
+        if checkpoint.exists() and checkpoint.stat().st_mtime_ns != stamp:
+            print(f"fowt run: checkpoint {checkpoint}{_checkpoint_time(checkpoint)}; resume with: "
+                  f"{resume_command(args, out_dir, case_dir)}", file=sys.stderr)
+        raise
     wall = time.perf_counter() - t0
     les_out = None
     if case.model == "les":
@@ -58,7 +126,7 @@ def run(args) -> int:
 
         les_out = write_les_outputs(sim, out_dir, path)
     r = read_run(path)
-    summary = {"output": str(path), "checkpoint": str(out_dir / "checkpoint.h5"), "case": case.name,
+    summary = {"output": str(path), "checkpoint": str(checkpoint), "case": case.name,
                "model": case.model, "simulated_s": float(r.time[-1] + case.dt), "wall_s": wall,
                "mean_gen_power_W": float(np.mean(r["gen_power_W"])),
                "slots": {"platform": sim.platform is not None, "blades": sim.blades is not None,
@@ -69,3 +137,14 @@ def run(args) -> int:
     else:
         print(f"wrote {path} ({summary['simulated_s']:.2f} s simulated in {wall:.1f} s)")
     return 0
+
+
+def _portable(case, case_dir: Path):
+    """The case with a relative ``turbine:`` path made absolute (from the case directory), so that its copy in
+    another run directory names the same deck."""
+    from fowt.cases.presets import TURBINES
+
+    if case.turbine in TURBINES or Path(case.turbine).is_absolute():
+        return case
+    p = case_dir / case.turbine
+    return case.replace(turbine=str(p.resolve())) if p.exists() else case

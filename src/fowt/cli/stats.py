@@ -8,7 +8,8 @@ import argparse
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("stats", help="mean/RMS/STD/min/max/p2p of run channels; on/off ratios with --vs",
                        description="Statistics (mean, RMS, STD, min, max, peak-to-peak) of every channel of a "
-                                   "run over a time window; with --vs OTHER, the ratios RUN/OTHER of RMS and "
+                                   "run over a time window (2-D channels one line per blade / line / point, "
+                                   "'name[i]' as in the CSV export); with --vs OTHER, the ratios RUN/OTHER of RMS and "
                                    "STD (RUN = controllers on, OTHER = off).")
     p.add_argument("run", help="run file (run.h5) or case directory")
     p.add_argument("--vs", default=None, help="second run: ratios of RMS and STD (this run / the other)")
@@ -54,10 +55,15 @@ def run(args) -> int:
         return 0
     print(f"{r.path}  window {result['window_s'][0]:g}..{result['window_s'][1]:g} s")
     print(f"{'channel':<28}{'mean':>13}{'rms':>13}{'std':>13}{'min':>13}{'max':>13}{'p2p':>13}")
+    keys = ("mean", "rms", "std", "min", "max", "p2p")
     for name, s in st.items():
-        vals = [s[k] if not isinstance(s[k], list) else s[k][0] for k in ("mean", "rms", "std", "min", "max", "p2p")]
-        label = name if not isinstance(s["mean"], list) else f"{name}[0]"
-        print(f"{label:<28}" + "".join(f"{v:>13.5g}" for v in vals))
+        if not isinstance(s["mean"], list):
+            print(f"{name:<28}" + "".join(f"{s[k]:>13.5g}" for k in keys))
+            continue
+        # a 2-D channel: one line per element (blade, mooring line, actuator point), labelled as the CSV
+        # export's columns name[i]
+        for i in range(len(s["mean"])):
+            print(f"{f'{name}[{i}]':<28}" + "".join(f"{s[k][i]:>13.5g}" for k in keys))
     if args.vs:
         print(f"\nratios {r.path.name} / {result['vs']}:")
         print(f"{'channel':<28}{'rms':>10}{'std':>10}")

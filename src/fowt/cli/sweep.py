@@ -10,7 +10,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description="Write case1/ ... case10/ under -o, run them in parallel processes (progress "
                                    "bar over cases) and write summary.csv, summary.md and figures (time "
                                    "histories, on/off ratio bar charts). --scheduler slurm writes a job-array "
-                                   "script instead; --summarise only summarises finished runs.")
+                                   "script instead; --summarise only summarises finished runs. The summary states "
+                                   "each case's simulated time and statistics window and refuses runs of mixed "
+                                   "durations. An existing sweep under -o is not replaced without --overwrite.")
     p.add_argument("study", choices=["oc3"], help="the study (oc3: the OC3-Hywind controller study)")
     p.add_argument("--model", choices=["engineering", "les", "external"], default="engineering",
                    help="flow model (default engineering)")
@@ -23,7 +25,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="local process pool (default) or a Slurm job-array script")
     p.add_argument("--time-limit", default="04:00:00", help="Slurm time limit per case")
     p.add_argument("--partition", default=None, help="Slurm partition")
-    p.add_argument("--summarise", action="store_true", help="only summarise the finished runs under -o")
+    p.add_argument("--summarise", action="store_true", help="only summarise the finished runs under -o (runs of "
+                   "one duration and time step; mixed ones are refused)")
+    p.add_argument("--overwrite", action="store_true", help="replace the sweep already under -o (its case "
+                   "directories' runs and its summary; without it fowt refuses to)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--json", action="store_true", help="print the summary (ratios, paths) as JSON")
     p.set_defaults(func=run)
@@ -44,7 +49,8 @@ def run(args) -> int:
     window = _window(args.window)
     if args.scheduler == "slurm" and not args.summarise:
         path = sweep.write_slurm_script(args.output, cases, model=args.model, duration=args.duration,
-                                        time_limit=args.time_limit, partition=args.partition)
+                                        time_limit=args.time_limit, partition=args.partition,
+                                        overwrite=args.overwrite)
         if args.json:
             print_json({"script": str(path)})
         else:
@@ -54,12 +60,18 @@ def run(args) -> int:
         summary = sweep.summarise(args.output, window=window)
     else:
         summary = sweep.run_sweep(args.output, cases, model=args.model, duration=args.duration, jobs=args.jobs,
-                                  progress=not args.no_progress, window=window)
+                                  progress=not args.no_progress, window=window, overwrite=args.overwrite)
     if args.json:
         print_json({k: summary[k] for k in ("cases", "ratios", "csv", "markdown", "figures")} |
+                   {"duration_s": {str(n): d for n, d in summary["duration_s"].items()},
+                    "window_s": {str(n): list(w) for n, w in summary["window_s"].items()}} |
                    {"errors": summary.get("errors", {})})
     else:
         print(f"summary: {summary['markdown']}, {summary['csv']}; figures: {', '.join(summary['figures'])}")
+        spans = sorted({(d, summary["window_s"][n]) for n, d in summary["duration_s"].items()})
+        for d, (w0, w1) in spans:
+            print(f"  every case {d:g} s simulated, statistics over t = {w0:g} .. {w1:g} s" if len(spans) == 1
+                  else f"  {d:g} s simulated, statistics over t = {w0:g} .. {w1:g} s")
         for name, err in summary.get("errors", {}).items():
             print(f"  {name} failed: {err}")
     return 1 if summary.get("errors") else 0

@@ -324,6 +324,14 @@ class ElasticBlades:
         tips = {"tip_flap": tips["flap"], "tip_edge": tips["edge"], "tip_torsion_deg": np.rad2deg(tips["torsion"])}
         return deform, tips
 
+    def set_root_loads(self, loads: RotorLoads, gravity=None) -> None:
+        """Root moments of the present (initial) state under ``loads``: the t = 0 output has the blade-root
+        loads of the start, not zeros (each step sets them from the beam's response afterwards)."""
+        reac = self.model.root_reactions(loads.flap, loads.edge, loads.torsion, radius=self.radius,
+                                         gravity=gravity)
+        self.root_oop = np.asarray(reac["moment_oop"], dtype=float).copy()
+        self.root_ip = np.asarray(reac["moment_ip"], dtype=float).copy()
+
     def state(self):
         return {"beam": self.model.state(), "root_oop": self.root_oop.copy(), "root_ip": self.root_ip.copy()}
 

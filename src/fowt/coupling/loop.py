@@ -186,6 +186,10 @@ class Simulation:
             if self.platform is not None and case.platform.start_at_equilibrium:
                 pose = self.platform.equilibrium(loads.platform_load, pose)
                 self.platform.set_pose(pose)
+        if self.blades is not None and iterations > 0:
+            # the blade-root moments of the start (the t = 0 output row): the initial state's root equilibrium
+            # under the initial loads and the blades' weight (a step sets them from the beam response after)
+            self.blades.set_root_loads(loads, gravity=self.rotor.gravity_in_blade_frames(kin))
 
     # -- one step ---------------------------------------------------------------------------------------------
     def _tic(self):
@@ -495,11 +499,16 @@ def run_simulation(sim: Simulation, output: str | Path, *, checkpoint: str | Pat
     # default 512 rows, more than the fused step itself; a 300 s run at dt = 0.01 s flushes twice (checkpoints
     # flush too)
     rows_expected = (n_end - (sim.step_index if restart else 0)) // max(every, 1) + 2
+    # the record states what was run: the case with the duration of this run (``--duration 60`` -> 60 s)
+    ran = case if n_end * sim.dt == case.duration else case.replace(duration=n_end * sim.dt)
+    record = {"case": ran.to_yaml(comments=False), "case_name": case.name, "model": case.model,
+              "dt_s": sim.dt, "duration_s": n_end * sim.dt}
     writer = RunWriter(output, _channels(sim), restart_rows=restart_rows, buffer_rows=min(16384, rows_expected),
-                       attrs={"case": case.to_yaml(comments=False), "case_name": case.name,
-                              "model": case.model, "dt_s": sim.dt},
+                       attrs=record,
                        constants={"aoa_radius_m": (sim.rotor.radius, "m",
                                                    "radius of the blade actuator points from the rotor axis")})
+    if restart_rows is not None:   # a restart may run to another end: the record follows it
+        writer.set_attrs(**record)
 
     def save(states=None, rows=None):
         writer.flush()

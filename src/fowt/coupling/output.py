@@ -216,6 +216,32 @@ class RunWriter:
         return self.path
 
 
+#: the files of a run in its output directory (run output, its part file while running, the checkpoint)
+RUN_FILES = ("run.h5", "run.h5.part", "checkpoint.h5")
+
+
+def existing_run(directory: str | os.PathLike) -> str:
+    """'' when ``directory`` holds no run, else what it holds: 'run.h5, checkpoint.h5 (case oc3_case1, 60 s)'
+    (for the one-line refusal to replace it)."""
+    import h5py
+
+    directory = Path(directory)
+    have = [n for n in RUN_FILES if (directory / n).exists()]
+    about = []
+    for name in have:
+        try:
+            with h5py.File(directory / name, "r", locking=False) as h5:
+                case, span = h5.attrs.get("case_name"), h5.attrs.get("duration_s", h5.attrs.get("time_s"))
+        except (OSError, ValueError):
+            continue                      # not readable as HDF5: named, not described
+        if case is not None:
+            about.append(f"case {case.decode() if isinstance(case, bytes) else case}")
+        if span is not None:
+            about.append(f"{float(span):g} s")
+        break
+    return ", ".join(have) + (f" ({', '.join(about)})" if about else "")
+
+
 @dataclass
 class Run:
     """A run output read back: ``channels`` name -> array, ``units`` and ``descriptions`` name -> str, ``attrs``."""

@@ -18,9 +18,13 @@ from pathlib import Path
 import numpy as np
 
 from fowt.cases.oc3 import OC3_CASES, OC3_PAIRS, oc3_case
-from fowt.coupling.output import read_run
+from fowt.coupling.output import RUN_FILES, existing_run, read_run
 from fowt.coupling.stats import RATIO_CHANNELS, onoff_ratios, run_stats
-from fowt.errors import InputError
+from fowt.errors import InputError, ResultExistsError
+
+#: what a sweep writes beside its case directories
+SUMMARY_FILES = ("summary.csv", "summary.md", "inflow_speed_pitch.png", "torque_power.png", "ratios_vs_wind.png",
+                 "ratios_vs_sea_state.png")
 
 SUMMARY_CHANNELS = ("inflow_u_mps", "rotor_speed_rpm", "blade_pitch_deg", "gen_power_W", "rotor_power_W",
                     "rotor_torque_Nm", "gen_torque_Nm", "cp", "ct", "root_oop_moment_Nm", "root_ip_moment_Nm",
@@ -30,6 +34,59 @@ SUMMARY_CHANNELS = ("inflow_u_mps", "rotor_speed_rpm", "blade_pitch_deg", "gen_p
 
 def case_dir(root: Path, number: int) -> Path:
     return Path(root) / f"case{number}"
+
+
+def existing_sweep(root: str | os.PathLike, cases=None, *, model: str = "engineering",
+                   duration: float | None = None) -> list[str]:
+    """What of a sweep ``root`` already holds: every case's run files, a case.yaml other than the one this
+    sweep would write, the summary files (relative paths; [] for a new or empty directory)."""
+    from fowt.cases.case import CASE_FILE, load_case
+    from fowt.errors import FowtError
+
+    root = Path(root)
+    found = []
+    for n in sorted(OC3_CASES):
+        d = case_dir(root, n)
+        held = existing_run(d)
+        if held:
+            found.append(f"{d.name}/ {held}")
+        elif (d / CASE_FILE).exists() and n in (cases or OC3_CASES):
+            try:
+                same = load_case(d).to_dict() == oc3_case(n, model=model, duration=duration).to_dict()
+            except FowtError:
+                same = False
+            if not same:
+                found.append(f"{d.name}/{CASE_FILE} (another case)")
+    found += [name for name in SUMMARY_FILES if (root / name).exists()]
+    return found
+
+
+def clear_sweep(root: str | os.PathLike) -> None:
+    """Remove what a sweep wrote under ``root`` (every case's case.yaml and run files, the summary files),
+    for ``--overwrite``; other files are left alone."""
+    from fowt.cases.case import CASE_FILE
+
+    root = Path(root)
+    for n in sorted(OC3_CASES):
+        d = case_dir(root, n)
+        for name in RUN_FILES + (CASE_FILE,):
+            (d / name).unlink(missing_ok=True)
+        if d.is_dir() and not any(d.iterdir()):
+            d.rmdir()
+    for name in SUMMARY_FILES:
+        (root / name).unlink(missing_ok=True)
+
+
+def refuse_existing(root: str | os.PathLike, cases=None, *, model: str = "engineering",
+                    duration: float | None = None, overwrite: bool = False) -> None:
+    """Never replace a sweep silently: raise :class:`ResultExistsError` naming what ``root`` holds, or with
+    ``overwrite`` clear it (:func:`clear_sweep`) so the new sweep replaces it whole."""
+    found = existing_sweep(root, cases, model=model, duration=duration)
+    if found and not overwrite:
+        shown = "; ".join(found[:4]) + (f"; and {len(found) - 4} more" if len(found) > 4 else "")
+        raise ResultExistsError(f"{root} already holds a sweep: {shown}; --overwrite replaces it")
+    if found:
+        clear_sweep(root)
 
 
 def write_cases(root: str | os.PathLike, cases=None, *, model: str = "engineering",
@@ -57,8 +114,10 @@ def _run_one(directory: str) -> tuple[str, float]:
 
 
 def run_sweep(root: str | os.PathLike, cases=None, *, model: str = "engineering", duration: float | None = None,
-              jobs: int | None = None, progress: bool = True, window=None) -> dict:
-    """Write, run (in parallel processes) and summarise the OC3 cases; returns the summary dict."""
+              jobs: int | None = None, progress: bool = True, window=None, overwrite: bool = False) -> dict:
+    """Write, run (in parallel processes) and summarise the OC3 cases; returns the summary dict. A directory
+    that already holds a sweep is refused unless ``overwrite`` (then the new sweep replaces it whole)."""
+    refuse_existing(root, cases, model=model, duration=duration, overwrite=overwrite)
     dirs = write_cases(root, cases, model=model, duration=duration)
     jobs = jobs or max(1, min(len(dirs), os.cpu_count() or 1))
     bar = None
@@ -85,10 +144,12 @@ def run_sweep(root: str | os.PathLike, cases=None, *, model: str = "engineering"
 
 def write_slurm_script(root: str | os.PathLike, cases=None, *, model: str = "engineering",
                        duration: float | None = None, time_limit: str = "04:00:00",
-                       partition: str | None = None) -> Path:
-    """Write the case directories and a Slurm job-array script that runs each with ``fowt run``."""
+                       partition: str | None = None, overwrite: bool = False) -> Path:
+    """Write the case directories and a Slurm job-array script that runs each with ``fowt run`` (refused over
+    an existing sweep unless ``overwrite``)."""
     root = Path(root)
     numbers = list(cases or sorted(OC3_CASES))
+    refuse_existing(root, numbers, model=model, duration=duration, overwrite=overwrite)
     write_cases(root, numbers, model=model, duration=duration)
     lines = ["#!/bin/bash", "# OC3-Hywind controller study: one array task per case. Submit with",
              f"#   sbatch {root.name}/oc3_sweep.slurm   (from {root.resolve().parent})",
@@ -124,65 +185,91 @@ def summarise(root: str | os.PathLike, *, window=None, figures: bool = True) -> 
             runs[n] = read_run(p)
     if not runs:
         raise InputError("sweep", str(root), "a sweep directory with finished runs (case*/run.h5)")
+    record = {n: _record(r) for n, r in runs.items()}
+    kinds = sorted(set(record.values()))
+    if len(kinds) > 1:   # a 10 s run beside 300 s runs: their statistics are not comparable
+        groups = [f"case {', '.join(str(n) for n in runs if record[n] == k)}: {k[0]:g} s at dt {k[1]:g} s"
+                  + (f" ({k[2]})" if len({x[2] for x in kinds}) > 1 else "") for k in kinds]
+        raise InputError("sweep", str(root), "runs of one duration, time step and flow model to summarise",
+                         hint=f"{'; '.join(groups)}; rerun them with one --duration and --overwrite")
+    windows = {}
     for n, r in runs.items():
         w = window or _default_window(r.time)
+        windows[n] = (float(w[0]), float(w[1]))
         names = [c for c in SUMMARY_CHANNELS if c in r.channels]
         stats[n] = run_stats(r, w, names)
     ratios = {}
     for on, off in OC3_PAIRS:
         if on in stats and off in stats:
             ratios[f"{on}/{off}"] = onoff_ratios(stats[on], stats[off], RATIO_CHANNELS)
-    _write_csv(root / "summary.csv", stats)
-    _write_markdown(root / "summary.md", stats, ratios)
+    durations = {n: record[n][0] for n in runs}
+    _write_csv(root / "summary.csv", stats, durations, windows)
+    _write_markdown(root / "summary.md", stats, ratios, durations, windows)
     figs = _figures(root, runs, ratios) if figures else []
     return {"cases": sorted(runs), "stats": stats, "ratios": ratios, "csv": str(root / "summary.csv"),
-            "markdown": str(root / "summary.md"), "figures": [str(f) for f in figs]}
+            "markdown": str(root / "summary.md"), "figures": [str(f) for f in figs],
+            "duration_s": durations, "window_s": windows}
+
+
+def _record(run) -> tuple[float, float, str]:
+    """(simulated duration s, dt s, flow model) of a finished run: its record ``duration_s`` (fowt run), else
+    the span of its samples plus one."""
+    t = run.time
+    step = float(t[1] - t[0]) if t.size > 1 else 0.0
+    dt = float(run.attrs.get("dt_s", step))
+    d = run.attrs.get("duration_s")
+    duration = float(d) if d is not None else float(t[-1]) + step
+    return (round(duration, 9), round(dt, 12), str(run.attrs.get("model", "")))
 
 
 def _col0(v):
     return v[0] if isinstance(v, list) else v
 
 
-def _write_csv(path: Path, stats: dict) -> None:
+def _write_csv(path: Path, stats: dict, durations: dict, windows: dict) -> None:
     rows = []
     for n, st in stats.items():
         wind, sea, on, rpm, pitch = OC3_CASES[n]
         for ch, s in st.items():
-            rows.append([n, wind, sea, "on" if on else "off", ch] + [_col0(s[k]) for k in
-                                                                    ("mean", "rms", "std", "min", "max", "p2p")])
+            rows.append([n, wind, sea, "on" if on else "off", durations[n], *windows[n], ch]
+                        + [_col0(s[k]) for k in ("mean", "rms", "std", "min", "max", "p2p")])
     from fowt.io import atomic_write
 
     def write(tmp):
         with open(tmp, "w", newline="") as fh:
             w = csv.writer(fh)
-            w.writerow(["case", "wind_mps", "sea_state", "controllers", "channel", "mean", "rms", "std", "min",
-                        "max", "p2p"])
+            w.writerow(["case", "wind_mps", "sea_state", "controllers", "duration_s", "window_start_s",
+                        "window_end_s", "channel", "mean", "rms", "std", "min", "max", "p2p"])
             w.writerows(rows)
 
     atomic_write(path, write)
 
 
-def _write_markdown(path: Path, stats: dict, ratios: dict) -> None:
+def _write_markdown(path: Path, stats: dict, ratios: dict, durations: dict, windows: dict) -> None:
     cols = [("gen_power_W", "mean", 1e-6, "P_gen mean (MW)"), ("gen_power_W", "p2p", 1e-6, "P_gen p2p (MW)"),
             ("rotor_power_W", "p2p", 1e-6, "P_rot p2p (MW)"), ("rotor_speed_rpm", "mean", 1, "rpm"),
             ("blade_pitch_deg", "mean", 1, "pitch (deg)"), ("cp", "std", 1, "Cp std"), ("ct", "std", 1, "Ct std"),
             ("platform_surge_m", "mean", 1, "surge mean (m)"), ("platform_pitch_deg", "std", 1, "pitch std (deg)")]
     lines = ["# OC3-Hywind controller study: summary", "",
-             "| case | wind (m/s) | sea state | controllers | " + " | ".join(c[3] for c in cols) + " |",
-             "|" + "---|" * (4 + len(cols))]
+             "| case | wind (m/s) | sea state | controllers | simulated (s) | window (s) | "
+             + " | ".join(c[3] for c in cols) + " |",
+             "|" + "---|" * (6 + len(cols))]
     for n, st in stats.items():
         wind, sea, on, _, _ = OC3_CASES[n]
         vals = []
         for ch, k, scale, _ in cols:
             vals.append(f"{_col0(st[ch][k]) * scale:.4g}" if ch in st else "-")
-        lines.append(f"| {n} | {wind:g} | {sea} | {'on' if on else 'off'} | " + " | ".join(vals) + " |")
+        lines.append(f"| {n} | {wind:g} | {sea} | {'on' if on else 'off'} | {durations[n]:g} | "
+                     f"{windows[n][0]:g} .. {windows[n][1]:g} | " + " | ".join(vals) + " |")
     if ratios:
         lines += ["", "## Controllers on / off (RMS ratio, STD ratio)", "",
                   "| pair | " + " | ".join(RATIO_CHANNELS) + " |", "|" + "---|" * (1 + len(RATIO_CHANNELS))]
         for pair, q in ratios.items():
             lines.append(f"| {pair} | " + " | ".join(
                 f"{q[c]['rms']:.3f}, {q[c]['std']:.3f}" if c in q else "-" for c in RATIO_CHANNELS) + " |")
-    path.write_text("\n".join(lines) + "\n")
+    from fowt.io import atomic_write
+
+    atomic_write(path, "\n".join(lines) + "\n")
 
 
 def _figures(root: Path, runs: dict, ratios: dict) -> list[Path]:

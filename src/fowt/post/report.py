@@ -127,13 +127,18 @@ def discover(path: str | Path) -> Source:
         elif path.suffix.lower() in VTK_SUFFIXES:
             src.vtk_files = [path]
         elif path.suffix.lower() == ".csv":
+            if not is_summary_csv(path):
+                raise InputError("report input", str(path), "a summary CSV (one row per run or per run and "
+                                 "channel)", hint="this CSV is a time series (its first column is time, as "
+                                 "'fowt export --csv' writes): give its run file (.h5) or the run directory")
             src.summary = path
         else:
             raise InputError("report input", str(path), "a .h5 run file, a VTK field, a summary CSV or a directory")
         return src
     files = [p for p in _walk(path, depth=3) if p.is_file()]
     src.runs = sorted(p for p in files if p.suffix.lower() in (".h5", ".hdf5") and _is_run_file(p))
-    csvs = sorted(p for p in files if p.suffix.lower() == ".csv" and p.parent == path)
+    # by content, not by name: a time-series CSV beside a run (fowt export's run.csv) is not a sweep summary
+    csvs = sorted(p for p in files if p.suffix.lower() == ".csv" and p.parent == path and is_summary_csv(p))
     named = [p for p in csvs if re.search(r"summary|sweep|stats", p.name, re.I)]
     src.summary = (named or csvs or [None])[0]
     src.vtk_files = sorted(p for p in files if p.suffix.lower() in VTK_SUFFIXES and "report" not in p.parts
@@ -145,6 +150,30 @@ def discover(path: str | Path) -> Source:
         src.foam_case = next((p for p in sorted(path.iterdir()) if p.is_dir() and is_openfoam_case(p)), None)
     src.settings_files = [path / n for n in SETTINGS_FILES if (path / n).is_file()]
     return src
+
+
+_TIME_COLUMN = re.compile(r"^\s*(time|t)(_s|\s*\(s\)|\s*\[s\])?\s*$", re.I)
+
+
+def is_summary_csv(path: Path) -> bool:
+    """Whether a CSV file is a sweep summary (a header, one row per run or per run and channel), told from its
+    content: a time series -- first column time (``time_s``, ``Time``, ``t (s)``), as ``fowt export --csv``
+    and OpenFAST-like exports write -- is not; nor is a file without a header of names."""
+    import csv
+
+    try:
+        with path.open(newline="") as fh:
+            lines = (ln for ln in fh if ln.strip() and not ln.lstrip().startswith("#"))
+            header = next(csv.reader(lines), [])
+    except (OSError, UnicodeDecodeError, csv.Error):
+        return False
+    if len(header) < 2 or _TIME_COLUMN.match(header[0]):
+        return False
+    try:                      # a header of numbers is data, not names
+        [float(h) for h in header]
+        return False
+    except ValueError:
+        return True
 
 
 def _walk(root: Path, depth: int):
@@ -282,6 +311,18 @@ def resolution_rows(fld: RectField | None, meta: dict[str, Any]) -> list[list[st
     return rows
 
 
+def _run_duration(run: ts.Run) -> float:
+    """The simulated time of a run: its record ``duration_s`` (fowt run) when the samples reach it, else the
+    span of its samples plus one sample interval (a run stopped early, a run file of another code)."""
+    t = run.time
+    step = float(t[1] - t[0]) if t.size > 1 else 0.0
+    span = float(t[-1] - t[0]) + step
+    d = run.attrs.get("duration_s")
+    if d is not None and float(t[-1]) + step >= float(d) - 1e-9 * max(1.0, float(d)):
+        return float(d)
+    return span
+
+
 def _load_runs(src: Source) -> list[ts.Run]:
     return [ts.read_run(p) for p in src.runs]
 
@@ -370,9 +411,19 @@ def build_report(path: str | Path, out: str | Path, vs: str | Path | None = None
         rows.append(["runs", ", ".join(Path(r.path).name for r in runs_a[:12]) + (" ..." if len(runs_a) > 12
                                                                                  else "")])
         rows.append(["case", runs_a[0].case])
+        for r in runs_a[:12]:
+            rows.append([f"simulated (s){'' if len(runs_a) == 1 else ', ' + Path(r.path).parent.name}",
+                         f"{_fmt(_run_duration(r))} (t = {_fmt(float(r.time[0]))} .. {_fmt(float(r.time[-1]))})"])
+        if len(runs_a) == 1:
+            w = runs_a[0].window(t_start)
+            rows.append(["statistics and spectra window (s)",
+                         f"{_fmt(float(runs_a[0].time[w][0]))} .. {_fmt(float(runs_a[0].time[-1]))}"])
     sec.table(["item", "value"], rows)
-    settings = dict(runs_a[0].settings) if runs_a else {}
-    settings.update(a.settings())
+    # the case files of the directory, then the run file's own record over them: it states what was run
+    # (a `fowt run CASE --duration 60` records 60 s, whatever CASE/case.yaml says)
+    settings = dict(a.settings())
+    if runs_a:
+        settings.update(runs_a[0].settings)
     if settings:
         srows = [[k, _fmt(v)] for k, v in sorted(settings.items()) if k not in ("fowt_version",)]
         sec.table(["setting", "value"], srows, "case settings (from the run file and case files)")

@@ -367,7 +367,7 @@ def _pivot_long(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
 _WIND = r"wind[._]?speed|^wind(_mps)?$|^u_?(hub|ref|inf|mean)|^v_?hub|^ws$|^ws_"
 _SEA = r"^hs|^tp|sea_state|wave[s]?[._]?(height|period|amplitude|hs|tp)"
 CONDITION_PATTERNS = (_WIND, _SEA, r"^seed", r"^case", r"^run$", r"^name$", r"^file$", r"^path$", r"^dlc",
-                      r"control", r"enabled", r"^kind$", r"waves?[._]kind")
+                      r"control", r"enabled", r"^kind$", r"waves?[._]kind", r"^duration", r"^window_")
 
 
 def summary_columns(rows: list[dict[str, Any]]) -> tuple[list[str], list[str]]:

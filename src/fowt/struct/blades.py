@@ -520,6 +520,29 @@ class RotorBlades:
                              root_shear_oop=reac["shear_oop"], root_shear_ip=reac["shear_ip"],
                              root_torsion=reac["torsion"])
 
+    def root_reactions(self, flap=None, edge=None, torsion=None, *, radius, gravity=None) -> dict[str, np.ndarray]:
+        """The root loads on the hub (:func:`fowt.struct.beam.reactions_from_root_dofs`: moment_oop, moment_ip,
+        ...) of the present state (u, v, a at the present rotor speed and pitch) under these point loads and
+        ``gravity`` ((n_blades, 3) in the coned frames): the equilibrium of the clamped DOFs that
+        :meth:`advance` evaluates after each step, here for a state no step has produced (the start)."""
+        omega, pit = self.rotor_speed, self.pitch
+        pts = self.points(radius)
+        loads = self._loads(pts, flap, edge, torsion)
+        u, v, a = self.u, self.v, self.a
+        rt = self._root
+        r = ((rt["k0"] + omega ** 2 * rt["kcf"]) @ u + (rt["kc"] @ u) * np.cos(2 * pit)[None, :]
+             + (rt["ks"] @ u) * np.sin(2 * pit)[None, :] + rt["mass"] @ a + self._root_C @ v
+             - pts.load_root @ loads)
+        if self._has_cf_load:
+            r -= (omega * omega) * self._cf_root[:, None]
+        if gravity is not None:
+            g = np.asarray(gravity, dtype=float)
+            if g.shape != (self.n_blades, 3) or not np.isfinite(g).all():
+                raise InputError("gravity", g.shape, f"finite accelerations of shape ({self.n_blades}, 3)")
+            r -= self._grav_root @ g[:, :2].T
+            r += (rt["kgr"] @ u) * g[:, 2][None, :]
+        return reactions_from_root_dofs(r)
+
     def set_static(self, flap=None, edge=None, torsion=None, *, radius, rotor_speed: float | None = None,
                    pitch: float | None = None) -> None:
         """Start from static equilibrium under these point loads and the precone's centrifugal body load

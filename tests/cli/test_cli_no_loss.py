@@ -182,3 +182,19 @@ def test_guard_stop_prints_the_command_that_resumes(case1, tmp_path, monkeypatch
     assert words == ["fowt", "run", str(case1), "--restart"]
     assert main(words[1:] + ["--no-progress"]) == 0
     assert read_run(case1).time.size == 100
+
+
+def test_couple_resume_command_repeats_the_run_with_restart():
+    """`fowt couple` prints the same kind of resume line after a fault or Ctrl-C (the OpenFOAM runs themselves
+    are in tests/foam): parsed back, it is the original command plus --restart."""
+    from fowt.cli import build_parser
+    from fowt.cli.couple import resume_command
+
+    parser = build_parser()
+    argv = ["couple", "my case", "--np", "2", "--steps", "40", "--transport", "socket", "--out", "o", "--timeout",
+            "30"]
+    args = parser.parse_args(argv)
+    again = parser.parse_args(shlex.split(resume_command(args))[1:])
+    assert again.restart and not args.restart
+    assert {k: v for k, v in vars(again).items() if k != "restart"} == \
+        {k: v for k, v in vars(args).items() if k != "restart"}

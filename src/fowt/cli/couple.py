@@ -311,6 +311,19 @@ def register(subparsers) -> None:
     p.set_defaults(func=_main)
 
 
+def resume_command(args) -> str:
+    """The exact ``fowt couple`` command that continues this run from its checkpoint."""
+    import shlex
+
+    cmd = ["fowt", "couple", str(args.case), "--restart"]
+    for flag, value in (("--transport", args.transport), ("--np", args.n_procs if args.n_procs != 1 else None),
+                        ("--steps", args.steps), ("--timeout", args.timeout), ("--out", args.out),
+                        ("--address", args.address)):
+        if value is not None:
+            cmd += [flag, f"{value:g}" if isinstance(value, float) else str(value)]
+    return " ".join(shlex.quote(c) for c in cmd)
+
+
 def _main(args) -> int:
     from fowt.cli import print_json
 
@@ -319,9 +332,15 @@ def _main(args) -> int:
     if transport is None:
         meta = case / "fowt_case.json"
         transport = json.loads(meta.read_text()).get("transport", "file") if meta.exists() else "file"
-    summary = run_coupled(case, transport=transport, n_procs=args.n_procs, n_steps=args.steps,
-                          timeout=args.timeout, restart=args.restart, out_dir=args.out,
-                          progress=not args.json, address=args.address)
+    ckpt = (Path(args.out) if args.out else case / "fowt_out") / "checkpoint.h5"
+    try:
+        summary = run_coupled(case, transport=transport, n_procs=args.n_procs, n_steps=args.steps,
+                              timeout=args.timeout, restart=args.restart, out_dir=args.out,
+                              progress=not args.json, address=args.address)
+    except KeyboardInterrupt:
+        if ckpt.exists():
+            print(f"fowt couple: checkpoint {ckpt}; resume with: {resume_command(args)}", file=sys.stderr)
+        raise
     if args.json:
         print_json(summary)
     elif summary["status"] == "ok":
@@ -331,6 +350,8 @@ def _main(args) -> int:
         print(f"fowt couple: error: {summary['message']}", file=sys.stderr)
         print(f"fowt couple: checkpoint {summary['checkpoint']}, time series {summary['output']}, "
               f"OpenFOAM log {summary['log']}", file=sys.stderr)
+        if summary["checkpoint"]:
+            print(f"fowt couple: resume with: {resume_command(args)}", file=sys.stderr)
         return EXIT_FAULT
     return 0
 

@@ -28,5 +28,6 @@ def test_sweep_writes_summary_and_figures(tmp_path):
 def test_slurm_script(tmp_path):
     path = write_slurm_script(tmp_path / "sw", [3, 4], time_limit="01:00:00")
     text = path.read_text()
-    assert "#SBATCH --array=3,4" in text and 'fowt run "case${SLURM_ARRAY_TASK_ID}"' in text
+    assert "#SBATCH --array=3,4" in text and 'c="case${SLURM_ARRAY_TASK_ID}"' in text
+    assert 'fowt run "$c" --restart' in text and 'fowt run "$c" --no-progress' in text
     assert load_case(tmp_path / "sw" / "case4").control.enabled is False

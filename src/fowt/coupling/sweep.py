@@ -159,8 +159,12 @@ def write_slurm_script(root: str | os.PathLike, cases=None, *, model: str = "eng
              f"#SBATCH --output={root.resolve()}/case%a/slurm-%A_%a.out"]
     if partition:
         lines.append(f"#SBATCH --partition={partition}")
-    lines += ["set -euo pipefail", f'cd "{root.resolve()}"',
-              'fowt run "case${SLURM_ARRAY_TASK_ID}" --no-progress --json']
+    # a task requeued after preemption (a checkpoint, no finished run.h5) continues; fowt run refuses to
+    # replace a finished run
+    lines += ["set -euo pipefail", f'cd "{root.resolve()}"', 'c="case${SLURM_ARRAY_TASK_ID}"',
+              'if [ -f "$c/checkpoint.h5" ] && [ ! -f "$c/run.h5" ]; then',
+              '  fowt run "$c" --restart --no-progress --json',
+              'else', '  fowt run "$c" --no-progress --json', 'fi']
     path = root / "oc3_sweep.slurm"
     from fowt.io import atomic_write
 

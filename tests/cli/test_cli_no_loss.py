@@ -198,3 +198,18 @@ def test_couple_resume_command_repeats_the_run_with_restart():
     assert again.restart and not args.restart
     assert {k: v for k, v in vars(again).items() if k != "restart"} == \
         {k: v for k, v in vars(args).items() if k != "restart"}
+
+
+def test_couple_into_a_directory_holding_a_run(tmp_path, capsys):
+    """`fowt couple CASE_FOAM` over an earlier coupled run is refused before OpenFOAM starts, every byte kept
+    (the refusal needs no OpenFOAM)."""
+    case = tmp_path / "foam"
+    assert main(["foam", "-o", str(case), "--steps", "5", "--json"]) == 0
+    (case / "fowt_out").mkdir()
+    with h5py.File(case / "fowt_out" / "run.h5", "w") as h5:
+        h5["time_s"] = np.arange(3.0)
+        h5.attrs["case_name"] = "earlier"
+    before = checksums(tmp_path)
+    refused(capsys, ["couple", str(case)], "fowt_out already holds a run: run.h5 (case earlier)",
+            "--restart continues it")
+    assert checksums(tmp_path) == before

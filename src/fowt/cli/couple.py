@@ -149,12 +149,13 @@ def stop_process(proc: subprocess.Popen, grace: float = 10.0) -> None:
 
 def run_coupled(case: str | os.PathLike, transport: str = "file", n_procs: int = 1, n_steps: int | None = None,
                 timeout: float | None = None, restart: bool = False, out_dir: str | os.PathLike | None = None,
-                progress: bool = True, address: str | None = None) -> dict:
+                progress: bool = True, address: str | None = None, overwrite: bool = False) -> dict:
     """Run OpenFOAM coupled to fowt's loop (:mod:`fowt.coupling.loop`) on the case's ``case.yaml``.
 
     ``n_steps`` is the total number of steps of the run (the end time is ``n_steps * dt``; a restart continues
     to it). Returns a summary dict; exchange faults give ``status == "fault"`` (nothing raised), Ctrl-C raises
-    KeyboardInterrupt after both sides stopped."""
+    KeyboardInterrupt after both sides stopped. An output directory holding a run is refused
+    (:class:`fowt.errors.ResultExistsError`) unless ``restart`` continues it or ``overwrite`` replaces it."""
     from fowt.cases.case import load_case
     from fowt.cases.foam import FoamCaseSpec, external_case
     from fowt.coupling import exchange as ex
@@ -180,6 +181,19 @@ def run_coupled(case: str | os.PathLike, transport: str = "file", n_procs: int =
     total = int(n_steps or spec.n_steps)
     spec = spec.with_(n_steps=total)
     out = Path(out_dir) if out_dir else case / "fowt_out"
+    if restart and overwrite:
+        raise InputError("--overwrite", "with --restart", "one of them: --restart continues the run in place, "
+                         "--overwrite replaces it")
+    if not restart:   # never replace a coupled run (and OpenFOAM's time directories of it) silently
+        from fowt.coupling.output import RUN_FILES, existing_run
+        from fowt.errors import ResultExistsError
+
+        held = existing_run(out)
+        if held and not overwrite:
+            raise ResultExistsError(f"{out} already holds a run: {held}; --overwrite replaces it (and "
+                                    "OpenFOAM's time directories), --restart continues it")
+        for name in RUN_FILES if held else ():
+            (out / name).unlink(missing_ok=True)
     out.mkdir(parents=True, exist_ok=True)
     ckpt_path = out / "checkpoint.h5"
     info = adapter_info()
@@ -307,6 +321,8 @@ def register(subparsers) -> None:
     p.add_argument("--restart", action="store_true", help="continue from fowt_out/checkpoint.h5 (OpenFOAM "
                    "restarts from the matching time directory)")
     p.add_argument("--out", default=None, help="output directory (default CASE_FOAM/fowt_out)")
+    p.add_argument("--overwrite", action="store_true", help="replace the run already in the output directory "
+                   "(without it fowt refuses to)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=_main)
 
@@ -336,7 +352,7 @@ def _main(args) -> int:
     try:
         summary = run_coupled(case, transport=transport, n_procs=args.n_procs, n_steps=args.steps,
                               timeout=args.timeout, restart=args.restart, out_dir=args.out,
-                              progress=not args.json, address=args.address)
+                                  progress=not args.json, address=args.address, overwrite=args.overwrite)
     except KeyboardInterrupt:
         if ckpt.exists():
             print(f"fowt couple: checkpoint {ckpt}; resume with: {resume_command(args)}", file=sys.stderr)

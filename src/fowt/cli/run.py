@@ -27,15 +27,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def _same_case(a, b) -> bool:
-    return a.to_dict() == b.to_dict()
-
-
-def resume_command(args, out_dir: Path, case_dir: Path) -> str:
-    """The exact command that continues this run from its checkpoint."""
+def resume_command(args, out_dir: Path, in_case_dir: bool) -> str:
+    """The exact command that continues this run from its checkpoint (``in_case_dir``: the run went into the
+    case's own directory, else ``out_dir`` holds the case it ran)."""
     import shlex
 
-    target = str(out_dir) if out_dir != case_dir else args.case
+    target = args.case if in_case_dir else str(out_dir)
     cmd = ["fowt", "run", target, "--restart"]
     if args.model:
         cmd += ["--model", args.model]
@@ -83,7 +80,9 @@ def run(args) -> int:
     if args.model:
         case = case.replace(model=args.model)
     # the case as run, for the run directory (which always holds the case it ran) when that is not the case's
-    ran = case if args.duration is None else case.replace(duration=float(args.duration))
+    ran = case
+    if args.duration is not None and round(args.duration / case.dt) >= 1:   # as the loop rounds it to steps
+        ran = case.replace(duration=round(args.duration / case.dt) * case.dt)
     ran = _portable(ran, case_dir)
     writes_case = default is not None or out_dir.resolve() != case_dir.resolve()
     if not args.restart:
@@ -92,7 +91,7 @@ def run(args) -> int:
         other = None
         if writes_case and default is None and (out_dir / CASE_FILE).exists():
             try:
-                if not _same_case(load_case(out_dir), ran):
+                if load_case(out_dir).to_dict() != ran.to_dict():
                     other = f"{CASE_FILE} of another case"
             except FowtError:
                 other = f"a {CASE_FILE} fowt cannot read"
@@ -117,7 +116,7 @@ def run(args) -> int:
         # Ctrl-C or a guard stop: the loop wrote its last good state; say where, and how to go on from it
         if checkpoint.exists() and checkpoint.stat().st_mtime_ns != stamp:
             print(f"fowt run: checkpoint {checkpoint}{_checkpoint_time(checkpoint)}; resume with: "
-                  f"{resume_command(args, out_dir, case_dir)}", file=sys.stderr)
+                  f"{resume_command(args, out_dir, not writes_case)}", file=sys.stderr)
         raise
     wall = time.perf_counter() - t0
     les_out = None

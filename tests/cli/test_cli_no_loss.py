@@ -86,8 +86,8 @@ def test_sweep_into_an_existing_sweep(tmp_path, capsys):
     base = ["sweep", "oc3", "-o", str(sw), "--jobs", "1", "--no-progress"]
     assert main(base + ["--cases", "1", "--duration", "1"]) == 0
     md = (sw / "summary.md").read_text()
-    assert "simulated (s) | window (s)" in md and re.search(r"^\| 1 \| 11\.4 \| 5 \| on \| 1 \| 0\.33 \.\. 0\.99 \|", md,
-                                                            re.M), md
+    assert "simulated (s) | window (s)" in md
+    assert re.search(r"^\| 1 \| 11\.4 \| 5 \| on \| 1 \| 0\.33 \.\. 0\.99 \|", md, re.M), md
     header = (sw / "summary.csv").read_text().splitlines()[0]
     assert "duration_s,window_start_s,window_end_s" in header
     before = checksums(tmp_path)

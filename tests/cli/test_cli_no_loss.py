@@ -88,8 +88,11 @@ def test_sweep_into_an_existing_sweep(tmp_path, capsys):
     md = (sw / "summary.md").read_text()
     assert "simulated (s) | window (s)" in md
     assert re.search(r"^\| 1 \| 11\.4 \| 5 \| on \| 1 \| 0\.33 \.\. 0\.99 \|", md, re.M), md
-    header = (sw / "summary.csv").read_text().splitlines()[0]
-    assert "duration_s,window_start_s,window_end_s" in header
+    lines = (sw / "summary.csv").read_text().splitlines()
+    assert "duration_s,window_start_s,window_end_s" in lines[0]
+    # every mooring line and blade its own row, not element [0] only
+    assert {f"mooring_tension_N[{i}]" for i in range(3)} | {f"root_oop_moment_Nm[{i}]" for i in range(3)} <= \
+        {ln.split(",")[7] for ln in lines[1:]}
     before = checksums(tmp_path)
     refused(capsys, base + ["--cases", "1", "--duration", "0.5"], "case1/", "summary.csv")
     refused(capsys, base + ["--cases", "2", "--duration", "1"], "case1/")

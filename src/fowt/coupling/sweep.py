@@ -2,7 +2,8 @@
 
 ``run_sweep`` writes one case directory per case under the sweep directory (``case1/`` ... ``case10/``),
 runs them in a process pool (each case one process; a progress bar counts finished cases) and summarises:
-``summary.csv`` (every statistic of the summary channels per case), ``summary.md`` (a compact table and the
+``summary.csv`` (every statistic of the summary channels per case, each blade and mooring line its own row
+``name[i]``, with the case's simulated time and statistics window), ``summary.md`` (a compact table and the
 controller on/off ratios per pair), and figures: time histories of inflow, rotor speed and pitch; of torque and
 power; and bar charts of the on/off RMS and STD ratios against wind speed (sea state 5) and against sea state
 (11.4 m/s). ``write_slurm_script`` writes a job-array script running each case with ``fowt run`` instead.
@@ -235,8 +236,12 @@ def _write_csv(path: Path, stats: dict, durations: dict, windows: dict) -> None:
     for n, st in stats.items():
         wind, sea, on, rpm, pitch = OC3_CASES[n]
         for ch, s in st.items():
-            rows.append([n, wind, sea, "on" if on else "off", durations[n], *windows[n], ch]
-                        + [_col0(s[k]) for k in ("mean", "rms", "std", "min", "max", "p2p")])
+            keys = ("mean", "rms", "std", "min", "max", "p2p")
+            # a 2-D channel (blades, mooring lines): one row per element, named as the CSV export's columns
+            items = [(ch, [s[k] for k in keys])] if not isinstance(s["mean"], list) else \
+                [(f"{ch}[{i}]", [s[k][i] for k in keys]) for i in range(len(s["mean"]))]
+            for label, vals in items:
+                rows.append([n, wind, sea, "on" if on else "off", durations[n], *windows[n], label] + vals)
     from fowt.io import atomic_write
 
     def write(tmp):

@@ -107,14 +107,18 @@ def run(args) -> int:
         ran.write(out_dir)
     sim = build_simulation(case)
     checkpoint = out_dir / "checkpoint.h5"
-    stamp = checkpoint.stat().st_mtime_ns if checkpoint.exists() else None
+    def stamp():   # checkpoints are written atomically (a new file each time): inode and mtime tell a new one
+        st = checkpoint.stat() if checkpoint.exists() else None
+        return None if st is None else (st.st_ino, st.st_mtime_ns)
+
+    before = stamp()
     t0 = time.perf_counter()
     try:
         path = run_simulation(sim, out_dir / "run.h5", checkpoint=checkpoint, duration=args.duration,
                               restart=args.restart, progress=not args.no_progress)
     except (KeyboardInterrupt, FowtError):
         # Ctrl-C or a guard stop: the loop wrote its last good state; say where, and how to go on from it
-        if checkpoint.exists() and checkpoint.stat().st_mtime_ns != stamp:
+        if checkpoint.exists() and stamp() != before:
             print(f"fowt run: checkpoint {checkpoint}{_checkpoint_time(checkpoint)}; resume with: "
                   f"{resume_command(args, out_dir, not writes_case)}", file=sys.stderr)
         raise

@@ -62,6 +62,7 @@ MIRRORS = {
     "control.rotor_speed_rpm": (_deck_value(ELASTODYN, "RotSpeed"), "ElastoDyn RotSpeed (rpm) of the deck"),
     "control.pitch_deg": (_deck_value(ELASTODYN, "BlPitch(1)"), "ElastoDyn BlPitch(1) (deg) of the deck"),
     "control.azimuth_deg": (_deck_value(ELASTODYN, "Azimuth"), "ElastoDyn Azimuth (deg) of the deck"),
+    "control.discon_library": None, "control.discon_infile": None,   # paths for controller 'discon'
     "platform.name": ("oc3hywind", "the OC3-Hywind platform preset"),
     "platform.initial_surge_m": None, "platform.initial_sway_m": None, "platform.initial_heave_m": None,
     "platform.initial_roll_deg": None, "platform.initial_pitch_deg": None, "platform.initial_yaw_deg": None,

@@ -196,6 +196,21 @@ class Case:
     def n_steps(self) -> int:
         return int(round(self.duration / self.dt))
 
+    def resolve(self, value: str) -> str:
+        """A path named in the case file: relative paths are taken from the case file's directory (as OpenFAST
+        resolves the files a deck names), absolute ones and cases without a file are left as they are."""
+        p = Path(value)
+        if self.file and value and not p.is_absolute():
+            p = Path(self.file).parent / p
+        return str(p)
+
+    @property
+    def turbine_source(self) -> str:
+        """``turbine`` as a preset name or a deck path resolved by :meth:`resolve`."""
+        from fowt.cases.presets import TURBINES
+
+        return self.turbine if self.turbine in TURBINES else self.resolve(self.turbine)
+
     def replace(self, **changes) -> "Case":
         return dataclasses.replace(self, **changes)
 

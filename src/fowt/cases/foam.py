@@ -291,8 +291,8 @@ def spec_from_case(case, base: FoamCaseSpec | None = None) -> FoamCaseSpec:
     from fowt.cases.presets import turbine as load_turbine
 
     base = base or FoamCaseSpec()
-    turb = load_turbine(case.turbine)
-    changes = dict(turbine=case.turbine, hub_height=float(turb.geometry.hub_height),
+    turb = load_turbine(case.turbine_source)
+    changes = dict(turbine=case.turbine_source, hub_height=float(turb.geometry.hub_height),
                    rotor_radius=float(turb.geometry.tip_radius), wind_speed=case.wind.speed,
                    rotor_speed=case.control.rotor_speed, pitch=case.control.pitch, dt=case.dt,
                    n_steps=case.n_steps, rho_air=case.aero.rho_air, shear_exponent=case.wind.shear_exponent,

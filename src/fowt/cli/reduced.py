@@ -62,7 +62,7 @@ def _step_flow(case, step_time: float, step_to: float):
             u = super().free_wind(points)
             return u * (step_to / self.wind.speed) if self.time >= step_time - 1e-9 else u
 
-    return StepWindFlow(case.wind, get_turbine(case.turbine), n_points=case.aero.n_points, rho=case.aero.rho_air)
+    return StepWindFlow(case.wind, get_turbine(case.turbine_source), n_points=case.aero.n_points, rho=case.aero.rho_air)
 
 
 def run_full_model(case, *, step: tuple[float, float] | None = None, progress: bool = False) -> dict:

@@ -280,16 +280,6 @@ class BaselineControl:
         self.drive.load_state(s["drivetrain"])
 
 
-def case_path(case: Case, value: str) -> str:
-    """A path named in a case file: relative paths are taken from the case file's directory."""
-    from pathlib import Path
-
-    p = Path(value)
-    if case.file and not p.is_absolute():
-        p = Path(case.file).parent / p
-    return str(p)
-
-
 class DisconControl(BaselineControl):
     """Control slot with an external Bladed-style DISCON library (:class:`fowt.control.discon.DisconController`,
     e.g. ROSCO) in place of the built-in controllers, and the same rigid drivetrain. The library is called
@@ -306,11 +296,11 @@ class DisconControl(BaselineControl):
         if not c.discon_library:
             raise InputError("control.discon_library", "", "the path of a DISCON shared library for controller "
                              "'discon' (ROSCO's lib/libdiscon.so, for example)", file=case.file)
-        library = case_path(case, c.discon_library)
+        library = case.resolve(c.discon_library)
         if not Path(library).is_file():
             raise InputError("control.discon_library", c.discon_library, "an existing DISCON shared library "
                              f"(looked for {library})", file=case.file)
-        infile = case_path(case, c.discon_infile) if c.discon_infile else ""
+        infile = case.resolve(c.discon_infile) if c.discon_infile else ""
         if infile and not Path(infile).is_file():
             raise InputError("control.discon_infile", c.discon_infile, f"an existing DISCON input file (looked "
                              f"for {infile})", file=case.file)
@@ -400,14 +390,9 @@ def _available(module: str) -> bool:
 def case_turbine(case: Case):
     """The turbine of ``case``: a preset by name, or an OpenFAST ``.fst`` deck; a relative deck path is taken
     from the case file's directory (as OpenFAST resolves the files a deck names)."""
-    from pathlib import Path
+    from fowt.cases.presets import turbine as get_turbine
 
-    from fowt.cases.presets import TURBINES, turbine as get_turbine
-
-    name = case.turbine
-    if name not in TURBINES and case.file and not Path(name).is_absolute():
-        name = str(Path(case.file).parent / name)
-    return get_turbine(name)
+    return get_turbine(case.turbine_source)
 
 
 def build_simulation(case: Case, *, model: str | None = None, timing: bool = False, flow=None,

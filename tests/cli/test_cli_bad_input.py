@@ -128,7 +128,7 @@ def test_elastodyn_value_not_a_number(deck, capsys):
 
 def test_empty_elastodyn_file(deck, capsys):
     (deck / ED).write_text("")
-    refused(["bem", "--turbine", deck / "NREL-5MW.fst"], capsys, ED, "line", roots=[deck])
+    refused(["bem", "--turbine", deck / "NREL-5MW.fst"], capsys, ED, "empty", roots=[deck])
 
 
 @pytest.mark.parametrize("text", ["", "hello world\nthis is not an OpenFAST deck\n", "\x00\x01\x02garbage" * 50])

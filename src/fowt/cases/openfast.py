@@ -50,6 +50,8 @@ class _GuardedFile:
     """
 
     def __init__(self, path: str, log: list):
+        if os.path.isfile(path) and os.path.getsize(path) == 0:
+            raise TruncatedFileError(str(path), 0)
         self._f = open(path, errors="replace")  # noqa: SIM115 - closed by the reader through close()
         self.path = str(path)
         self.line = 0
@@ -138,6 +140,8 @@ def read_fst(fst_path: str | os.PathLike) -> dict[str, Any]:
         with contextlib.redirect_stdout(io.StringIO()), _guarded_reads(FAST_reader, opened):
             reader.execute()
     except TruncatedFileError as exc:
+        if exc.line == 0:
+            raise InputError("file", "empty", "an OpenFAST input file (this one is empty)", file=exc.path) from None
         raise InputError(f"line {exc.line + 1}", "end of file",
                          "more input (the file ends early: is it truncated?)", file=exc.path) from None
     except FileNotFoundError as exc:

@@ -16,7 +16,9 @@ A case counts as complete only when ``results.json`` parses, says complete, carr
 of ``case.yaml`` and ``run.h5`` match the files (:func:`case_status`): a rerun of the batch skips complete
 cases and reruns the failed, missing, stale (case file changed) and corrupt ones (truncated or altered
 ``run.h5``/``results.json``). A worker killed mid-batch loses only the case it was running; the scheduler
-reschedules it on another worker, and whatever it could not finish is rerun next time.
+reschedules it on another worker (a task whose case is already complete on disk - Dask recomputes finished
+tasks whose results lived on the dead worker - returns the stored result instead of running again), and
+whatever could not finish is rerun next time.
 
 Every worker process warms the numba kernels once when it starts (:class:`WarmKernels`, a Dask worker plugin
 that runs a few steps of the batch's first case), so no case pays the compile/cache-load time.
@@ -133,6 +135,11 @@ def run_case(case_dir: str, *, case_id: str = "", transient: float = 0.0, wohler
 
     d = Path(case_dir)
     t_start = time.perf_counter()
+    if case_status(d)[0] == "complete":
+        # idempotent: Dask recomputes a finished task whose result was held by a worker that died before the
+        # client gathered it; the case on disk is complete, so it is reported, not run again
+        result = json.loads((d / RESULTS).read_text())
+        return {k: v for k, v in result.items() if k != "loads"} | {"reused": True}
     for stale in (d / RESULTS, d / ERROR):
         if stale.exists():
             stale.unlink()

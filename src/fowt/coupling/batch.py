@@ -154,7 +154,9 @@ def run_case(case_dir: str, *, case_id: str = "", transient: float = 0.0, wohler
         case = load_case(d)
         restarted = False
         t0 = time.perf_counter()
-        if (d / (RUN + ".part")).exists() and (d / "checkpoint.h5").exists():
+        stamp = d / ".run_case.sha256"     # the case file the part run and its checkpoint belong to
+        if (d / (RUN + ".part")).exists() and (d / "checkpoint.h5").exists() and stamp.exists() \
+                and stamp.read_text() == case_sha:
             try:   # an interrupted case (worker killed) continues from its last checkpoint
                 run_simulation(build_simulation(case), d / RUN, checkpoint=d / "checkpoint.h5", restart=True,
                                progress=False)
@@ -162,6 +164,7 @@ def run_case(case_dir: str, *, case_id: str = "", transient: float = 0.0, wohler
             except Exception:  # noqa: BLE001 - an unusable checkpoint: run from the start
                 restarted = False
         if not restarted:
+            atomic_write(stamp, case_sha)
             run_simulation(build_simulation(case), d / RUN, checkpoint=d / "checkpoint.h5", progress=False)
         t_sim = time.perf_counter() - t0
         t0 = time.perf_counter()

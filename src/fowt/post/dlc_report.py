@@ -43,7 +43,9 @@ def wind_fractions(speeds, batch: dict, distribution: str = "iec", weibull: tupl
     speeds = sorted(set(float(u) for u in speeds))
     if not speeds:
         return {}, "no fatigue cases"
-    if distribution == "table" and site_probability:
+    if distribution == "table" and not site_probability:
+        raise InputError("distribution", "table", "a site table with a probability column (site.csv of the batch)")
+    if distribution == "table":
         p = np.array([site_probability.get(u, 0.0) for u in speeds])
         how = "site table probabilities"
     else:

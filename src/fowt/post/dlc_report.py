@@ -226,6 +226,10 @@ def _write_csv(path: Path, rows: list[dict]) -> None:
 def _figures(out_dir: Path, results, rows, sensors, rose, extremes) -> list[dict]:
     import matplotlib
 
+    from fowt.cases.dlc import DLCS
+
+    DLCS_PSF = {k: v.psf for k, v in DLCS.items()}
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -290,27 +294,32 @@ def _figures(out_dir: Path, results, rows, sensors, rose, extremes) -> list[dict
                      f"1 Hz DEL, m = {rose['wohler_m']:g} ({unit}); 0 deg = {rose['sensors'][0]}", fontsize=9)
         ax.set_xlabel(f"direction of the resolved moment (deg); radius: DEL ({unit})")
         save(fig, "load_rose.png")
-    # extremes per DLC (design values of the load sensors, normalised by the largest)
-    labs = [lab for lab in sensors if lab in extremes]
+    # extremes per DLC: |design value| (characteristic x PSF) of each load sensor, relative to the largest over
+    # the DLCs shown (sensors differ in unit and size; the absolute values are in the report's table)
+    labs = list(sensors)
     if labs:
         dlcs = sorted({rows[c]["dlc"] for c in results})
-        fig, ax = plt.subplots(figsize=(11, 4))
+        vals = np.full((len(dlcs), len(labs)), np.nan)
+        for k, dlc in enumerate(dlcs):
+            for j, lab in enumerate(labs):
+                v = [max(abs(results[c]["loads"]["sensors"][lab]["max"]),
+                         abs(results[c]["loads"]["sensors"][lab]["min"])) * float(rows[c].get("psf", 1.0) or 1.0)
+                     for c in results if rows[c]["dlc"] == dlc and lab in results[c]["loads"]["sensors"]]
+                vals[k, j] = max(v) if v else np.nan
+        scale = np.nanmax(vals, axis=0)
+        scale[~(scale > 0)] = 1.0
+        fig, ax = plt.subplots(figsize=(11, 4.2))
         width = 0.8 / max(1, len(dlcs))
         x = np.arange(len(labs))
         for k, dlc in enumerate(dlcs):
-            vals = []
-            for lab in labs:
-                v = [max(abs(results[c]["loads"]["sensors"][lab]["max"]), abs(results[c]["loads"]["sensors"][lab]["min"]))
-                     * float(rows[c].get("psf", 1.0) or 1.0)
-                     for c in results if rows[c]["dlc"] == dlc and lab in results[c]["loads"]["sensors"]]
-                vals.append(max(v) if v else np.nan)
-            scale = np.array([max(abs(extremes[lab]["max"]), abs(extremes[lab]["min"])) * 1.35 for lab in labs])
-            ax.bar(x + k * width, np.asarray(vals) / scale, width, label=f"DLC {dlc}")
+            ax.bar(x + k * width, vals[k] / scale, width, label=f"DLC {dlc} (PSF {DLCS_PSF.get(dlc, 1.0):g})")
         ax.set_xticks(x + width * (len(dlcs) - 1) / 2, labs, rotation=45, ha="right", fontsize=8)
-        ax.set_ylabel("design extreme |load| x PSF / (1.35 x largest characteristic) (-)")
+        ax.set_ylabel("|design extreme| / largest (-)")
         ax.set_xlabel("load sensor")
-        ax.set_title("Design extremes per DLC (absolute values in the report table)")
-        ax.legend(fontsize=8)
+        ax.set_title("Design extremes (characteristic x PSF) per DLC, relative to the largest; values in the tables",
+                     fontsize=9)
+        ax.set_ylim(0.0, 1.3)
+        ax.legend(fontsize=8, ncol=len(dlcs), loc="upper center")
         ax.grid(alpha=0.3, axis="y")
         save(fig, "extremes.png")
     return made

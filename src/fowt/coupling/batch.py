@@ -88,15 +88,23 @@ def case_status(case_dir: str | os.PathLike, *, verify: bool = True) -> tuple[st
 
 
 def _warm(case_dir: str) -> float:
-    """Compile (or load from numba's disk cache) the kernels by running a few steps of ``case_dir``."""
+    """Compile (or load from numba's disk cache) the kernels by running a few steps of ``case_dir`` with the
+    default (steady, regular) wind and sea, so the warm-up never generates a turbulence box or a sea; the
+    built-in OC3 case 1 when the case file does not load (its error is the case's own to report)."""
     import tempfile
 
-    from fowt.cases.case import load_case
+    from fowt.cases.case import WaveSpec, WindSpec, load_case
     from fowt.coupling.components import build_simulation
     from fowt.coupling.loop import run_simulation
 
     t0 = time.perf_counter()
-    case = load_case(case_dir)
+    try:
+        case = load_case(case_dir)
+    except InputError:
+        from fowt.cases.oc3 import oc3_case
+
+        case = oc3_case(1)
+    case = case.replace(wind=WindSpec(speed=case.wind.speed), waves=WaveSpec(depth=case.waves.depth))
     with tempfile.TemporaryDirectory(prefix="fowt-warm-") as tmp:
         run_simulation(build_simulation(case), Path(tmp) / RUN, checkpoint=Path(tmp) / "checkpoint.h5",
                        duration=10 * case.dt, progress=False)

@@ -218,7 +218,8 @@ def slurm_cluster(*, workers: int, partition: str | None = None, account: str | 
     import fowt
 
     src = str(Path(fowt.__file__).resolve().parents[1])
-    path = os.pathsep.join(p for p in (src, os.environ.get("PYTHONPATH", "")) if p)
+    extra = [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p and os.path.isabs(p) and p != src]
+    path = os.pathsep.join([src] + extra)
     return SLURMCluster(cores=1, processes=1, memory=memory, walltime=walltime, queue=partition,
                         account=account, python=sys.executable, job_name="fowt-dlc",
                         job_script_prologue=[f'export PYTHONPATH="{path}"', "export OMP_NUM_THREADS=1",

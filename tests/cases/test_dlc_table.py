@@ -11,7 +11,7 @@ from fowt.cases.case import from_dict
 from fowt.cases.dlc import (DLCS, BatchOptions, case_table, jonswap_gamma, oc3_site, read_manifest, read_site_csv,
                             write_batch)
 from fowt.cli import main
-from fowt.errors import InputError
+from fowt.errors import InputError, ResultExistsError
 
 WINDS = tuple(float(u) for u in range(4, 25, 2))
 
@@ -115,6 +115,14 @@ def test_written_batch_matches_its_manifest_and_is_stable(tmp_path, site):
     before = p.stat().st_mtime_ns
     write_batch(tmp_path, opts, site)                  # rewriting the same table leaves the case files alone
     assert p.stat().st_mtime_ns == before
+    # a table that would change the case file of a case holding a result is refused unless overwrite
+    (p.parent / "results.json").write_text("{}")
+    changed = dataclasses.replace(opts, duration=300.0)
+    with pytest.raises(ResultExistsError, match="--overwrite"):
+        write_batch(tmp_path, changed, site)
+    assert p.stat().st_mtime_ns == before
+    write_batch(tmp_path, changed, site, overwrite=True)
+    assert yaml.safe_load(p.read_text())["duration_s"] == 360.0
     back = read_site_csv(tmp_path / "site.csv")        # the written site table reads back
     assert back.hs50 == pytest.approx(site.hs50, rel=1e-3)
     assert back.hs == pytest.approx(site.hs, rel=1e-5)

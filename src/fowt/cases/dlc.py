@@ -427,23 +427,35 @@ MANIFEST = "manifest.csv"
 BATCH_FILE = "batch.json"
 
 
-def write_batch(root: str | os.PathLike, opts: BatchOptions, site: SiteTable) -> dict:
+def write_batch(root: str | os.PathLike, opts: BatchOptions, site: SiteTable, *, overwrite: bool = False) -> dict:
     """Write every case directory, ``manifest.csv``, ``site.csv`` and ``batch.json`` under ``root``; returns
     {"root", "manifest", "cases"}. Existing case files with the same content are left untouched (a rerun of
-    ``dlc new`` does not invalidate finished results); a changed case file is rewritten."""
+    ``dlc new`` does not invalidate finished results); a case file that would change while its case holds a
+    result is refused (:class:`fowt.errors.ResultExistsError`) unless ``overwrite``, and the result then
+    counts as stale and reruns."""
     import yaml
 
+    from fowt.errors import ResultExistsError
     from fowt.io import atomic_write
 
     root = Path(root)
-    root.mkdir(parents=True, exist_ok=True)
     table = case_table(opts, site)
+    texts = {}
+    held = []
     for item in table:
         d = root / item["row"]["case_id"]
-        d.mkdir(parents=True, exist_ok=True)
         text = ("# fowt DLC case (written by 'fowt dlc new'; keys not given take the defaults of "
                 "'fowt case show')\n" + yaml.safe_dump(item["case"], sort_keys=False))
         p = d / "case.yaml"
+        texts[p] = text
+        if p.exists() and p.read_text() != text and ((d / "results.json").exists() or (d / "run.h5").exists()):
+            held.append(item["row"]["case_id"])
+    if held and not overwrite:
+        raise ResultExistsError(f"{root} already holds results of {len(held)} case(s) this table would change "
+                                f"(e.g. {held[0]}); --overwrite replaces their case files (the results then rerun)")
+    root.mkdir(parents=True, exist_ok=True)
+    for p, text in texts.items():
+        p.parent.mkdir(parents=True, exist_ok=True)
         if not p.exists() or p.read_text() != text:
             atomic_write(p, text)
     rows = [t["row"] for t in table]

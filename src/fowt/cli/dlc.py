@@ -37,6 +37,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     n.add_argument("--model", choices=["engineering", "les", "external"], default="engineering",
                    help="flow model of the cases (default engineering)")
     n.add_argument("-o", "--output", required=True, help="batch directory")
+    n.add_argument("--overwrite", action="store_true",
+                   help="rewrite case files of cases that already hold results (those results then rerun)")
     n.add_argument("--json", action="store_true", help="print the number of cases and paths as JSON")
     n.set_defaults(func=run_new)
 
@@ -123,7 +125,7 @@ def run_new(args) -> int:
                         seeds=args.seeds, duration=args.duration, transient=args.transient,
                         output_every=args.output_every, wind_model=args.wind_model, sea_model=args.sea_model,
                         model=args.model, yaw_errors=yaws, site=args.site)
-    out = write_batch(args.output, opts, site)
+    out = write_batch(args.output, opts, site, overwrite=args.overwrite)
     if args.json:
         print_json({"root": out["root"], "manifest": out["manifest"], "n_cases": len(out["cases"])})
     else:

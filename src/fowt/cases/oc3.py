@@ -65,6 +65,23 @@ def oc3_case(number: int, *, model: str = "engineering", duration: float | None 
     return case
 
 
+#: period of the regular Airy wave of the OpenFAST reference run (s): 9.7 s requested, SeaState puts the wave
+#: on its FFT frequency grid (shared/reference/openfast_oc3/README.md)
+OPENFAST_WAVE_PERIOD = 9.758065
+
+
+def openfast_reference_case(*, duration: float = 300.0) -> Case:
+    """OC3 case 1 with the inputs of the OpenFAST reference run (shared/reference/openfast_oc3): a regular Airy
+    wave of the same height (2 x 3.66 m) and period 9.758065 s without a start-up ramp, the rest as
+    :func:`oc3_case` (1); compare with :mod:`fowt.post.openfast_compare`."""
+    case = oc3_case(1, duration=duration)
+    waves = dataclasses.replace(case.waves, kind="airy", period=OPENFAST_WAVE_PERIOD, ramp=0.0)
+    return case.replace(name="oc3_case1_openfast", waves=waves,
+                        description="OC3-Hywind case 1 with the OpenFAST reference run's sea: regular Airy wave "
+                                    f"H = 7.32 m, T = {OPENFAST_WAVE_PERIOD} s, no ramp; wind 11.4 m/s, shear "
+                                    "0.14, controllers on")
+
+
 def oc3_cases(**kwargs) -> dict[int, Case]:
     return {n: oc3_case(n, **kwargs) for n in OC3_CASES}
 
@@ -79,5 +96,6 @@ def pair_of(number: int) -> int:
     raise InputError("case", number, "an OC3 study case number 1..10")
 
 
-__all__ = ["SEA_STATES", "OC3_CASES", "OC3_PAIRS", "oc3_case", "oc3_cases", "pair_of"]
+__all__ = ["SEA_STATES", "OC3_CASES", "OC3_PAIRS", "OPENFAST_WAVE_PERIOD", "oc3_case", "oc3_cases",
+           "openfast_reference_case", "pair_of"]
 _ = dataclasses

@@ -6,6 +6,7 @@ comes from (0.32 deg against OpenFAST's 0.02 deg).
     PYTHONPATH=src python3 scripts/openfast_yaw_diagnosis.py induction    # frozen vs per-element BEM, same states
     PYTHONPATH=src python3 scripts/openfast_yaw_diagnosis.py local-run -o DIR   # whole run with per-element BEM
                                                                           # (numpy per-step path: ~15 min)
+    PYTHONPATH=src python3 scripts/openfast_yaw_diagnosis.py local-skew-run -o DIR   # the same + skewed wake
 
 "Per-element BEM" is AeroDyn's quasi-steady BEMT (Wake_Mod = 1, no skew correction) on fowt's sections: the
 momentum residual of :mod:`fowt.alm.bem` solved for each blade element on its own normal / tangential relative
@@ -33,8 +34,15 @@ from fowt.coupling.loop import run_simulation
 from fowt.coupling.output import read_run
 
 
-def local_induction(turbine, sections, table, kin, free_wind, nb):
-    """Induced velocity (nb, 3) of a per-element quasi-steady BEM at the blade points of ``kin``."""
+#: Pitt/Peters skewed-wake factor of AeroDyn (SkewRedistrFactor default 15 pi / 32)
+SKEW_FACTOR = 15.0 * np.pi / 32.0
+
+
+def local_induction(turbine, sections, table, kin, free_wind, nb, skew=False):
+    """Induced velocity (nb, 3) of a per-element quasi-steady BEM at the blade points of ``kin``; ``skew``: the
+    Glauert/Pitt-Peters redistribution of the axial induction (AeroDyn Skew_Mod = 1, SkewRedistr_Mod = 1):
+    a (1 + 15 pi/32 (r/R) tan(chi/2) cos psi_s), chi = (0.6 a + 1) chi_0 the wake skew (Burton et al.), chi_0 the
+    angle of the hub's relative wind to the shaft, psi_s the azimuth from the direction the in-plane wind blows to."""
     g = turbine.geometry
     B = g.n_blades
     rel = free_wind(kin.positions[:nb]) - kin.velocities[:nb]
@@ -45,6 +53,18 @@ def local_induction(turbine, sections, table, kin, free_wind, nb):
                  g.tip_radius, g.hub_radius, True, True, np.full(nb, 7.0))
     phi, _ = _solve_phi(rot, vx.shape)
     _, a, ap, _ = rot.evaluate(phi)
+    if skew:
+        hub_rel = free_wind(kin.apex[None])[0] - (kin.velocities[:nb] - np.cross(kin.rotor_speed * kin.shaft,
+                                                                                 kin.positions[:nb] - kin.apex)).mean(0)
+        axial = hub_rel @ kin.shaft
+        inplane = hub_rel - axial * kin.shaft
+        chi0 = np.arctan2(np.linalg.norm(inplane), axial)
+        a_mean = float(np.nanmean(a))
+        d = kin.positions[:nb] - kin.apex
+        radial = d - (d @ kin.shaft)[:, None] * kin.shaft
+        r = np.linalg.norm(radial, axis=1)
+        cos_psi = (radial @ (inplane / max(np.linalg.norm(inplane), 1e-12))) / np.maximum(r, 1e-9)
+        a = a * (1.0 + SKEW_FACTOR * r / g.tip_radius * np.tan(0.5 * (0.6 * a_mean + 1.0) * chi0) * cos_psi)
     return -(np.nan_to_num(a) * vx)[:, None] * kin.e_n[:nb] - (np.nan_to_num(ap) * vy)[:, None] * kin.e_t[:nb]
 
 
@@ -52,6 +72,7 @@ class PerElementBEMFlow(EngineeringFlow):
     """The engineering flow with the blade points' induction from :func:`local_induction` (numpy path)."""
 
     kin = None
+    skew = False
 
     def __init__(self, wind, turbine, **kw):
         super().__init__(wind, turbine, compiled=False, **kw)
@@ -63,7 +84,7 @@ class PerElementBEMFlow(EngineeringFlow):
         bp = obs.blade_points
         if self.kin is not None and bp is not None and np.array_equal(p[:bp.shape[0]], bp):
             out[:bp.shape[0]] = local_induction(self.turbine, self._secs, self._tab, self.kin, self.free_wind,
-                                                bp.shape[0])
+                                                bp.shape[0], skew=self.skew)
         return out
 
 
@@ -126,13 +147,14 @@ def induction(out):
               + ", ".join(f"{k} {np.mean(v) / 1e3:+.1f} kN m" for k, v in res.items()), flush=True)
 
 
-def local_run(out):
+def local_run(out, skew=False):
     case = openfast_reference_case()
     ActuatorRotor.compiled = False
     from fowt.cases.presets import turbine as get_turbine
 
     flow = PerElementBEMFlow(case.wind, get_turbine(case.turbine), n_points=case.aero.n_points,
                              rho=case.aero.rho_air)
+    flow.skew = skew
     sim = build_simulation(case, flow=flow, fused=False)
     kinematics = sim.rotor.kinematics
 
@@ -144,17 +166,20 @@ def local_run(out):
     sim.rotor.kinematics = observed
     os.makedirs(out, exist_ok=True)
     path = run_simulation(sim, os.path.join(out, "run.h5"), progress=False)
-    _summary("per-element BEM run", path)
+    _summary("per-element BEM run" + (" + skew" if skew else ""), path)
     print(f"compare: fowt compare-openfast {path} <shared/reference/openfast_oc3>")
 
 
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("what", choices=("variants", "induction", "local-run"))
+    p.add_argument("what", choices=("variants", "induction", "local-run", "local-skew-run"))
     p.add_argument("-o", "--output", default=None, help="folder for the runs (default: a temporary one)")
     a = p.parse_args()
     out = a.output or tempfile.mkdtemp(prefix="fowt_yaw_")
-    {"variants": variants, "induction": induction, "local-run": local_run}[a.what](out)
+    if a.what == "local-skew-run":
+        local_run(out, skew=True)
+    else:
+        {"variants": variants, "induction": induction, "local-run": local_run}[a.what](out)
 
 
 if __name__ == "__main__":

@@ -51,4 +51,8 @@ def _short(value: Any, limit: int = 80) -> str:
     if type(value).__module__ == "numpy" and getattr(value, "ndim", None) == 0:
         value = value.item()   # np.float64(1.5) -> 1.5: numpy scalars read as plain numbers
     text = repr(value)
-    return text if len(text) <= limit else text[: limit - 3] + "..."
+    if len(text) <= limit:
+        return text
+    # elide the middle: a long path keeps its file name, a long list its last items
+    head = (limit - 3) // 2
+    return text[:head] + "..." + text[len(text) - (limit - 3 - head):]

@@ -176,14 +176,21 @@ def test_les_memory_estimate_bounds_the_measured_peak():
 
     t = turbine("nrel5mw")
     st = LESSettings(cells_per_radius=8.0, average_start=0.0)
-    build_les_flow(t, wind_speed=11.4, settings=st)        # compile and warm up outside the measurement
-    tracemalloc.start()
-    f = build_les_flow(t, wind_speed=11.4, settings=st)
     pts = np.array([[0.0, 0.0, 90.0], [0.0, 10.0, 90.0]])
-    f.spread(pts, np.ones((2, 3)), 5.0)
-    f.advance(0.05)
-    f.advance(0.05)
-    f.sample(pts)
+
+    def build_and_step():
+        f = build_les_flow(t, wind_speed=11.4, settings=st)
+        f.spread(pts, np.ones((2, 3)), 5.0)
+        f.advance(0.05)
+        f.advance(0.05)
+        f.sample(pts)
+        return f
+
+    # compile every kernel the measured steps call (numba's compiler allocates through Python, and a cold
+    # cache would count it), then measure a second, identical build and steps
+    build_and_step()
+    tracemalloc.start()
+    f = build_and_step()
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     need = check_les_memory(f.solver.grid, st, available=10**15)

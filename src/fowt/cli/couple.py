@@ -186,7 +186,13 @@ def run_coupled(case: str | os.PathLike, transport: str = "file", n_procs: int =
     env = foam_env(info)
 
     fcase = external_case(spec, load_case(case / "case.yaml"))
-    flow = ExternalFlow(None, dt=spec.dt, eps_min=spec.kernel_eps)
+    from fowt.cases.presets import turbine as get_turbine
+    from fowt.coupling.fllc import LoopCorrection
+
+    # the filtered lifting-line correction runs on the fowt side (the fvOption only spreads the forces)
+    flow = ExternalFlow(None, dt=spec.dt, eps_min=spec.kernel_eps,
+                        fllc=LoopCorrection(get_turbine(fcase.turbine), fcase.aero.n_points))
+    flow.rho = float(fcase.aero.rho_air)
     sim = build_simulation(fcase, flow=flow)
     pose = sim.platform.pose() if sim.platform is not None else np.zeros(6)
     kin = sim.rotor.kinematics(pose, np.zeros(6), sim.azimuth, sim.rotor_speed, sim.pitch, sim.deform)

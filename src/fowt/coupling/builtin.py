@@ -33,6 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fowt.coupling.fllc import LoopCorrection
 from fowt.errors import InputError
 
 #: domain of the reference study (m) for its rotor diameter (m)
@@ -57,8 +58,10 @@ class LESSettings:
     flow_dt: the flow's own step when it is longer than the coupling step (multi-rate coupling); None: the time
     in which the blade tip crosses one cell at the case's rotor speed, dx / (Omega R) (for a case; the flow
     advances every coupling step when that is shorter than the coupling step); 0: every coupling step;
-    domain_length_d: box length (inlet to outlet) in rotor diameters (None: the reference study's 784 m for a
-    126 m rotor, 6.2 D, which ends about 4 D behind the rotor; longer boxes for wakes to x/D = 8).
+    domain_length_d: box length (inlet to outlet) in rotor diameters (None: the rotor ``ROTOR_FROM_INLET_D`` = 2 D
+    from the inlet, ``WAKE_LENGTH_D`` = 8 D of wake before the outlet sponge, then the sponge); span_eps: the
+    blade forces are spread with the line kernel (:func:`fowt.alm.projection.line_kernel`), eps = eps_factor dx
+    across the blade and span_eps x dx along it (None: the isotropic kernel; validated: docs/les.md).
 
     Free surface (two-phase VOF, off by default): free_surface: a water layer below the still-water level with
     the case's second-order Stokes wave entering at the inlet under the power-law wind (pressure='mg', the
@@ -82,6 +85,7 @@ class LESSettings:
     cutoff: float = 3.0
     flow_dt: float | None = None
     domain_length_d: float | None = None
+    span_eps: float | None = 0.5
     free_surface: bool = False
     water_depth_wavelengths: float = 0.5
     surface_cells_per_height: float = 4.0
@@ -111,74 +115,23 @@ def validate_free_surface_settings(st: LESSettings, file: str | None = None) -> 
                          "a sponge length >= 0 wavelengths (1-2 absorb the wave)", file=file)
 
 
-class LoopLiftingLineCorrection:
-    """The filtered lifting-line correction (Martinez-Tossas & Meneveau 2019, J. Fluid Mech. 863:269) inside the
-    flow model, for the coupled loop (which computes the actuator-line forces itself, without the
-    :class:`fowt.alm.pipeline.ForcePipeline` stages).
-
-    From the forces of the last :meth:`LESFlow.spread` and the velocities of the last :meth:`LESFlow.sample` at
-    the blade points: lift per unit span L' (the part of the blade force normal to the relative velocity in the
-    blade cross-section plane), bound circulation G = L' / (rho |W|); the difference of the trailing-vortex
-    induced velocities of the optimal kernel (eps_opt = ``optimal_factor`` x chord) and of the kernel used
-    (:meth:`fowt.alm.pipeline.FilteredLiftingLineCorrection.induced_velocity`), along the lift direction,
-    under-relaxed by ``relaxation``, is added to the next samples at the blade points. The correction is
-    therefore one coupling step behind the forces (the ForcePipeline applies it within the step); with
-    under-relaxation 0.3 this lag is immaterial.
-    """
-
-    def __init__(self, n_blades: int, sections, *, optimal_factor: float = 0.25, relaxation: float = 0.3):
-        if not 0 < relaxation <= 1:
-            raise InputError("relaxation", relaxation, "a factor in (0, 1]")
-        self.n_blades = int(n_blades)
-        self.sections = sections
-        self.n_per_blade = len(sections.chord)
-        self.optimal_factor = float(optimal_factor)
-        self.relaxation = float(relaxation)
-        self.du: np.ndarray | None = None
-        self.n_points = self.n_blades * self.n_per_blade
-
-    def update(self, positions, velocities_rel, blade_forces, eps, rho) -> None:
-        """positions, relative velocities W = u - v_point, forces ON the blades (nb, 3); eps (nb,)."""
-        from fowt.alm.pipeline import FilteredLiftingLineCorrection
-
-        B, n = self.n_blades, self.n_per_blade
-        sec = self.sections
-        pos = positions.reshape(B, n, 3)
-        e_r = np.gradient(pos, axis=1)
-        e_r /= np.linalg.norm(e_r, axis=2, keepdims=True)
-        w = velocities_rel.reshape(B, n, 3)
-        w = w - np.einsum("bij,bij->bi", w, e_r)[..., None] * e_r          # in the cross-section plane
-        wmag = np.maximum(np.linalg.norm(w, axis=2), 1e-9)
-        e_w = w / wmag[..., None]
-        e_l = np.cross(e_w, e_r)                                             # a fixed normal to W and the span
-        f = blade_forces.reshape(B, n, 3)
-        lift_per_span = np.einsum("bij,bij->bi", f, e_l) / sec.dr[None, :]
-        gamma = lift_per_span / (rho * wmag)
-        chord = np.broadcast_to(sec.chord, (B, n))
-        eps_b = np.asarray(eps, dtype=float).reshape(B, n)
-        ind = FilteredLiftingLineCorrection.induced_velocity
-        du_mag = ind(sec.dist, sec.dr, gamma, self.optimal_factor * chord) - ind(sec.dist, sec.dr, gamma, eps_b)
-        du = (du_mag[..., None] * e_l).reshape(-1, 3)
-        if self.du is None:
-            self.du = self.relaxation * du
-        else:
-            self.du = self.du + self.relaxation * (du - self.du)
-
-
 class LESFlow:
     """A :class:`~fowt.solver.flow.FlowSolver` behind the coupled loop's flow-model interface.
 
     solver: the solver (its grid, boundaries, density); inflow: the inlet velocity callable
     ``velocity(t, x, y, z) -> (u, v, w)`` (the undisturbed wind, for :meth:`reference_wind`); eps_factor: minimum
     kernel width in local cell sizes; safety: fraction of the stable dt per sub-step; average_start: start of the
-    time averages (s) or None; fllc: a :class:`LoopLiftingLineCorrection` for the blade points (the first
-    ``fllc.n_points`` of every sample and spread, the loop's order; needs :meth:`observe`) or None.
+    time averages (s) or None; fllc: a :class:`fowt.coupling.fllc.LoopCorrection` for the blade points (the first
+    ``fllc.n_points`` of every sample and spread, the loop's order; needs :meth:`observe`) or None; span_eps:
+    the blade points of the observed kinematics are spread with the line kernel, eps_axis = span_eps x the
+    local cell size along the blade (None: the isotropic kernel everywhere); nacelle and tower points keep the
+    isotropic kernel.
     """
 
     def __init__(self, solver, *, inflow=None, eps_factor: float = 2.0, safety: float = 0.9,
                  average_start: float | None = None, renormalise: bool = True,
-                 fllc: "LoopLiftingLineCorrection | None" = None, cutoff: float = 3.0,
-                 flow_dt: float | None = None, surface: float | None = None):
+                 fllc: "LoopCorrection | None" = None, cutoff: float = 3.0,
+                 flow_dt: float | None = None, surface: float | None = None, span_eps: float | None = 0.5):
         from fowt.alm.grids import CartesianGrid
 
         if not eps_factor > 0:
@@ -212,6 +165,10 @@ class LESFlow:
         self.eps_last: np.ndarray | None = None
         self.force_total = np.zeros(3)
         self.fllc = fllc
+        if span_eps is not None and not float(span_eps) > 0:
+            raise InputError("span_eps", span_eps, "a positive kernel width along the blade in cell sizes, or "
+                             "None (isotropic kernel)")
+        self.span_eps = None if span_eps is None else float(span_eps)
         self.cutoff = float(cutoff)
         if flow_dt is not None and not flow_dt > 0:
             raise InputError("flow_dt", flow_dt, "a positive flow time step in s, or None (every coupling step)")
@@ -222,7 +179,6 @@ class LESFlow:
         self._uc, self._uc_key = None, None
         self._held: np.ndarray | None = None
         self._obs = None
-        self._u_blades = None
 
     # -- FlowModel ---------------------------------------------------------------------------------------------
     @property
@@ -245,14 +201,9 @@ class LESFlow:
             self._uc = np.ascontiguousarray(np.moveaxis(uc, 0, -1))
             self._uc_key = key
         u = sample_trilinear(self.mesh, self._uc, p)
-        c = self.fllc
-        if c is not None and self._obs is not None and p.shape[0] >= c.n_points:
-            nb = c.n_points
-            bp = getattr(self._obs, "blade_points", None)
-            if bp is not None and bp.shape == (nb, 3) and np.array_equal(p[:nb], bp):
-                if c.du is not None:
-                    u[:nb] += c.du
-                self._u_blades = u[:nb].copy()
+        if self.fllc is not None:
+            # the filtered lifting-line correction at the blade points (widths of the last spread)
+            self.fllc.apply(self._obs, p, u, self.eps_last)
         if self.flow_dt is not None:
             self._held = u.copy()
         return u
@@ -291,6 +242,8 @@ class LESFlow:
                              f"z {self.mesh.z_faces[0]:.1f}..{self.mesh.z_faces[-1]:.1f} m")
         e = self.kernel_widths(p, eps)
         mesh = self.spread_mesh
+        if axis is None and self.span_eps is not None:
+            axis, eps_axis = self._line_kernel_axes(p, e)
         if axis is not None:
             ea = np.minimum(np.broadcast_to(np.asarray(eps_axis, dtype=float), (p.shape[0],)), e)
             inter = P.grid_interaction(mesh, p, e, cutoff=self.cutoff, axis=axis, eps_axis=ea)
@@ -307,12 +260,25 @@ class LESFlow:
         self.solver.set_force(dens)
         self.eps_last = e
         self.force_total = f.sum(axis=0)
-        c = self.fllc
-        if c is not None and self._obs is not None and self._u_blades is not None and p.shape[0] >= c.n_points:
-            nb, o = c.n_points, self._obs
-            v_point = o.hub_velocity[None, :] + o.rotor_speed * np.cross(o.shaft, p[:nb] - o.hub[None, :])
-            c.update(p[:nb], self._u_blades - v_point, -f[:nb], e[:nb], self.rho)
-            self._u_blades = None
+        if self.fllc is not None:
+            self.fllc.observe(self._obs, p, f, self.rho)
+
+    def _line_kernel_axes(self, p: np.ndarray, e: np.ndarray):
+        """Axes and along-axis widths of the points of the loop's set: the line kernel on the blade points of
+        the observed kinematics (eps_axis = ``span_eps`` x local cell size along each blade's pitch axis), the
+        isotropic kernel (eps_axis = eps) on the nacelle and tower points and on any other point set."""
+        kin = None if self._obs is None else getattr(self._obs, "kinematics", None)
+        nb = 0 if kin is None else int(getattr(self._obs, "blade_points").shape[0])
+        if kin is None or p.shape[0] < nb or kin.positions.shape[0] < nb or not np.array_equal(p[:nb],
+                                                                                               kin.positions[:nb]):
+            return None, None
+        axis = np.zeros_like(p)
+        axis[:, 0] = 1.0
+        m = min(p.shape[0], kin.axis.shape[0])
+        axis[:m] = kin.axis[:m]
+        ea = e.copy()
+        ea[:nb] = np.minimum(e[:nb], self.span_eps * self.mesh.cell_size(p[:nb]))
+        return axis, ea
 
     def advance(self, dt: float) -> None:
         """Advance the flow by ``dt`` in ``ceil(dt / (safety dt_stable))`` equal sub-steps (forces held).
@@ -348,8 +314,10 @@ class LESFlow:
     def state(self) -> dict[str, np.ndarray]:
         st = {"solver": self.solver.state(),
               "adapter": np.array([float(self.substeps_last), self._k, self._count, self._dt_loop])}
-        if self.fllc is not None and self.fllc.du is not None:
-            st["fllc_du"] = self.fllc.du.copy()
+        if self.fllc is not None:
+            st.update(self.fllc.state())
+        if self.eps_last is not None:
+            st["eps_last"] = self.eps_last.copy()
         if self._held is not None:
             st["held_u"] = self._held.copy()
         return st
@@ -365,8 +333,12 @@ class LESFlow:
             self.substeps_last = int(a[0])
             if a.size >= 4:
                 self._k, self._count, self._dt_loop = int(a[1]), int(a[2]), float(a[3])
+        if "fllc_du" in state and not any(k.startswith("fllc_") and k != "fllc_du" for k in state):
+            raise InputError("flow state", "fllc_du", "a checkpoint of this fowt version (the lifting-line "
+                             "correction's state changed; restart the run)")
         if self.fllc is not None:
-            self.fllc.du = np.array(state["fllc_du"], dtype=float) if "fllc_du" in state else None
+            self.fllc.load_state(state)
+        self.eps_last = np.array(state["eps_last"], dtype=float) if "eps_last" in state else self.eps_last
 
     # -- extras the loop and the post-processing use -----------------------------------------------------------
     def reference_wind(self, point: np.ndarray) -> np.ndarray:
@@ -573,12 +545,10 @@ def build_les_flow(turbine, *, wind_speed: float, shear_exponent: float = 0.14, 
     solver.set_velocity(u=lambda x, y, z: inflow(0.0, x, y, z)[0] + 0.0 * x)
     fllc = None
     if st.fllc and n_points is not None:
-        from fowt.alm.blade import blade_sections
-
-        fllc = LoopLiftingLineCorrection(turbine.geometry.n_blades, blade_sections(turbine, n_points),
-                                         relaxation=st.fllc_relaxation)
+        fllc = LoopCorrection(turbine, n_points, relaxation=st.fllc_relaxation)
     return LESFlow(solver, inflow=inflow, eps_factor=st.eps_factor, safety=st.safety,
-                   average_start=st.average_start, fllc=fllc, cutoff=st.cutoff, flow_dt=st.flow_dt)
+                   average_start=st.average_start, fllc=fllc, cutoff=st.cutoff, flow_dt=st.flow_dt,
+                   span_eps=st.span_eps)
 
 
 #: sea water of the LES water layer (kg/m^3, OC3) and its kinematic viscosity (m^2/s)
@@ -692,13 +662,10 @@ def _free_surface_flow(turbine, grid, st: LESSettings, wave, fs: dict, *, wind_s
     solver.hydrostatic_pressure()
     fllc = None
     if st.fllc and n_points is not None:
-        from fowt.alm.blade import blade_sections
-
-        fllc = LoopLiftingLineCorrection(turbine.geometry.n_blades, blade_sections(turbine, n_points),
-                                         relaxation=st.fllc_relaxation)
+        fllc = LoopCorrection(turbine, n_points, relaxation=st.fllc_relaxation)
     flow = LESFlow(solver, inflow=wind, eps_factor=st.eps_factor, safety=st.safety,
                    average_start=st.average_start, fllc=fllc, cutoff=st.cutoff, flow_dt=st.flow_dt,
-                   surface=float(surface))
+                   surface=float(surface), span_eps=st.span_eps)
     flow.wave = wave
     return flow
 

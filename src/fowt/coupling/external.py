@@ -33,8 +33,11 @@ class ExternalFlow:
     construction (the socket is accepted once the CFD is running) but before the first :meth:`sample`.
     """
 
+    #: air density of the correction's circulation (kg/m^3; the CFD's, set by ``fowt couple``)
+    rho: float = 1.225
+
     def __init__(self, transport: Transport | None, dt: float, t0: float = 0.0, first_step: int = 0,
-                 aux_points: np.ndarray | None = None, eps_min: float = 0.0):
+                 aux_points: np.ndarray | None = None, eps_min: float = 0.0, fllc=None):
         if not dt > 0:
             raise InputError("dt", dt, "a positive time step in s (the CFD's deltaT)")
         self.transport = transport
@@ -44,6 +47,11 @@ class ExternalFlow:
         self.step = int(first_step)
         self.time = float(t0)
         self.eps_min = float(eps_min)
+        #: the filtered lifting-line correction (:class:`fowt.coupling.fllc.LoopCorrection`), run on the fowt
+        #: side: added to the CFD's velocities at the blade points, updated from the forces sent
+        self.fllc = fllc
+        self._obs = None
+        self._eps_sent: np.ndarray | None = None
         self.aux_points = None if aux_points is None else _points(aux_points, "aux_points")
         self._started = False
         self._n_main: int | None = None
@@ -109,8 +117,16 @@ class ExternalFlow:
             self._t_received = time.perf_counter()
         self._requested[group] = pts
         if group == "main":
-            return self._velocity[: self._n_main].copy()
+            u = self._velocity[: self._n_main].copy()
+            if self.fllc is not None:
+                self.fllc.apply(self._obs, pts, u, self._eps_sent)
+            return u
         return self._velocity[self._n_main:].copy()
+
+    def observe(self, obs) -> None:
+        """Rotor position and motion from the loop (``fowt.coupling.engineering.RotorObservation``): the
+        kinematics of the lifting-line correction."""
+        self._obs = obs
 
     def spread(self, points: np.ndarray, forces: np.ndarray, eps: np.ndarray) -> None:
         pts = _points(points, "force_points")
@@ -119,6 +135,9 @@ class ExternalFlow:
         if f.shape != pts.shape:
             raise InputError("forces", f.shape, f"{pts.shape} like the force points")
         self._spread = (pts, f, e)
+        self._eps_sent = e
+        if self.fllc is not None:
+            self.fllc.observe(self._obs, pts, f, self.rho)
 
     def set_next_points(self, points: np.ndarray) -> None:
         """Main velocity points for the next step when the caller knows them (overrides extrapolation)."""
@@ -167,7 +186,9 @@ class ExternalFlow:
                 "prev_points": self._prev_requested.get("main", empty).copy(),
                 "prev_aux": self._prev_requested.get("aux", empty).copy(),
                 "aux_points": empty.copy() if self.aux_points is None else self.aux_points.copy(),
-                "next_points": empty.copy() if not self._started else self._sampled_at.copy()}
+                "next_points": empty.copy() if not self._started else self._sampled_at.copy(),
+                **({} if self.fllc is None else self.fllc.state()),
+                **({} if self._eps_sent is None else {"eps_sent": self._eps_sent.copy()})}
 
     def load_state(self, state: dict[str, np.ndarray]) -> None:
         if self._started:
@@ -185,6 +206,10 @@ class ExternalFlow:
         aux = np.asarray(state.get("aux_points", np.zeros((0, 3))), dtype=float)
         if aux.size:
             self.aux_points = aux.reshape(-1, 3)
+        if self.fllc is not None:
+            self.fllc.load_state(state)
+        if "eps_sent" in state:
+            self._eps_sent = np.array(state["eps_sent"], dtype=float)
 
     def reference_speed(self, z: float) -> float:
         """Inflow speed for the loop's coefficients: the aux (monitor) point's axial velocity if any."""

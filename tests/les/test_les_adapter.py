@@ -163,7 +163,9 @@ def test_case_domain_is_the_reference_domain_scaled_by_the_rotor_and_the_inlet_h
     R = t.geometry.tip_radius
     assert g.dx == pytest.approx(R / 8) and g.dy == pytest.approx(R / 8)
     scale = 2 * R / 126.0
-    assert g.lx == pytest.approx(784.0 * scale, abs=g.dx)
+    # the box: 2 D of inflow, 8.5 D of wake before the 0.5 D outlet sponge (the wake to x/D = 8 and the surge)
+    assert g.lx == pytest.approx(11.0 * 2 * R, abs=g.dx)
+    assert flow.solver.sponge.x_start - 0.0 >= 8.0 * 2 * R
     assert g.ly == pytest.approx(384.0 * scale, abs=g.dy)
     assert g.zf[-1] - g.zf[0] == pytest.approx(504.0 * scale, rel=1e-12)
     assert g.zf[0] == 0.0                                   # the still-water plane

@@ -14,7 +14,8 @@ def test_domain_length_sets_the_box_from_inlet_to_outlet_in_rotor_diameters():
     g = flow.solver.grid
     assert g.nx * g.dx == pytest.approx(9.0 * D, rel=0.02)
     ref = build_les_flow(t, wind_speed=11.4, settings=LESSettings(cells_per_radius=2.0))
-    assert ref.solver.grid.nx * ref.solver.grid.dx == pytest.approx(784.0 * D / 126.0, rel=0.02)
+    # default: the rotor 2 D behind the inlet, 8.5 D of wake, the 0.5 D sponge
+    assert ref.solver.grid.nx * ref.solver.grid.dx == pytest.approx(11.0 * D, rel=0.02)
     # the outlet relaxation layer sits at the end of the longer box
     assert flow.solver.sponge.x_end == pytest.approx(g.x0 + g.nx * g.dx)
 

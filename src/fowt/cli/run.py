@@ -11,7 +11,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description="Run the case in CASE_DIR (its case.yaml) with the chosen flow model; writes "
                                    "run.h5 (HDF5 channels) and checkpoint.h5 into the case directory or -o. "
                                    "Without CASE_DIR, runs the default case in ./fowt-default/ "
-                                   "(coarse OC3 case 1 on the built-in LES, 60 s).")
+                                   "(coarse OC3 case 1 on the built-in LES, 240 s, wake box to 8.5 D).")
     p.add_argument("case", nargs="?", default=None, help="case directory or case file")
     p.add_argument("--model", choices=["engineering", "les", "external"], default=None,
                    help="flow model (default: the case's)")

@@ -41,6 +41,9 @@ REFERENCE_DOMAIN = (784.0, 384.0, 504.0)
 REFERENCE_DIAMETER = 126.0
 #: inlet-to-rotor distance in rotor diameters
 ROTOR_FROM_INLET_D = 2.0
+#: wake length of the default box, rotor to the start of the outlet sponge, in rotor diameters: 8 D for the
+#: wake post-processing (x/D = 1..8) plus half a diameter for the floating rotor's mean surge (~20-30 m)
+WAKE_LENGTH_D = 8.5
 
 
 @dataclass(frozen=True)
@@ -492,8 +495,9 @@ def build_les_flow(turbine, *, wind_speed: float, shear_exponent: float = 0.14, 
     D = 2.0 * R
     scale = D / REFERENCE_DIAMETER
     lx, ly, lz = domain if domain is not None else tuple(scale * v for v in REFERENCE_DOMAIN)
-    if domain is None and st.domain_length_d is not None:
-        lx = float(st.domain_length_d) * D
+    if domain is None:
+        lx = float(st.domain_length_d) * D if st.domain_length_d is not None else \
+            (ROTOR_FROM_INLET_D + WAKE_LENGTH_D) * D + _sponge_length(st, D, waves, surface)
     h = R / float(st.cells_per_radius)
     if hub is None:
         hub = (0.0, 0.0, float(turbine.hub_height) if hasattr(turbine, "hub_height") else reference_height)
@@ -554,6 +558,16 @@ def build_les_flow(turbine, *, wind_speed: float, shear_exponent: float = 0.14, 
 #: sea water of the LES water layer (kg/m^3, OC3) and its kinematic viscosity (m^2/s)
 RHO_SEA_WATER = 1025.0
 NU_SEA_WATER = 1.0e-6
+
+
+def _sponge_length(st: LESSettings, D: float, waves, surface: float) -> float:
+    """The outlet sponge's length (m) in a box long enough for it (see :func:`_free_surface_flow`)."""
+    length = st.sponge_length_d * D
+    if st.free_surface and st.wave_sponge_wavelengths > 0:
+        wave = _case_wave(waves, st, surface)
+        if wave is not None:
+            length = max(length, st.wave_sponge_wavelengths * wave.wavelength)
+    return length
 
 
 def _case_wave(waves, st: LESSettings, surface: float):
@@ -759,13 +773,19 @@ def case_settings(case) -> LESSettings:
 DEFAULT_LES_DT = 0.01
 
 
-def default_les_case(duration: float = 60.0):
+#: simulated time of the default LES case (s): the wake needs ~120 s to fill the box to 8.5 D behind the rotor
+#: (1070 m at the wake's ~9 m/s), the time means are taken over the second half (120-240 s)
+DEFAULT_LES_DURATION = 240.0
+
+
+def default_les_case(duration: float = DEFAULT_LES_DURATION):
     """A coarse OC3 case 1 on the built-in LES (``fowt run`` with no arguments): rated wind 11.4 m/s with shear
     0.14, sea state 5 on the platform (the LES water surface is a fixed slip plane), controllers on, the
     OC3-Hywind spar, elastic blades (OC3 case 1's full coupling; see docs/les.md for the check that tip flap and
     torsion stay bounded on this LES); coupling dt = 0.01 s, the LES stepping every ~0.1 s (``flow_dt``: the
-    blade tip crosses one cell per flow step, forces of that instant held over it); dx = R/8 (see
-    :class:`LESSettings`)."""
+    blade tip crosses one cell per flow step, forces of that instant held over it); dx = R/8, the validated
+    actuator line (line kernel, filtered lifting-line correction, no tip factor) in a box with 8.5 D of wake
+    before the outlet sponge; 240 s, time means over the second half (see :class:`LESSettings`, docs/les.md)."""
     import dataclasses
 
     from fowt.cases.oc3 import oc3_case
@@ -773,8 +793,8 @@ def default_les_case(duration: float = 60.0):
     c = oc3_case(1, model="les", duration=duration)
     return dataclasses.replace(
         c, name="oc3_case1_les", dt=DEFAULT_LES_DT,
-        description=c.description + "; coarse built-in LES (dx = R/8, single-phase air over a fixed water "
-                    "surface; waves act on the platform only)",
+        description=c.description + "; coarse built-in LES (dx = R/8, 8.5 D of wake, single-phase air over a "
+                    "fixed water surface; waves act on the platform only)",
         structure=dataclasses.replace(c.structure, elastic_blades=True),
         output=dataclasses.replace(c.output, checkpoint_every=20.0))
 

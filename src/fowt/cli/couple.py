@@ -190,8 +190,12 @@ def run_coupled(case: str | os.PathLike, transport: str = "file", n_procs: int =
     from fowt.coupling.fllc import LoopCorrection
 
     # the filtered lifting-line correction runs on the fowt side (the fvOption only spreads the forces)
+    from fowt.coupling.builtin import LESSettings
+
+    # and the line kernel of the built-in LES: eps_axis = span_eps x the finest cell along the blades
     flow = ExternalFlow(None, dt=spec.dt, eps_min=spec.kernel_eps,
-                        fllc=LoopCorrection(get_turbine(fcase.turbine), fcase.aero.n_points))
+                        fllc=LoopCorrection(get_turbine(fcase.turbine), fcase.aero.n_points),
+                        span_width=LESSettings().span_eps * spec.finest_cell)
     flow.rho = float(fcase.aero.rho_air)
     sim = build_simulation(fcase, flow=flow)
     pose = sim.platform.pose() if sim.platform is not None else np.zeros(6)

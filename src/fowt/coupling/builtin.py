@@ -267,21 +267,16 @@ class LESFlow:
             self.fllc.observe(self._obs, p, f, self.rho)
 
     def _line_kernel_axes(self, p: np.ndarray, e: np.ndarray):
-        """Axes and along-axis widths of the points of the loop's set: the line kernel on the blade points of
-        the observed kinematics (eps_axis = ``span_eps`` x local cell size along each blade's pitch axis), the
-        isotropic kernel (eps_axis = eps) on the nacelle and tower points and on any other point set."""
-        kin = None if self._obs is None else getattr(self._obs, "kinematics", None)
-        nb = 0 if kin is None else int(getattr(self._obs, "blade_points").shape[0])
-        if kin is None or p.shape[0] < nb or kin.positions.shape[0] < nb or not np.array_equal(p[:nb],
-                                                                                               kin.positions[:nb]):
+        """The line kernel on the blade points of the observed kinematics (eps_axis = ``span_eps`` x the local
+        cell size along each blade's pitch axis), the isotropic kernel on nacelle and tower points
+        (:func:`fowt.coupling.fllc.line_kernel_axes`)."""
+        from fowt.coupling.fllc import line_kernel_axes
+
+        bp = None if self._obs is None else getattr(self._obs, "blade_points", None)
+        if bp is None:
             return None, None
-        axis = np.zeros_like(p)
-        axis[:, 0] = 1.0
-        m = min(p.shape[0], kin.axis.shape[0])
-        axis[:m] = kin.axis[:m]
-        ea = e.copy()
-        ea[:nb] = np.minimum(e[:nb], self.span_eps * self.mesh.cell_size(p[:nb]))
-        return axis, ea
+        nb = int(bp.shape[0])
+        return line_kernel_axes(self._obs, p, e, self.span_eps * self.mesh.cell_size(p[:nb]))
 
     def advance(self, dt: float) -> None:
         """Advance the flow by ``dt`` in ``ceil(dt / (safety dt_stable))`` equal sub-steps (forces held).
@@ -1028,3 +1023,74 @@ def uniform_inflow_rotor(turbine, *, cells_per_radius: float, wind_speed: float 
             "bem_power_W": float(bem.power), "bem_thrust_N": float(bem.thrust),
             "glauert_speed_ratio": float(ratio), "bem_power_blocked_W": float(bem_b.power),
             "bem_thrust_blocked_N": float(bem_b.thrust)}
+
+
+def coupled_uniform_inflow_rotor(case=None, *, cells_per_radius: float = 8.0, wind_speed: float = 11.4,
+                                 rotor_speed: float = 12.1 * np.pi / 30.0, pitch: float = 0.0,
+                                 duration: float = 16.0, box=(3.0, 2.0, 2.0), inlet_distance: float = 1.0,
+                                 progress: bool = False) -> dict:
+    """The default LES case (:func:`default_les_case`: the coupled loop, its dt, multi-rate flow step, line
+    kernel, filtered lifting-line correction and tip-loss rule) on a fixed platform with rigid blades, prescribed
+    rotor speed and pitch, in uniform inflow, without tower and nacelle, in the box of
+    :func:`uniform_inflow_rotor` (``box``, ``inlet_distance``, slip walls) -- the validation harness's operating
+    point through the loop users run. Returns power and thrust (means over the last revolution, from the loop's
+    output rows), the previous revolution's, grid and cost."""
+    import dataclasses
+    import time as _time
+
+    from fowt.cases.presets import turbine as get_turbine
+    from fowt.coupling.components import build_simulation
+
+    c = case if case is not None else default_les_case(duration=duration)
+    c = dataclasses.replace(
+        c, duration=float(duration),
+        wind=dataclasses.replace(c.wind, speed=float(wind_speed), shear_exponent=0.0),
+        platform=dataclasses.replace(c.platform, name="fixed"),
+        structure=dataclasses.replace(c.structure, elastic_blades=False),
+        control=dataclasses.replace(c.control, enabled=False, rotor_speed=float(rotor_speed), pitch=float(pitch),
+                                    azimuth=0.0),
+        aero=dataclasses.replace(c.aero, nacelle=False, tower=False))
+    turbine = get_turbine(c.turbine)
+    st = case_settings(c)
+    R = float(turbine.geometry.tip_radius)
+    D = 2.0 * R
+    omega = abs(float(rotor_speed))
+    # the case's flow step rule (flow_model_for_case): the tip crosses one cell per flow step
+    st = dataclasses.replace(st, cells_per_radius=float(cells_per_radius), sponge_length_d=0.0,
+                             average_start=None,
+                             flow_dt=(R / float(cells_per_radius)) / (omega * R) if st.flow_dt is None else st.flow_dt)
+    if st.flow_dt is not None and st.flow_dt < 2 * c.dt:
+        st = dataclasses.replace(st, flow_dt=None)
+    from fowt.alm.line import ActuatorLine, RotorState
+
+    hub = ActuatorLine(turbine, c.aero.n_points, nacelle=False, tower=False, tip_loss=None).kinematics(
+        RotorState(azimuth=0.0, rotor_speed=rotor_speed, pitch=pitch)).apex
+    flow = build_les_flow(turbine, wind_speed=wind_speed, rho=c.aero.rho_air, settings=st,
+                          domain=tuple(b * D for b in box), x0=float(hub[0]) - inlet_distance * D,
+                          hub=tuple(hub), uniform=True, n_points=c.aero.n_points)
+    sim = build_simulation(c, flow=flow)
+    n = int(round(duration / c.dt))
+    hist = np.zeros((n, 3))
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=n, desc=f"coupled R/{cells_per_radius:g}", leave=False)
+    t0 = _time.perf_counter()
+    for k in range(n):
+        row = sim.step()
+        hist[k] = (row["time_s"], row["rotor_power_W"], row["rotor_thrust_N"])
+        if bar is not None:
+            bar.update(1)
+    if bar is not None:
+        bar.close()
+    wall = _time.perf_counter() - t0
+    rev = 2.0 * np.pi / omega
+    last = hist[:, 0] > hist[-1, 0] - rev
+    prev = (hist[:, 0] > hist[-1, 0] - 2 * rev) & ~last
+    return {"cells_per_radius": float(cells_per_radius), "dx_m": float(flow.grid.dx), "cells": int(flow.grid.ncells),
+            "dt_s": float(c.dt), "flow_dt_s": None if flow.flow_dt is None else float(flow.flow_dt),
+            "duration_s": n * c.dt, "wall_s": wall, "tip_loss": sim.rotor.line.tip_loss,
+            "hub_loss": bool(sim.rotor.line.hub_loss), "fllc": flow.fllc is not None, "span_eps": flow.span_eps,
+            "power_W": float(hist[last, 1].mean()), "thrust_N": float(hist[last, 2].mean()),
+            "power_prev_rev_W": float(hist[prev, 1].mean()), "thrust_prev_rev_N": float(hist[prev, 2].mean())}

@@ -37,7 +37,8 @@ class ExternalFlow:
     rho: float = 1.225
 
     def __init__(self, transport: Transport | None, dt: float, t0: float = 0.0, first_step: int = 0,
-                 aux_points: np.ndarray | None = None, eps_min: float = 0.0, fllc=None):
+                 aux_points: np.ndarray | None = None, eps_min: float = 0.0, fllc=None,
+                 span_width: float | None = None):
         if not dt > 0:
             raise InputError("dt", dt, "a positive time step in s (the CFD's deltaT)")
         self.transport = transport
@@ -50,6 +51,8 @@ class ExternalFlow:
         #: the filtered lifting-line correction (:class:`fowt.coupling.fllc.LoopCorrection`), run on the fowt
         #: side: added to the CFD's velocities at the blade points, updated from the forces sent
         self.fllc = fllc
+        #: the line kernel's width along the blades (m; None: the isotropic kernel on every point)
+        self.span_width = None if span_width is None else float(span_width)
         self._obs = None
         self._eps_sent: np.ndarray | None = None
         self.aux_points = None if aux_points is None else _points(aux_points, "aux_points")
@@ -60,7 +63,7 @@ class ExternalFlow:
         self._requested: dict[str, np.ndarray] = {}  # group -> points the caller asked for this step
         self._prev_requested: dict[str, np.ndarray] = {}
         self._next_override: np.ndarray | None = None
-        self._spread: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        self._spread: tuple | None = None
         self._resume_points: np.ndarray | None = None
         self._t_received = 0.0
         #: per-step META dicts from the CFD (force integral of the previous step, timings, ...)
@@ -134,7 +137,12 @@ class ExternalFlow:
         e = np.maximum(np.broadcast_to(np.asarray(eps, dtype=float), (len(pts),)), self.eps_min)
         if f.shape != pts.shape:
             raise InputError("forces", f.shape, f"{pts.shape} like the force points")
-        self._spread = (pts, f, e)
+        self._spread = (pts, f, e, None, None)
+        if self.span_width is not None:
+            from fowt.coupling.fllc import line_kernel_axes
+
+            axis, ea = line_kernel_axes(self._obs, pts, e, self.span_width)
+            self._spread = (pts, f, e, axis, ea)
         self._eps_sent = e
         if self.fllc is not None:
             self.fllc.observe(self._obs, pts, f, self.rho)
@@ -157,13 +165,13 @@ class ExternalFlow:
             raise InputError("dt", dt, f"the CFD's fixed deltaT {self.dt:g} s")
         if self._velocity is None or self._spread is None:
             raise ExchangeError(f"step {self.step}: advance() before sample() and spread()")
-        pts, f, e = self._spread
+        pts, f, e, axis, ea = self._spread
         main = self._next_override if self._next_override is not None else self._predict("main")
         if self.aux_points is not None:
             self.aux_points = self._predict("aux")
         nxt = self._request(main)
         self.record["fowt_time"].append(time.perf_counter() - self._t_received)
-        self.transport.send_forces(ForcesData(self.step, self.time, self.dt, pts, f, e, nxt))
+        self.transport.send_forces(ForcesData(self.step, self.time, self.dt, pts, f, e, nxt, axis, ea))
         rec = self.record
         rec["time"].append(self.time)
         rec["velocity_points"].append(self._sampled_at[: self._n_main].copy())

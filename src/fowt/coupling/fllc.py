@@ -105,3 +105,27 @@ class LoopCorrection:
 
     def load_state(self, state: dict[str, np.ndarray]) -> None:
         self.correction.load_state({k[5:]: v for k, v in state.items() if k.startswith("fllc_")})
+
+
+def line_kernel_axes(obs, points: np.ndarray, eps: np.ndarray, eps_along_blade):
+    """(axis (N, 3), eps_axis (N,)) of the line kernel (:func:`fowt.alm.projection.line_kernel`) for the loop's
+    force points: on the blade points of the observed kinematics the pitch axis (deflected) and eps_axis =
+    min(eps, ``eps_along_blade``) (m, scalar or per blade point), on the nacelle and tower points their own axis
+    and eps_axis = eps (the isotropic kernel); (None, None) for a point set that is not the observed one."""
+    kin = None if obs is None else getattr(obs, "kinematics", None)
+    bp = None if obs is None else getattr(obs, "blade_points", None)
+    p = np.asarray(points, dtype=float)
+    if kin is None or bp is None:
+        return None, None
+    nb = int(bp.shape[0])
+    if p.shape[0] < nb or kin.positions.shape[0] < nb or not np.array_equal(p[:nb], kin.positions[:nb]):
+        return None, None
+    e = np.broadcast_to(np.asarray(eps, dtype=float), (p.shape[0],))
+    axis = np.zeros_like(p)
+    axis[:, 0] = 1.0
+    m = min(p.shape[0], kin.axis.shape[0])
+    axis[:m] = kin.axis[:m]
+    axis /= np.linalg.norm(axis, axis=1, keepdims=True)
+    ea = e.copy()
+    ea[:nb] = np.minimum(e[:nb], np.broadcast_to(np.asarray(eps_along_blade, dtype=float), (nb,)))
+    return axis, ea

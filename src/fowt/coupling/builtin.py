@@ -719,8 +719,9 @@ def _hub_height(turbine) -> float:
 SETTINGS_FILE = "les.yaml"
 
 
-def load_les_settings(path) -> LESSettings:
-    """LES settings from a YAML mapping of :class:`LESSettings` fields (unknown keys rejected naming the nearest)."""
+def load_les_settings(path, defaults: dict | None = None) -> LESSettings:
+    """LES settings from a YAML mapping of :class:`LESSettings` fields (unknown keys rejected naming the nearest);
+    ``defaults``: values of the fields the file does not set (a case's: time averages over its second half)."""
     import dataclasses
     import difflib
     from pathlib import Path
@@ -737,7 +738,7 @@ def load_les_settings(path) -> LESSettings:
             near = difflib.get_close_matches(str(key), names, n=1)
             raise InputError(str(key), data[key], f"one of {', '.join(names)}", file=str(p),
                              hint=f"unknown key; did you mean '{near[0]}'?" if near else "unknown key")
-    st = LESSettings(**data)
+    st = LESSettings(**{**(defaults or {}), **data})
     if st.scheme not in ("ab2", "rk3"):
         raise InputError("scheme", st.scheme, "'ab2' or 'rk3'", file=str(p))
     if not st.cells_per_radius > 0 or not st.eps_factor > 0:
@@ -752,15 +753,16 @@ def load_les_settings(path) -> LESSettings:
 
 
 def case_settings(case) -> LESSettings:
-    """The LES settings of a case: ``les.yaml`` beside its case file if there is one, else the defaults (time
-    averages over the second half of the run)."""
+    """The LES settings of a case: ``les.yaml`` beside its case file if there is one, over the defaults (time
+    averages over the second half of the run unless the file sets ``average_start``)."""
     from pathlib import Path
 
+    defaults = {"average_start": 0.5 * case.duration}
     if case.file:
         p = Path(case.file).parent / SETTINGS_FILE
         if p.is_file():
-            return load_les_settings(p)
-    return LESSettings(average_start=0.5 * case.duration)
+            return load_les_settings(p, defaults)
+    return LESSettings(**defaults)
 
 
 #: coupling time step of the default LES case (the loop's default; 0.1 s was measured unstable with the floating

@@ -5,6 +5,7 @@ CPU time of each command, the load average before and after (the machine is shar
 the wake's deficit and TI at x/D = 1..8 with the rotor power and thrust means of the averaging window.
 
     PYTHONPATH=src python3 benchmarks/les_default_run.py [--out DIR] [--settings 'cells_per_radius: 12']
+                                                         [--duration S]
 
 ``--settings``: YAML lines written to the default case's ``les.yaml`` (e.g. the finer grid of the in-box
 convergence check); the case then runs from ``DIR/case``.
@@ -39,6 +40,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=None, help="output directory (default: a temporary one)")
     ap.add_argument("--settings", default=None, help="les.yaml lines for the default case")
+    ap.add_argument("--duration", type=float, default=None, help="simulated time (s; default: the case's 240 s)")
     args = ap.parse_args()
     src = str(Path(__file__).resolve().parents[1] / "src")
     env = dict(os.environ, PYTHONPATH=src + os.pathsep + os.environ.get("PYTHONPATH", ""))
@@ -46,6 +48,8 @@ def main() -> None:
     work.mkdir(parents=True, exist_ok=True)
     out = work / "d"
     run_args = ["run", "-o", str(out), "--no-progress", "--json"]
+    if args.duration:
+        run_args += ["--duration", str(args.duration)]
     if args.settings:
         sys.path.insert(0, src)
         from fowt.coupling.builtin import default_les_case

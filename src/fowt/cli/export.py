@@ -6,6 +6,9 @@ import argparse
 from pathlib import Path
 
 
+#: these commands run no numba kernels (fowt.cli.main does not watch for compilations)
+USES_KERNELS = False
+
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("export", help="export a run file (HDF5) to CSV",
                        description="Export the time channels of a run file to CSV, one column per channel "
@@ -26,6 +29,9 @@ def run(args) -> int:
     out = Path(args.output) if args.output else r.path.with_suffix(".csv")
     if out.name.endswith(".h5.csv"):
         out = out.with_name(out.name.replace(".h5.csv", ".csv"))
+    from fowt.io import output_file
+
+    output_file(out)
     names = [c.strip() for c in args.channels.split(",")] if args.channels else None
     if names:
         for n in names:

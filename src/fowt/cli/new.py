@@ -6,6 +6,9 @@ import argparse
 from pathlib import Path
 
 
+#: these commands run no numba kernels (fowt.cli.main does not watch for compilations)
+USES_KERNELS = False
+
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("new", help="write a case directory from a preset",
                        description="Write a case directory (case.yaml with every key, its unit and meaning) "
@@ -34,7 +37,9 @@ def run(args) -> int:
         case = Case(model=args.model)
         if args.duration is not None:
             case = case.replace(duration=args.duration)
-    target = Path(args.output) / CASE_FILE
+    from fowt.io import output_directory
+
+    target = output_directory(args.output) / CASE_FILE
     if target.exists() and not args.force:
         raise InputError("output", str(target), "a directory without a case.yaml (or pass --force)")
     path = case.write(args.output)

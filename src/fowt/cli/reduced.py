@@ -6,10 +6,12 @@
     fowt reduced realtime --duration 60             wall-clock paced 10 ms loop with the UDP rig link
     fowt reduced compare --what decay|step          the same run in the full coupled engineering model
 
-The full-model helpers here (:func:`full_model_case`, :func:`run_full_model`) build coarse but
-physics-equivalent settings of :mod:`fowt.coupling` (rigid blades, no tower/nacelle drag points, no shear,
-Airy waves) so the two models see the same physics; only the CLI combines the packages.
+``compare`` runs the full coupled engineering model with coarse but physics-equivalent settings (rigid
+blades, no tower/nacelle drag points, no shear, Airy waves) so the two models see the same physics.
 """
+
+# The full-model helpers here (full_model_case, run_full_model) build those settings of fowt.coupling; only
+# the CLI combines the packages.
 
 from __future__ import annotations
 
@@ -62,7 +64,7 @@ def _step_flow(case, step_time: float, step_to: float):
             u = super().free_wind(points)
             return u * (step_to / self.wind.speed) if self.time >= step_time - 1e-9 else u
 
-    return StepWindFlow(case.wind, get_turbine(case.turbine), n_points=case.aero.n_points, rho=case.aero.rho_air)
+    return StepWindFlow(case.wind, get_turbine(case.turbine_source), n_points=case.aero.n_points, rho=case.aero.rho_air)
 
 
 def run_full_model(case, *, step: tuple[float, float] | None = None, progress: bool = False) -> dict:

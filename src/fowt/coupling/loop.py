@@ -40,6 +40,7 @@ from typing import Any
 
 import numpy as np
 
+from fowt._jit import compile_count, restart_eta_after_compile
 from fowt.cases.case import Case
 from fowt.coupling.checkpoint import read_checkpoint, write_checkpoint
 from fowt.coupling.output import RunWriter, standard_channels
@@ -186,6 +187,10 @@ class Simulation:
             if self.platform is not None and case.platform.start_at_equilibrium:
                 pose = self.platform.equilibrium(loads.platform_load, pose)
                 self.platform.set_pose(pose)
+        if self.blades is not None and iterations > 0:
+            # the blade-root moments of the start (the t = 0 output row): the initial state's root equilibrium
+            # under the initial loads and the blades' weight (a step sets them from the beam response after)
+            self.blades.set_root_loads(loads, gravity=self.rotor.gravity_in_blade_frames(kin))
 
     # -- one step ---------------------------------------------------------------------------------------------
     def _tic(self):
@@ -495,11 +500,16 @@ def run_simulation(sim: Simulation, output: str | Path, *, checkpoint: str | Pat
     # default 512 rows, more than the fused step itself; a 300 s run at dt = 0.01 s flushes twice (checkpoints
     # flush too)
     rows_expected = (n_end - (sim.step_index if restart else 0)) // max(every, 1) + 2
+    # the record states what was run: the case with the duration of this run (``--duration 60`` -> 60 s)
+    ran = case if n_end * sim.dt == case.duration else case.replace(duration=n_end * sim.dt)
+    record = {"case": ran.to_yaml(comments=False), "case_name": case.name, "model": case.model,
+              "dt_s": sim.dt, "duration_s": n_end * sim.dt}
     writer = RunWriter(output, _channels(sim), restart_rows=restart_rows, buffer_rows=min(16384, rows_expected),
-                       attrs={"case": case.to_yaml(comments=False), "case_name": case.name,
-                              "model": case.model, "dt_s": sim.dt},
+                       attrs=record,
                        constants={"aoa_radius_m": (sim.rotor.radius, "m",
                                                    "radius of the blade actuator points from the rotor axis")})
+    if restart_rows is not None:   # a restart may run to another end: the record follows it
+        writer.set_attrs(**record)
 
     def save(states=None, rows=None):
         writer.flush()
@@ -531,6 +541,7 @@ def run_simulation(sim: Simulation, output: str | Path, *, checkpoint: str | Pat
         old = signal.signal(signal.SIGINT, lambda *_: interrupted.append(True))
     except ValueError:  # not in the main thread
         pass
+    compiles = compile_count()
     try:
         last_bar = sim.step_index
         # the fused chunks unless timing, or the step replaced on the instance (fault injection in tests)
@@ -581,6 +592,7 @@ def run_simulation(sim: Simulation, output: str | Path, *, checkpoint: str | Pat
             if ck_steps and (n + 1) % ck_steps == 0:
                 save()
             if bar is not None and (n + 1 - last_bar >= 50 or n + 1 == n_end):
+                compiles = restart_eta_after_compile(bar, compiles, n + 1 - last_bar)  # ETA without the compile
                 bar.update(n + 1 - last_bar)
                 last_bar = n + 1
             if interrupted:

@@ -41,6 +41,13 @@ def adapter_info() -> dict:
     info = json.loads(info_file.read_text())
     if not Path(info["library"]).exists():
         raise InputError("adapter", info["library"], "an existing libfowtFoamAdapter.so (rebuild it)")
+    from fowt.coupling.exchange import PROTOCOL_VERSION
+
+    built = info.get("protocol_version")
+    if built != PROTOCOL_VERSION:
+        raise InputError("adapter", f"{info['library']} (exchange protocol v{built})",
+                         f"an adapter of exchange protocol v{PROTOCOL_VERSION}, the one this fowt speaks "
+                         "(rebuild it: fowt foam build-adapter)")
     return info
 
 

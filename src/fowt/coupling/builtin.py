@@ -6,7 +6,8 @@
 * ``sample(points)``: trilinear interpolation of the cell-centred velocity (:func:`fowt.alm.sampling.
   sample_trilinear` on the solver's cell centres);
 * ``spread(points, forces, eps)``: Gaussian projection of the point forces (Sorensen & Shen 2002,
-  :mod:`fowt.alm.projection`) onto the cells, N/m^3; the solver averages it to its staggered faces and divides by
+  :mod:`fowt.alm.projection`; the line kernel on the blade points of the observed kinematics) onto the cells,
+  N/m^3; the solver averages it to its staggered faces and divides by
   the face density, so the momentum equations see a force per unit mass. The kernel width is never smaller than
   ``eps_factor`` (default 2) times the local cell size (Troldborg 2008; Martinez-Tossas et al. 2015: a kernel
   below ~2 dx is not resolved and the actuator line oscillates); each kernel is re-normalised to integrate to
@@ -15,9 +16,9 @@
   the solver's CFL/diffusion limits times ``safety``;
 * ``state()`` / ``load_state()``: the solver's arrays plus the adapter's scalars, so a restart is bit-exact.
 
-:func:`flow_model_for_case` builds the grid, boundaries and solver for a case: the domain of the reference
-study (784 x 384 x 504 m for the 126 m rotor) scaled by the rotor diameter, the rotor 2 D downstream of the
-inlet, the power-law wind profile at the inlet, a convective outlet behind a relaxation layer, slip sides and
+:func:`flow_model_for_case` builds the grid, boundaries and solver for a case: the cross-section of the reference
+study (384 x 504 m for the 126 m rotor) scaled by the rotor diameter, the rotor 2 D downstream of the inlet and
+8.5 D of wake before the outlet sponge (11 D in all), the power-law wind profile at the inlet, a convective outlet behind a relaxation layer, slip sides and
 bottom (the still-water plane), a slip top; single-phase air by default. With ``LESSettings.free_surface`` the
 domain is two-phase (VOF): a water layer below the still-water level (half a wavelength deep by default, dz
 fine at the surface and stretched coarse downwards), the case's second-order Stokes wave entering at the inlet

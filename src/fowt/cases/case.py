@@ -33,11 +33,13 @@ UNITS = {"m/s": 1.0, "m": 1.0, "s": 1.0, "deg": _DEG, "rpm": _RPM, "-": 1.0, "kg
 
 
 def spec(key: str, default: Any, unit: str = "-", doc: str = "", *, minimum: float | None = None,
-         maximum: float | None = None, choices: tuple | None = None, exclusive_minimum: bool = False):
-    """A schema field: ``key`` is the file key (with unit suffix), the dataclass attribute holds SI values."""
+         maximum: float | None = None, choices: tuple | None = None, exclusive_minimum: bool = False,
+         auto: bool = False):
+    """A schema field: ``key`` is the file key (with unit suffix), the dataclass attribute holds SI values.
+    ``auto``: a number field that also takes the string "auto" (held as None: the physics chooses)."""
     return field(default=default, metadata={"key": key, "unit": unit, "doc": doc, "minimum": minimum,
                                             "maximum": maximum, "choices": choices,
-                                            "exclusive_minimum": exclusive_minimum})
+                                            "exclusive_minimum": exclusive_minimum, "auto": auto})
 
 
 @dataclass(frozen=True)
@@ -63,18 +65,106 @@ class WindSpec:
                                           minimum=0.0)
 
 
+#: wave kinds of the case file: regular (one component) and irregular (a discretised spectrum)
+REGULAR_WAVES = ("airy", "stokes2")
+IRREGULAR_WAVES = ("jonswap", "pierson_moskowitz")
+#: finest frequency bin of a discretised spectrum, in peak frequencies (the JONSWAP peak's width is
+#: sigma = 0.07 wp: a coarser bin does not resolve it)
+MAX_BIN_FP = 0.05
+
+
 @dataclass(frozen=True)
 class WaveSpec:
-    """Regular waves along ``heading`` in water of ``depth``."""
+    """Regular (Airy, Stokes 2nd order) or irregular (JONSWAP, Pierson-Moskowitz) long-crested waves along
+    ``heading`` in water of ``depth``."""
 
-    kind: str = spec("kind", "stokes2", "-", "wave theory", choices=("none", "airy", "stokes2"))
-    period: float = spec("period_s", 9.7, "s", "wave period", minimum=0.0, exclusive_minimum=True)
-    amplitude: float = spec("amplitude_m", 3.66, "m", "first-order amplitude (half the first-order height)",
-                            minimum=0.0)
+    kind: str = spec("kind", "stokes2", "-", "wave theory or spectrum",
+                     choices=("none",) + REGULAR_WAVES + IRREGULAR_WAVES)
+    period: float = spec("period_s", 9.7, "s", "wave period (regular waves)", minimum=0.0, exclusive_minimum=True)
+    amplitude: float = spec("amplitude_m", 3.66, "m", "first-order amplitude (half the first-order height; "
+                            "regular waves)", minimum=0.0)
     heading: float = spec("heading_deg", 0.0, "deg", "direction of propagation, from +x towards +y",
                           minimum=-180.0, maximum=180.0)
     depth: float = spec("depth_m", 320.0, "m", "water depth", minimum=0.0, exclusive_minimum=True)
     ramp: float = spec("ramp_s", 20.0, "s", "start-up ramp of the wave amplitude", minimum=0.0)
+    hs: float = spec("hs_m", 6.0, "m", "significant wave height 4 sqrt(m0) (irregular waves)", minimum=0.0,
+                     exclusive_minimum=True)
+    tp: float = spec("tp_s", 10.0, "s", "spectral peak period (irregular waves)", minimum=0.0,
+                     exclusive_minimum=True)
+    gamma: float | None = spec("gamma", 3.3, "-", "JONSWAP peak-enhancement factor; auto = DNV-RP-C205 / "
+                               "IEC 61400-3 from Tp / sqrt(Hs)", minimum=1.0, maximum=7.0, auto=True)
+    seed: int = spec("wave_seed", 1, "-", "seed of the random phases (and jitter, amplitudes): the same seed "
+                     "gives the same sea in every flow model", minimum=0)
+    n_components: int = spec("n_components", 200, "-", "frequency components of the discretised spectrum",
+                             minimum=1)
+    frequency_min: float = spec("frequency_min_hz", 0.0, "Hz", "lowest frequency of the discretised spectrum "
+                                "(0 = 0.25 fp)", minimum=0.0)
+    frequency_max: float = spec("frequency_max_hz", 0.0, "Hz", "highest frequency of the discretised spectrum "
+                                "(0 = 5 fp)", minimum=0.0)
+    frequency_spacing: str = spec("frequency_spacing", "jittered", "-",
+                                  "component frequencies: jittered = random inside equal bins (never repeats), "
+                                  "uniform = bin centres (repeats after 1 / bin width, checked against the run)",
+                                  choices=("jittered", "uniform"))
+    random_amplitudes: bool = spec("random_amplitudes", False, "-",
+                                   "Rayleigh-distributed amplitudes (HydroDyn WaveNDAmp) instead of sqrt(2 S dw)")
+
+    @property
+    def irregular(self) -> bool:
+        return self.kind in IRREGULAR_WAVES
+
+    @property
+    def omega_range(self) -> tuple[float, float]:
+        """(lowest, highest) circular frequency of the discretised spectrum (rad/s)."""
+        wp = 2.0 * np.pi / self.tp
+        lo = 2.0 * np.pi * self.frequency_min if self.frequency_min > 0 else 0.25 * wp
+        hi = 2.0 * np.pi * self.frequency_max if self.frequency_max > 0 else 5.0 * wp
+        return lo, hi
+
+    def check(self, duration: float, file: str | None = None) -> None:
+        """The discretisation of an irregular sea: a range holding the peak, bins that resolve it, and (uniform
+        spacing) a repeat period 1 / bin width no shorter than the run."""
+        if not self.irregular:
+            return
+        lo, hi = self.omega_range
+        wp = 2.0 * np.pi / self.tp
+        if not lo < wp < hi:
+            raise InputError("waves.frequency_min_hz/frequency_max_hz", (lo / (2 * np.pi), hi / (2 * np.pi)),
+                             f"a range around the peak frequency fp = {wp / (2 * np.pi):.4g} Hz", file=file)
+        dw = (hi - lo) / self.n_components
+        if dw > MAX_BIN_FP * wp:
+            need = int(np.ceil((hi - lo) / (MAX_BIN_FP * wp)))
+            raise InputError("waves.n_components", self.n_components,
+                             f">= {need} (bins of at most {MAX_BIN_FP:g} fp resolve the spectral peak)", file=file)
+        if self.frequency_spacing == "uniform" and 2.0 * np.pi / dw < duration:
+            need = int(np.ceil(duration * (hi - lo) / (2.0 * np.pi)))
+            raise InputError("waves.n_components", self.n_components,
+                             f">= {need}: uniformly spaced components repeat after 1 / bin width = "
+                             f"{2 * np.pi / dw:.1f} s < duration_s = {duration:g} s (or frequency_spacing: "
+                             "jittered)", file=file)
+
+    def build(self, *, g: float = 9.80665, rho: float = 1025.0, depth: float | None = None, **kw):
+        """The :class:`fowt.hydro.waves.Waves` of this section (None: still water), ``depth`` overriding
+        the section's (a CFD tank's water layer); ``kw`` go to the constructor (stretching, ...)."""
+        from fowt.hydro.waves import Waves
+
+        d = self.depth if depth is None else float(depth)
+        common = dict(heading=self.heading, depth=d, ramp_time=self.ramp, g=g, rho=rho, **kw)
+        if self.kind == "none":
+            return None
+        if self.irregular:
+            gamma = 1.0 if self.kind == "pierson_moskowitz" else self.gamma
+            return Waves.jonswap(self.hs, self.tp, gamma=gamma, n_components=self.n_components,
+                                 omega_range=self.omega_range, seed=self.seed, spacing=self.frequency_spacing,
+                                 random_amplitudes=self.random_amplitudes, **common)
+        if self.amplitude == 0.0:
+            return None
+        ctor = Waves.stokes2 if self.kind == "stokes2" else Waves.airy
+        return ctor(self.amplitude, self.period, **common)
+
+    @property
+    def peak_period(self) -> float:
+        """Tp of an irregular sea, the period of a regular one (s)."""
+        return self.tp if self.irregular else self.period
 
 
 @dataclass(frozen=True)
@@ -178,6 +268,7 @@ class Case:
         if abs(n - round(n)) > 1e-6 * max(1.0, n):
             raise InputError("duration_s", self.duration, f"a whole number of steps dt_s = {self.dt}",
                              file=self.file)
+        self.waves.check(self.duration, file=self.file)
 
     @property
     def n_steps(self) -> int:
@@ -234,8 +325,11 @@ def _convert(value: Any, f, where: str, file: str | None) -> Any:
             raise InputError(where, value, f"one of {', '.join(choices)}", file=file,
                              hint=f"did you mean '{near[0]}'?" if near else "")
         return value
+    if meta.get("auto") and value == "auto":
+        return None
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise InputError(where, value, f"a number in {meta.get('unit', '-')}", file=file)
+        raise InputError(where, value, f"a number in {meta.get('unit', '-')}"
+                         + (" or auto" if meta.get("auto") else ""), file=file)
     x = float(value)
     if not np.isfinite(x):
         raise InputError(where, value, "a finite number", file=file)
@@ -278,6 +372,8 @@ def _from_dict(cls, data: Any, prefix: str, file: str | None):
 
 def _file_value(obj, f) -> Any:
     x = getattr(obj, f.name)
+    if x is None and f.metadata.get("auto"):
+        return "auto"
     if isinstance(x, (bool, str, int)):
         return x
     unit = f.metadata.get("unit", "-")
@@ -336,6 +432,8 @@ def schema_rows(cls=Case, prefix: str = "") -> list[dict]:
             lo = "" if m.get("minimum") is None else f"{'>' if m.get('exclusive_minimum') else '>='} {m['minimum']:g}"
             hi = "" if m.get("maximum") is None else f"<= {m['maximum']:g}"
             allowed = ", ".join(x for x in (lo, hi) if x)
+        if m.get("auto"):
+            allowed += " (or auto)"
         rows.append({"key": prefix + _key(f), "unit": m.get("unit", "-"), "default": _file_value(default, f),
                      "doc": m.get("doc", ""), "allowed": allowed})
     return rows

@@ -10,7 +10,8 @@ Assembled from the physics packages, which know nothing of each other:
   the structure's added mass kept on the mass side of the rigid body;
 * the platform's additional linear damping and yaw spring (:func:`fowt.hydro.morison.additional_load`);
 * the quasi-static mooring system (:class:`fowt.mooring.MooringSystem`, warm-started each step);
-* waves (:class:`fowt.hydro.waves.Waves`, Airy or Stokes second order, with the case's start-up ramp).
+* waves (:class:`fowt.hydro.waves.Waves`, Airy, Stokes second order or a JONSWAP / Pierson-Moskowitz sum of
+  components (:meth:`fowt.cases.case.WaveSpec.build`), with the case's start-up ramp).
 
 Explicit coupling: every load is evaluated once per coupling step at (t_n, pose_n, velocity_n) and held over
 the step, which the rigid body integrates with RK4 (``substeps`` sub-steps).
@@ -42,18 +43,12 @@ class FloatingPlatform:
         from fowt.cases.platform import rigid_components
         from fowt.hydro.hydrostatics import Hull, hydrostatics
         from fowt.hydro.morison import MorisonHull
-        from fowt.hydro.waves import Waves
         from fowt.mooring import MooringSystem
         from fowt.struct.rigid import RigidBody6DOF, combine_mass
 
         self.definition = p = get_platform(case.platform.name)
-        w = case.waves
-        if w.kind == "none" or w.amplitude == 0.0:
-            self.waves = None
-        else:
-            ctor = Waves.stokes2 if w.kind == "stokes2" else Waves.airy
-            self.waves = ctor(w.amplitude, w.period, heading=w.heading, depth=w.depth, ramp_time=w.ramp,
-                              g=p.g, rho=p.rho)
+        # regular (Airy, Stokes 2nd order) or irregular (JONSWAP, PM components) waves of the case file
+        self.waves = case.waves.build(g=p.g, rho=p.rho)
         self.mass = combine_mass(rigid_components(turbine, p, case.control.azimuth))
         self.body = RigidBody6DOF(self.mass, g=p.g, pose=case.platform.initial_pose)
         self.hull = Hull.from_platform(p)

@@ -81,6 +81,63 @@ def jonswap_spectrum(omega, hs: float, tp: float, gamma: float | None = None) ->
     return (1.0 - 0.287 * np.log(gamma)) * pm * gamma ** np.exp(-0.5 * ((w - wp) / (sigma * wp)) ** 2)
 
 
+SPACINGS = ("jittered", "uniform")
+
+
+def default_omega_range(tp: float) -> tuple[float, float]:
+    """Default frequency range of a discretised spectrum: 0.25 wp .. 5 wp (rad/s). Energy left out of a
+    JONSWAP / PM spectrum: < 0.2 % of m0 above 5 wp (the w^-5 tail), none below 0.25 wp (exp(-5/4 (wp/w)^4))."""
+    wp = 2.0 * np.pi / tp
+    return 0.25 * wp, 5.0 * wp
+
+
+def irregular_components(hs: float, tp: float, *, gamma: float | None = None, n_components: int = 200,
+                         omega_range: tuple[float, float] | None = None, seed: int = 1,
+                         spacing: str = "uniform", random_amplitudes: bool = False):
+    """(amplitude m, omega rad/s, phase rad) of a JONSWAP spectrum cut into ``n_components`` equal bins of
+    width dw over ``omega_range`` (default :func:`default_omega_range`).
+
+    * ``spacing="uniform"``: each component at its bin centre; the sea then repeats after 2 pi / dw
+      (:func:`repeat_period`), which must exceed the record (HydroDyn's rule, WaveDOmega = 2 pi / WaveTMax).
+    * ``spacing="jittered"``: each component at a uniformly random frequency inside its bin (same ``seed``),
+      so the frequencies are incommensurate and the sea does not repeat: after 2 pi / dw the components'
+      phases have drifted apart by uniformly random amounts in (-pi, pi) (random-frequency discretisation,
+      e.g. Jefferys 1987, "Simulation of wave power spectra", Appl. Ocean Res. 9).
+    * amplitudes sqrt(2 S(w_i) dw) (deterministic, HydroDyn's default), or with ``random_amplitudes`` that
+      times sqrt(-ln U), U uniform in (0, 1]: Rayleigh amplitudes with the same mean energy, i.e. normally
+      distributed Fourier coefficients (HydroDyn's WaveNDAmp; Tucker et al. 1984).
+
+    The random numbers come from one ``numpy.random.default_rng(seed)`` stream in a fixed order -- phases,
+    then the jitter, then the amplitude factors -- so a seed's phases are the same whatever the options."""
+    if not (hs > 0 and tp > 0 and np.isfinite(hs) and np.isfinite(tp)):
+        raise InputError("hs/tp", (hs, tp), "Hs > 0 (m) and Tp > 0 (s)")
+    if spacing not in SPACINGS:
+        raise InputError("spacing", spacing, f"one of {SPACINGS}")
+    n = int(n_components)
+    if n < 1 or n != n_components:
+        raise InputError("n_components", n_components, "an integer >= 1")
+    lo, hi = omega_range if omega_range is not None else default_omega_range(tp)
+    if not (0 < lo < hi and np.isfinite(hi)):
+        raise InputError("omega_range", (lo, hi), "0 < omega_min < omega_max (rad/s)")
+    dw = (hi - lo) / n
+    rng = np.random.default_rng(seed)
+    phase = rng.uniform(0.0, 2.0 * np.pi, n)
+    jitter = rng.uniform(-0.5, 0.5, n) if spacing == "jittered" else np.zeros(n)
+    w = lo + dw * (np.arange(n) + 0.5 + jitter)
+    amp = np.sqrt(2.0 * jonswap_spectrum(w, hs, tp, gamma) * dw)
+    if random_amplitudes:
+        amp = amp * np.sqrt(-np.log1p(-rng.uniform(0.0, 1.0, n)))   # 1 - U in (0, 1]
+    return amp, w, phase
+
+
+def repeat_period(omega_range: tuple[float, float], n_components: int, spacing: str) -> float:
+    """Time (s) after which the discretised sea repeats: 2 pi / dw for uniform spacing, inf for jittered."""
+    if spacing == "jittered":
+        return float("inf")
+    lo, hi = omega_range
+    return 2.0 * np.pi * n_components / (hi - lo)
+
+
 @dataclass(frozen=True)
 class WaveKinematics:
     """Incident-wave fields at points: elevation at the points' (x, y) (m), velocity and local acceleration
@@ -188,18 +245,19 @@ class Waves:
     @classmethod
     def jonswap(cls, hs: float, tp: float, *, gamma: float | None = None, heading: float = 0.0,
                 n_components: int = 200, omega_range: tuple[float, float] | None = None, seed: int = 1,
-                **kw) -> "Waves":
-        """Irregular long-crested sea from a JONSWAP spectrum: ``n_components`` equally spaced frequencies
-        (default 0.25 wp .. 5 wp, mid-bin), amplitudes sqrt(2 S dw), uniform random phases from ``seed``."""
-        if not (hs > 0 and tp > 0):
-            raise InputError("hs/tp", (hs, tp), "Hs > 0 (m) and Tp > 0 (s)")
-        wp = 2.0 * np.pi / tp
-        lo, hi = omega_range if omega_range is not None else (0.25 * wp, 5.0 * wp)
-        dw = (hi - lo) / n_components
-        w = lo + dw * (np.arange(n_components) + 0.5)
-        amp = np.sqrt(2.0 * jonswap_spectrum(w, hs, tp, gamma) * dw)
-        phase = np.random.default_rng(seed).uniform(0.0, 2.0 * np.pi, n_components)
+                spacing: str = "uniform", random_amplitudes: bool = False, **kw) -> "Waves":
+        """Irregular long-crested sea from a JONSWAP spectrum (``gamma=1``: Pierson-Moskowitz), see
+        :func:`irregular_components` for the discretisation (``n_components`` bins over ``omega_range``,
+        default 0.25 wp .. 5 wp; ``spacing`` 'uniform' (mid-bin) or 'jittered'; random phases from ``seed``)."""
+        amp, w, phase = irregular_components(hs, tp, gamma=gamma, n_components=n_components,
+                                             omega_range=omega_range, seed=seed, spacing=spacing,
+                                             random_amplitudes=random_amplitudes)
         return cls(amp, w, heading, phase, order=1, **kw)
+
+    @classmethod
+    def pierson_moskowitz(cls, hs: float, tp: float, **kw) -> "Waves":
+        """Irregular long-crested sea from the Pierson-Moskowitz spectrum (JONSWAP with gamma = 1)."""
+        return cls.jonswap(hs, tp, gamma=1.0, **kw)
 
     # -- fields ------------------------------------------------------------------------------------------------
     def ramp(self, t) -> tuple[np.ndarray, np.ndarray]:

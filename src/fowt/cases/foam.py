@@ -113,6 +113,11 @@ class FoamCaseSpec:
     wave_height: float = 2.0           # m (VOF)
     wave_period: float = 8.0           # s (VOF)
     wave_ramp: float = 0.0             # s, start-up ramp of the wave inlet (VOF); 0: one wave period
+    # irregular sea (VOF): ((height m, period s, phase rad), ...) of the case's JONSWAP / PM components, written
+    # as interFoam's irregularMultiDirectional inlet; phases refer to x = 0 in water of wave_depth (the case's),
+    # shifted at writing so the inlet elevation equals the case sea's there. Empty: the regular StokesII wave
+    wave_components: tuple = ()
+    wave_depth: float = 0.0            # m, depth the component phases refer to; 0: the CFD water depth
     water_fraction: float = 0.25       # part of the domain height below still water (VOF)
     monitor_point: tuple = ()          # m; empty: the coupled loop's, MONITOR_UPSTREAM upstream of the apex
     n_procs: int = 1
@@ -151,6 +156,13 @@ class FoamCaseSpec:
                              f"a start time of the time averages in [0, {self.n_steps * self.dt:g}) s (the run's end)")
         if not float(self.wave_ramp) >= 0:
             raise InputError("wave_ramp", self.wave_ramp, "a ramp time >= 0 s (0: one wave period)")
+        comps = np.asarray(self.wave_components, dtype=float) if len(self.wave_components) else np.zeros((0, 3))
+        if comps.ndim != 2 or comps.shape[1] != 3 or not np.isfinite(comps).all() or (comps[:, 0] < 0).any() \
+                or (comps[:, 1] <= 0).any():
+            raise InputError("wave_components", self.wave_components,
+                             "rows of (height >= 0 m, period > 0 s, phase rad)")
+        if not float(self.wave_depth) >= 0:
+            raise InputError("wave_depth", self.wave_depth, "a depth >= 0 m (0: the CFD water depth)")
         if not 0.0 <= self.shear_exponent <= 1.0:
             raise InputError("shear_exponent", self.shear_exponent, "between 0 and 1")
         if not 0.05 <= self.water_fraction <= 0.6:
@@ -258,6 +270,12 @@ def spec_from_mapping(data: dict, file: str | None = None) -> FoamCaseSpec:
         data["pitch"] = math.radians(float(data.pop("pitch_deg")))
     if "monitor_point" in data:
         data["monitor_point"] = tuple(float(v) for v in data["monitor_point"])
+    if data.get("wave_components"):
+        try:
+            data["wave_components"] = tuple(tuple(float(v) for v in row) for row in data["wave_components"])
+        except (TypeError, ValueError):
+            raise InputError("wave_components", data["wave_components"], "rows of (height m, period s, phase rad)",
+                             file=file) from None
     if data.get("domain_box"):
         try:
             data["domain_box"] = tuple(tuple(float(v) for v in corner) for corner in data["domain_box"])
@@ -298,10 +316,18 @@ def spec_from_case(case, base: FoamCaseSpec | None = None) -> FoamCaseSpec:
                    n_steps=case.n_steps, rho_air=case.aero.rho_air, shear_exponent=case.wind.shear_exponent,
                    reference_height=case.wind.reference_height,
                    write_interval=_checkpoint_steps(case))
-    if case.waves.kind != "none" and case.waves.amplitude > 0:
+    if case.waves.irregular:
+        # the case's components (same seed: the same sea as the engineering model and the built-in LES); the
+        # mesh's surface band and the default ramp follow Hs and Tp
+        sea = case.waves.build()
+        comps = tuple((2.0 * float(a), 2.0 * math.pi / float(w), float(p))
+                      for a, w, p in zip(sea.amplitude, sea.omega, sea.phase))
+        changes.update(wave_height=case.waves.hs, wave_period=case.waves.tp, wave_components=comps,
+                       wave_depth=float(case.waves.depth), wave_ramp=max(float(case.waves.ramp), case.dt))
+    elif case.waves.kind != "none" and case.waves.amplitude > 0:
         # a zero ramp means none: the waves library divides by rampTime, so one CFD step stands for it
         changes.update(wave_height=2 * case.waves.amplitude, wave_period=case.waves.period,
-                       wave_ramp=max(float(case.waves.ramp), case.dt))
+                       wave_ramp=max(float(case.waves.ramp), case.dt), wave_components=())
     return base.with_(**changes)
 
 
@@ -570,10 +596,7 @@ def write_foam_case(spec: FoamCaseSpec, out: str | os.PathLike, overwrite: bool 
         _foamfile(root / "constant/g", "uniformDimensionedVectorField", "g", {
             "dimensions": DimensionSet(length=1, time=-2), "value": [0, 0, -9.81]}, location="constant")
         _foamfile(root / "constant/waveProperties", "dictionary", "waveProperties", {
-            "inletWater": {"alpha": d.alpha_name, "waveModel": d.wave_inlet_model, "nPaddle": 1,
-                           "waveHeight": spec.wave_height, "waveAngle": 0.0, "rampTime": spec.wave_ramp_time,
-                           "activeAbsorption": True, "wavePeriod": spec.wave_period,
-                           "waterDepthRef": -float(spec.domain[0][2])},   # still water at z = 0, exactly
+            "inletWater": inlet_wave_properties(spec, d),
             "outletWater": {"alpha": d.alpha_name, "waveModel": d.wave_outlet_model, "nPaddle": 1,
                             "waterDepthRef": -float(spec.domain[0][2])}},
             location="constant")
@@ -612,6 +635,38 @@ def write_foam_case(spec: FoamCaseSpec, out: str | os.PathLike, overwrite: bool 
     (root / "fowt_case.json").write_text(json.dumps(
         {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(spec).items()}, indent=2) + "\n")
     return root
+
+
+def irregular_inlet_phases(spec: FoamCaseSpec) -> np.ndarray:
+    """Phases (rad) of the irregularMultiDirectional components at the CFD inlet: the case sea's phases shifted by
+    (k_case - k_cfd) x_inlet, k from the linear dispersion at the case's depth (g of the platform, 9.80665) and
+    at the CFD water depth (OpenFOAM's g, 9.81), so that H/2 cos(k_cfd x_inlet - w t + phase) sums to the case
+    sea's elevation at the inlet at every time."""
+    from fowt.hydro.waves import GRAVITY, wave_number
+
+    comps = np.asarray(spec.wave_components, dtype=float)
+    lo, _ = spec.domain
+    h = -float(lo[2])
+    w = 2.0 * np.pi / comps[:, 1]
+    k_case = wave_number(w, float(spec.wave_depth) or h, GRAVITY if spec.wave_depth else 9.81)
+    return comps[:, 2] + (k_case - wave_number(w, h, 9.81)) * float(lo[0])
+
+
+def inlet_wave_properties(spec: FoamCaseSpec, d: Dialect) -> dict:
+    """waveProperties of the inlet patch: StokesII of (wave_height, wave_period), or for an irregular sea
+    (``wave_components``) ESI's irregularMultiDirectional (one direction, +x): eta = sum H_i/2 cos(k_i x - w_i t
+    + phase_i), linear kinematics per component, linear rampTime, active absorption as for the regular inlet."""
+    depth = -float(spec.domain[0][2])   # still water at z = 0, exactly
+    common = {"alpha": d.alpha_name, "nPaddle": 1, "waveAngle": 0.0, "rampTime": spec.wave_ramp_time,
+              "activeAbsorption": True, "waterDepthRef": depth}
+    if not len(spec.wave_components):
+        return {**common, "waveModel": d.wave_inlet_model, "waveHeight": spec.wave_height,
+                "wavePeriod": spec.wave_period}
+    comps = np.asarray(spec.wave_components, dtype=float)
+    return {**common, "waveModel": "irregularMultiDirectional",
+            "wavePeriods": [[float(v) for v in comps[:, 1]]], "waveHeights": [[float(v) for v in comps[:, 0]]],
+            "wavePhases": [[float(v) for v in irregular_inlet_phases(spec)]],
+            "waveDirs": [[0.0] * comps.shape[0]]}
 
 
 def inlet_velocity(spec: FoamCaseSpec, d: Dialect, z_min: float) -> dict:

@@ -16,6 +16,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--model", choices=["engineering", "les", "external"], default="engineering",
                    help="flow model (default engineering)")
     p.add_argument("--duration", type=float, default=None, help="override the duration (s)")
+    # sea state (issue 19; keys of the case file's waves section)
+    p.add_argument("--waves", choices=["none", "airy", "stokes2", "jonswap", "pierson_moskowitz"], default=None,
+                   help="wave kind (default: the preset's regular Stokes wave)")
+    p.add_argument("--hs", type=float, default=None, help="significant wave height (m), irregular seas")
+    p.add_argument("--tp", type=float, default=None, help="spectral peak period (s), irregular seas")
+    p.add_argument("--gamma", default=None, help="JONSWAP peak enhancement (default 3.3; 'auto': DNV / IEC from "
+                   "Tp / sqrt(Hs))")
+    p.add_argument("--wave-seed", type=int, default=None, help="seed of the wave phases (default 1)")
     p.add_argument("-o", "--output", required=True, help="case directory to write")
     p.add_argument("--force", action="store_true", help="overwrite an existing case.yaml")
     p.add_argument("--json", action="store_true", help="print the written path as JSON")
@@ -34,6 +42,7 @@ def run(args) -> int:
         case = Case(model=args.model)
         if args.duration is not None:
             case = case.replace(duration=args.duration)
+    case = _with_sea(case, args)
     target = Path(args.output) / CASE_FILE
     if target.exists() and not args.force:
         raise InputError("output", str(target), "a directory without a case.yaml (or pass --force)")
@@ -43,3 +52,30 @@ def run(args) -> int:
     else:
         print(f"wrote {path} ({case.description or case.name})")
     return 0
+
+
+def _with_sea(case, args):
+    """The case with the sea-state options applied, validated by the case schema (file units)."""
+    from fowt.cases.case import from_dict
+
+    opts = {"kind": args.waves, "hs_m": args.hs, "tp_s": args.tp, "wave_seed": args.wave_seed,
+            "gamma": args.gamma if args.gamma in (None, "auto") else _number(args.gamma, "--gamma")}
+    opts = {k: v for k, v in opts.items() if v is not None}
+    if not opts:
+        return case
+    data = case.to_dict()
+    data["waves"].update(opts)
+    out = from_dict(data)
+    w = out.waves
+    sea = (f"{w.kind} Hs {w.hs:g} m, Tp {w.tp:g} s" + (f", gamma {data['waves']['gamma']}" if w.kind == "jonswap"
+                                                     else "") + f", seed {w.seed}") if w.irregular else w.kind
+    return out.replace(description=f"{out.description}; sea replaced by {sea}" if out.description else sea)
+
+
+def _number(text: str, option: str) -> float:
+    from fowt.errors import InputError
+
+    try:
+        return float(text)
+    except ValueError:
+        raise InputError(option, text, "a number or 'auto'") from None

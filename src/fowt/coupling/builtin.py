@@ -193,7 +193,7 @@ class LESFlow:
         # two-phase: the kernels are spread into the cells above the still-water plane only (cut there and
         # re-normalised, as at the single-phase slip bottom), so no actuator force goes into the water
         self.surface = surface
-        self.wave = None        # the inlet wave (fowt.solver.inflow.StokesWave2) of a free-surface model
+        self.wave = None        # the inlet wave (StokesWave2 or SeaInlet) of a free-surface model
         self._k_air = 0
         self.spread_mesh = self.mesh
         if surface is not None and getattr(solver, "two_phase", None) is not None:
@@ -440,7 +440,10 @@ def _z_faces(z0: float, z1: float, h: float, fine_top: float, stretch: float) ->
         zf = zf[:-1]
     # squeeze the stretched part so the top is exactly z1
     top = zf[n_fine:]
-    zf[n_fine:] = top[0] + (top - top[0]) * (z1 - top[0]) / (top[-1] - top[0])
+    if top.size > 1:
+        zf[n_fine:] = top[0] + (top - top[0]) * (z1 - top[0]) / (top[-1] - top[0])
+    else:   # the fine band reaches the top (fine_top = z1): its last cell ends at z1
+        zf[-1] = z1
     return zf
 
 
@@ -538,7 +541,7 @@ def build_les_flow(turbine, *, wind_speed: float, shear_exponent: float = 0.14, 
         zf = z0 + h * np.arange(nz + 1)
         y0 = hy - 0.5 * ny * h
     elif st.free_surface:
-        wave = _case_wave(waves, st, surface)
+        wave = _case_wave(waves, st, surface, x_start)
         fs = _free_surface_geometry(wave, st, h, surface)
         zf = free_surface_z_faces(fs["depth"], surface + lz, h, fs["dz_surface"], fs["band"],
                                   min(surface + lz, hz + 1.5 * R), st.stretch, st.surface_stretch, surface)
@@ -586,24 +589,82 @@ RHO_SEA_WATER = 1025.0
 NU_SEA_WATER = 1.0e-6
 
 
-def _case_wave(waves, st: LESSettings, surface: float):
-    """The LES inlet wave (:class:`fowt.solver.inflow.StokesWave2`) of the case's sea state, or None (still
-    water: kind 'none' or zero amplitude). Its kinematics use the LES layer depth (water_depth_wavelengths x the
-    wavelength of the case's depth): the slip bed of the LES is where the wave's vertical velocity vanishes."""
+def _case_wave(waves, st: LESSettings, surface: float, x_inlet: float = 0.0):
+    """The LES inlet wave of the case's sea state, or None (still water: kind 'none' or zero amplitude): a
+    :class:`fowt.solver.inflow.StokesWave2` for a regular Stokes wave, a :class:`SeaInlet` (the case's JONSWAP /
+    Pierson-Moskowitz components) for an irregular sea. Its kinematics use the LES layer depth
+    (water_depth_wavelengths x the (peak) wavelength at the case's depth): the slip bed of the LES is where the
+    wave's vertical velocity vanishes."""
     from fowt.solver.inflow import StokesWave2
 
-    if waves is None or waves.kind == "none" or not waves.amplitude > 0:
+    if waves is None or waves.kind == "none" or (not waves.irregular and not waves.amplitude > 0):
         return None
-    if waves.kind != "stokes2":
-        raise InputError("waves.kind", waves.kind, "'stokes2' or 'none' with the LES free surface (the inlet "
-                         "carries second-order Stokes kinematics)")
+    if waves.kind not in ("stokes2", "jonswap", "pierson_moskowitz"):
+        raise InputError("waves.kind", waves.kind, "'stokes2', 'jonswap', 'pierson_moskowitz' or 'none' with the "
+                         "LES free surface (the inlet carries second-order Stokes or irregular linear kinematics)")
     if abs(float(waves.heading)) > 1e-12:
         raise InputError("waves.heading_deg", float(np.rad2deg(waves.heading)),
                          "0 with the LES free surface (the waves enter at the x- inlet)")
+    if waves.irregular:
+        return SeaInlet.from_case(waves, st, surface, x_inlet)
     lam = StokesWave2(height=2.0 * waves.amplitude, period=waves.period, depth=waves.depth).wavelength
     depth = min(float(waves.depth), float(st.water_depth_wavelengths) * lam)
     return StokesWave2(height=2.0 * float(waves.amplitude), period=float(waves.period), depth=depth,
                        z0=float(surface), ramp_time=float(waves.ramp))
+
+
+#: gravity of the LES (its solver's), m/s^2
+LES_GRAVITY = 9.81
+
+
+class SeaInlet:
+    """An irregular sea (:class:`fowt.hydro.waves.Waves` components) as the LES inlet wave, with the interface of
+    :class:`fowt.solver.inflow.StokesWave2` that :func:`wind_over_wave_inlet` and the free-surface geometry use:
+    ``elevation(t, x)`` above ``z0``, ``velocity(t, x, z) -> (u, w)`` (Wheeler-stretched linear kinematics,
+    continued with the surface value above the instantaneous surface, as the regular inlet does), ``height``
+    (Hs: the fine surface band holds +- Hs, P(crest > Hs) = exp(-8) for Rayleigh crests), ``period`` (Tp),
+    ``wavelength`` (at Tp), ``depth`` (the LES water layer).
+
+    The same sea as the engineering model: the components (amplitudes, frequencies, phases of the case's seed)
+    are the case's; the LES layer is shallower than the case's water, so each phase is shifted by
+    (k_case - k_layer) x_inlet, which makes the inlet elevation equal the case sea's at x_inlet at every t; from
+    there the waves travel with the layer's dispersion."""
+
+    def __init__(self, waves, z0: float, period: float, height: float):
+        self.waves = waves
+        self.z0 = float(z0)
+        self.period = float(period)
+        self.height = float(height)
+        self.depth = float(waves.depth)
+        from fowt.hydro.waves import wave_number
+
+        self.wavelength = float(2.0 * np.pi / wave_number(2.0 * np.pi / self.period, self.depth, waves.g))
+
+    @classmethod
+    def from_case(cls, spec, st: LESSettings, surface: float, x_inlet: float) -> "SeaInlet":
+        from fowt.hydro.waves import Waves, wave_number
+
+        sea = spec.build()          # the case's sea (the engineering model's g and depth)
+        lam_p = 2.0 * np.pi / float(wave_number(2.0 * np.pi / spec.tp, spec.depth, LES_GRAVITY))
+        depth = min(float(spec.depth), float(st.water_depth_wavelengths) * lam_p)
+        k_layer = wave_number(sea.omega, depth, LES_GRAVITY)
+        phase = sea.phase + (sea.k - k_layer) * float(x_inlet)
+        tank = Waves(sea.amplitude, sea.omega, 0.0, phase, depth=depth, ramp_time=sea.ramp_time,
+                     g=LES_GRAVITY, stretching="wheeler")
+        return cls(tank, surface, spec.tp, spec.hs)
+
+    def elevation(self, t, x):
+        x = np.asarray(x, dtype=float)
+        return self.waves.elevation(x, np.zeros_like(x), np.broadcast_to(np.asarray(t, float), x.shape))
+
+    def velocity(self, t, x, z):
+        """(u, w) at height z (absolute) under the sea at x, the surface value above the surface."""
+        z = np.atleast_1d(np.asarray(z, dtype=float))
+        eta = float(np.asarray(self.elevation(t, float(x))))
+        zz = np.minimum(z - self.z0, eta)
+        pts = np.stack([np.full(zz.shape, float(x)), np.zeros(zz.shape), zz], axis=-1)
+        v = self.waves.kinematics(pts, float(t)).velocity
+        return v[..., 0], v[..., 2]
 
 
 def _free_surface_geometry(wave, st: LESSettings, h: float, surface: float) -> dict:

@@ -98,7 +98,8 @@ def irregular_components(hs: float, tp: float, *, gamma: float | None = None, n_
     width dw over ``omega_range`` (default :func:`default_omega_range`).
 
     * ``spacing="uniform"``: each component at its bin centre; the sea then repeats after 2 pi / dw
-      (:func:`repeat_period`), which must exceed the record (HydroDyn's rule, WaveDOmega = 2 pi / WaveTMax).
+      (:func:`repeat_period`; the same wave groups, every phase moved by one common angle), which must exceed
+      the record (HydroDyn's rule, WaveDOmega = 2 pi / WaveTMax).
     * ``spacing="jittered"``: each component at a uniformly random frequency inside its bin (same ``seed``),
       so the frequencies are incommensurate and the sea does not repeat: after 2 pi / dw the components'
       phases have drifted apart by uniformly random amounts in (-pi, pi) (random-frequency discretisation,

@@ -309,7 +309,9 @@ def wave_frequency(run: Run, t_start: float | None = None) -> float | None:
     for src in (run.attrs.get("waves"), (run.attrs.get("case") or {}).get("waves")
                 if isinstance(run.attrs.get("case"), dict) else None):
         if isinstance(src, dict) and str(src.get("kind", "")).lower() != "none":
-            for key in ("peak_period_s", "tp_s", "Tp", "period_s"):
+            # a regular wave's period_s, an irregular sea's tp_s (a case file holds both keys)
+            regular = str(src.get("kind", "")).lower() in ("airy", "stokes2")
+            for key in (("period_s",) if regular else ("peak_period_s", "tp_s", "Tp", "period_s")):
                 if key in src and float(src[key]) > 0:
                     return 1.0 / float(src[key])
     for name, arr in run.channels.items():

@@ -17,6 +17,9 @@ from a replay of one step's aero calls on the thread clock, which a loaded machi
 numpy path spent ~2.7 ms per step in call overhead on 3 x 50-point arrays) and on the numpy path, with the
 ratios; ``aero_first_run_compile_s`` is the first-run time of those kernels with an empty numba cache (each
 later process loads them from the cache: ``aero_first_run_cached_s``). FOWT_BENCH_COMPILE=0 skips that probe.
+
+``irregular_sea`` (issue 19): OC3 case 1 with its regular Stokes wave and with JONSWAP seas (Hs 6 m, Tp 10 s,
+100 and 200 components) side by side, real-time factors and the compiled Morison evaluation's cost per sea.
 """
 
 from __future__ import annotations
@@ -492,6 +495,55 @@ def fused_kernel_costs(case, t_record: float = 20.0, reps: int = 2000) -> dict:
                     "controller, output row, commits and guard inside advance_steps"}
 
 
+def irregular_sea(duration: float = 30.0, n_components=(100, 200)) -> dict:
+    """OC3 case 1 with its regular Stokes wave and with a JONSWAP sea (Hs 6 m, Tp 10 s, gamma 3.3, jittered
+    components, issue 19) side by side in this process, same duration, default fused path; CPU real-time factor
+    (robust on a loaded machine) and wall, best of two each, plus the compiled Morison evaluation per component
+    count (the irregular sea's cost: every strip sums every component)."""
+    import numpy as np
+
+    from fowt.cases.oc3 import oc3_case
+    from fowt.cases.presets import nrel5mw_oc3
+    from fowt.coupling.components import build_simulation
+    from fowt.coupling.loop import run_simulation
+    from fowt.coupling.platform_slot import FloatingPlatform
+    from fowt.hydro import _kernel as HK
+
+    base = oc3_case(1, duration=duration)
+    base = dataclasses.replace(base, output=dataclasses.replace(base.output, checkpoint_every=0.0))
+    cases = {"stokes2": base}
+    for n in n_components:
+        cases[f"jonswap_{n}"] = dataclasses.replace(base, waves=dataclasses.replace(
+            base.waves, kind="jonswap", hs=6.0, tp=10.0, gamma=3.3, n_components=n))
+    out = {}
+    with tempfile.TemporaryDirectory() as d:
+        for name, c in cases.items():
+            run_simulation(build_simulation(dataclasses.replace(c, duration=0.1)), Path(d) / "w.h5", progress=False)
+        best = {k: (math.inf, math.inf) for k in cases}
+        for _ in range(2):
+            for name, c in cases.items():
+                sim = build_simulation(c)
+                t0, c0 = time.perf_counter(), time.process_time()
+                run_simulation(sim, Path(d) / f"{name}.h5", progress=False)
+                w, cp = time.perf_counter() - t0, time.process_time() - c0
+                best[name] = (min(best[name][0], w), min(best[name][1], cp))
+        tb = nrel5mw_oc3()
+        for name, c in cases.items():
+            args = FloatingPlatform(c, tb).morison.compiled_arrays()
+            q, nu, f, A = np.array([5.0, 0, 0, 0, 0.05, 0]), np.zeros(6), np.zeros(6), np.zeros((6, 6))
+            HK.morison_loads(*args, q, nu, 30.0, f, A, True)
+            c0 = time.process_time()
+            for i in range(500):
+                HK.morison_loads(*args, q, nu, 30.0 + 0.01 * i, f, A, True)
+            morison_us = 1e6 * (time.process_time() - c0) / 500
+            w, cp = best[name]
+            out[name] = {"simulated_s": c.duration, "wall_s": w, "cpu_s": cp, "real_time_factor": c.duration / w,
+                         "real_time_factor_cpu": c.duration / cp, "morison_eval_cpu_us": morison_us,
+                         "n_components": int(args[0].shape[0]), "n_strips": int(args[2].shape[0])}
+    return {"note": "same case and path; only the sea differs. Target of issue 19: >= 100 with the irregular sea",
+            "cases": out}
+
+
 def full_case(duration: float | None = None, repeats: int = 3) -> dict:
     """The headline: OC3 case 1 for its whole duration (300 s, the controller study's length) as ``fowt run``
     runs it on the default (fused) path -- start-up equilibrium, output file and final checkpoint included,
@@ -526,7 +578,7 @@ if __name__ == "__main__":
            "target_real_time_factor": 100.0, "headline": "OC3 case 1, its full 300 s at dt = 0.01 s, one core, "
            "whole `fowt run` loop incl. start-up and output (full_case); breakdown_run: the same on a shorter "
            "run with the per-slot timers, the per-step path and the numpy path side by side",
-           "full_case": full}
+           "full_case": full, "irregular_sea": irregular_sea()}
     res["breakdown_run"] = main(float(args[0]) if args else 60.0)
     res["hydro_structure_old_vs_new"] = hydro_structure_old_vs_new()
     if "--no-compile-time" not in sys.argv:

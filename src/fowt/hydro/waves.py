@@ -6,6 +6,8 @@ theta = k (x cos beta + y sin beta) - w t + phi. All kinematics are vectorised o
 
 * Dispersion w^2 = g k tanh(k d) is solved by Newton's method from the Fenton & McKee (1990) estimate, to
   machine precision (:func:`wave_number`).
+* Irregular long-crested seas (:func:`irregular_components`): JONSWAP / Pierson-Moskowitz spectra cut into equal
+  bins (uniform or jittered frequencies), amplitudes sqrt(2 S dw) (or Rayleigh), random phases from a seed.
 * Linear potential (Dean & Dalrymple 1991, ch. 4): u = a w cosh(k(z+d))/sinh(kd) cos theta,
   w_z = a w sinh(k(z+d))/sinh(kd) sin theta, p_dyn = rho g a cosh(k(z+d))/cosh(kd) cos theta.
 * Stokes second order for one regular component (Dean & Dalrymple 1991, Sec. 11.2): eta_2, the second-harmonic

@@ -57,6 +57,11 @@ MIRRORS = {
     "waves.heading_deg": (0.0, "OC3 case 1: waves along +x"),
     "waves.depth_m": (oc3hywind().water_depth, "OC3-Hywind water depth"),
     "waves.ramp_s": None,
+    # irregular seas (issue 19): the issue's reference sea state Hs 6 m, Tp 10 s; gamma the JONSWAP mean
+    "waves.hs_m": None, "waves.tp_s": None,
+    "waves.gamma": (3.3, "JONSWAP mean peak enhancement (Hasselmann et al. 1973; DNV-RP-C205 3.5.5)"),
+    "waves.wave_seed": None, "waves.n_components": None, "waves.frequency_min_hz": None,
+    "waves.frequency_max_hz": None, "waves.frequency_spacing": None, "waves.random_amplitudes": None,
     "control.enabled": (CASE1_ON, "OC3 case 1: controllers on"),
     "control.controller": ("oc3", "OC3-Hywind controller of the turbine preset"),
     "control.rotor_speed_rpm": (_deck_value(ELASTODYN, "RotSpeed"), "ElastoDyn RotSpeed (rpm) of the deck"),

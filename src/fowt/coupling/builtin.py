@@ -20,7 +20,8 @@ study (784 x 384 x 504 m for the 126 m rotor) scaled by the rotor diameter, the 
 inlet, the power-law wind profile at the inlet, a convective outlet behind a relaxation layer, slip sides and
 bottom (the still-water plane), a slip top; single-phase air by default. With ``LESSettings.free_surface`` the
 domain is two-phase (VOF): a water layer below the still-water level (half a wavelength deep by default, dz
-fine at the surface and stretched coarse downwards), the case's second-order Stokes wave entering at the inlet
+fine at the surface and stretched coarse downwards), the case's second-order Stokes wave or irregular sea
+(:class:`SeaInlet`, the case's JONSWAP / PM components) entering at the inlet
 under the wind, a sponge of at least 1.5 wavelengths before the outlet, pressure='mg' (see ``docs/les.md``).
 Either way the platform's hydrodynamics come from the Morison / potential-flow model (the spar is not a body
 in the LES): the LES waves are what the wind sees.
@@ -61,7 +62,7 @@ class LESSettings:
     126 m rotor, 6.2 D, which ends about 4 D behind the rotor; longer boxes for wakes to x/D = 8).
 
     Free surface (two-phase VOF, off by default): free_surface: a water layer below the still-water level with
-    the case's second-order Stokes wave entering at the inlet under the power-law wind (pressure='mg', the
+    the case's second-order Stokes wave or irregular sea entering at the inlet under the power-law wind (pressure='mg', the
     wave-accurate variable-density solve); water_depth_wavelengths: depth of the LES water layer in wavelengths
     (>= 0.5: deep water for the wave's kinematics; the bed is a slip plane); surface_cells_per_height: dz at
     the surface = wave height / this (capped at dx); surface_stretch: geometric growth of dz away from the

@@ -58,7 +58,14 @@ def check_case_limits(case, turbine, platform=None) -> None:
     if platform is not None and w.depth <= platform.draft:
         raise InputError("waves.depth_m", float(w.depth), f"> {platform.draft:g} m, the draft of the "
                          f"{case.platform.name} platform (its keel would be below the sea bed)", file=file)
-    if w.kind != "none" and w.amplitude > 0.0:
+    if w.irregular:
+        # significant steepness 2 pi Hs / (g Tp^2) at most 1/15, the breaking limit of DNV-RP-C205 (2010) 3.5.5.3
+        ss = 2.0 * np.pi * float(w.hs) / (9.80665 * float(w.tp) ** 2)
+        if ss > 1.0 / 15.0:
+            raise InputError("waves.hs_m", float(w.hs), f"<= {9.80665 * float(w.tp) ** 2 / (30.0 * np.pi):.4g} m "
+                             f"for Tp = {w.tp:g} s: the significant steepness 2 pi Hs / (g Tp^2) = {ss:.4g} is past "
+                             "the breaking limit 1/15 (DNV-RP-C205 3.5.5.3)", file=file)
+    elif w.kind != "none" and w.amplitude > 0.0:
         a_max, wavelength, steepness = breaking_amplitude(w.period, w.depth)
         if w.amplitude > a_max:
             raise InputError("waves.amplitude_m", float(w.amplitude),

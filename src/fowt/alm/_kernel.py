@@ -18,7 +18,8 @@ of the numpy path so that they agree to round-off:
   pitch-axis moments with the Theodorsen pitch-rate term and the integrated rotor loads.
 * :func:`bem_induction`: the steady BEM induction (Ning 2014 residual, bracketed Illinois solve) of
   :mod:`fowt.alm.bem` for the engineering inflow.
-* :func:`engineering_sample`: power-law shear, tower shadow (potential flow) and BEM induction at points.
+* :func:`engineering_sample`: power-law shear or a turbulent box (:func:`box_velocity`, Taylor's frozen
+  turbulence, trilinear), tower shadow (potential flow) and BEM induction at points.
 
 The polar look-up uses the union angle grid of :class:`fowt.alm.airfoils.AirfoilTable` plus a uniform bucket
 index over it (built once), so locating an angle costs O(1) and interpolates exactly as ``searchsorted`` does.
@@ -773,24 +774,99 @@ def bem_induction(sc, twist_total, airfoil, vx, vy, B, R, Rh, tip_mode, hub, tsr
 
 
 # ----------------------------------------------------------------------------------------- engineering flow
-def engineering_sample(p, u, free_given, wind, shadow, base, top, tower_z, tower_d, induction, hub, shaft,
+#: the turbulent-box part of the engineering wind vector (fowt.wind.box.WindBox.params): flag, U, y0, z0, dy,
+#: dz, dt
+W_TURB, W_U, W_Y0, W_Z0, W_DY, W_DZ, W_DT = 6, 7, 8, 9, 10, 11, 12
+W_SIZE = 13
+
+
+def box_velocity(box, wind, t, x, y, z):
+    """The wind of the full-field box (nt, ny, nz, 3) at the earth point (x, y, z) at time t (earth frame):
+    Taylor's frozen turbulence tau = t - x_b / U, periodic in tau, trilinear in (tau, y_b, z), the edge value
+    outside the grid (the numpy reference is :meth:`fowt.wind.box.WindBox.velocity`)."""
+    d0, d1 = wind[3], wind[4]
+    xb = x * d0 + y * d1
+    yb = -x * d1 + y * d0
+    nt, ny, nz = box.shape[0], box.shape[1], box.shape[2]
+    tau = (t - xb / wind[W_U]) / wind[W_DT]
+    tau = tau - nt * math.floor(tau / nt)
+    i0 = min(int(math.floor(tau)), nt - 1)
+    ft = tau - i0
+    i1 = (i0 + 1) % nt
+    fy = min(max((yb - wind[W_Y0]) / wind[W_DY], 0.0), ny - 1.0)
+    j0 = min(int(fy), ny - 2)
+    fy = fy - j0
+    fz = min(max((z - wind[W_Z0]) / wind[W_DZ], 0.0), nz - 1.0)
+    k0 = min(int(fz), nz - 2)
+    fz = fz - k0
+    ub = 0.0
+    vb = 0.0
+    wb = 0.0
+    for a in range(2):
+        ii = i0 if a == 0 else i1
+        wt = 1.0 - ft if a == 0 else ft
+        for b in range(2):
+            jj = j0 + b
+            wy = 1.0 - fy if b == 0 else fy
+            for c in range(2):
+                kk = k0 + c
+                wz = 1.0 - fz if c == 0 else fz
+                w_ = wt * wy * wz
+                ub += w_ * box[ii, jj, kk, 0]
+                vb += w_ * box[ii, jj, kk, 1]
+                wb += w_ * box[ii, jj, kk, 2]
+    return ub * d0 - vb * d1, ub * d1 + vb * d0, wb
+
+
+def box_rotor_average(box, wind, t, blade_points, w_sec, hub):
+    """The disc average of the box wind over the actuator blade points (each weighted by its annulus r dr,
+    w_sec[j % n]); at the hub when there are no blade points."""
+    nbp = blade_points.shape[0]
+    if nbp == 0:
+        return box_velocity(box, wind, t, hub[0], hub[1], hub[2])
+    n = w_sec.shape[0]
+    s0 = 0.0
+    s1 = 0.0
+    s2 = 0.0
+    sw = 0.0
+    for j in range(nbp):
+        wj = w_sec[j % n]
+        v0, v1, v2 = box_velocity(box, wind, t, blade_points[j, 0], blade_points[j, 1], blade_points[j, 2])
+        s0 += wj * v0
+        s1 += wj * v1
+        s2 += wj * v2
+        sw += wj
+    return s0 / sw, s1 / sw, s2 / sw
+
+
+def engineering_sample(p, u, free_given, wind, box, t, shadow, base, top, tower_z, tower_d, induction, hub, shaft,
                        hub_velocity, un, omega, tip_radius, rotation_sign, r_sec, a, ap, F, w_sec, w_sum, blade_points):
     """Velocity at points p (M, 3) of :class:`fowt.coupling.engineering.EngineeringFlow` into u (M, 3).
 
-    wind: (speed, reference height, shear exponent, dir x, dir y, dir z); free_given: u already holds the
-    free wind (a subclass's own profile). shadow / induction: 0 or 1. blade_points (Nb, 3): the actuator
-    velocity points that get the BEM velocity triangle when they lead p; r_sec, a, ap, F: the BEM sections'
-    radius and induction, w_sec = r dr their annulus weights (sum w_sum). un: the rotor-normal wind of the
-    induction, or nan: the free wind at the hub less the hub velocity, along the shaft."""
+    wind: (speed, reference height, shear exponent, dir x, dir y, dir z[, the box part W_TURB..W_DT]);
+    box (nt, ny, nz, 3): the turbulent box when wind[W_TURB] != 0, sampled at time t; free_given: u already
+    holds the free wind (a subclass's own profile). shadow / induction: 0 or 1. blade_points (Nb, 3): the
+    actuator velocity points that get the BEM velocity triangle when they lead p; r_sec, a, ap, F: the BEM
+    sections' radius and induction, w_sec = r dr their annulus weights (sum w_sum). un: the rotor-normal wind of
+    the induction, or nan: the free wind at the hub (turbulent: its disc average over the blade points) less the
+    hub velocity, along the shaft."""
     M = p.shape[0]
     speed0, zref, alpha = wind[0], wind[1], wind[2]
+    turbulent = wind.shape[0] > W_TURB and wind[W_TURB] != 0.0
     if free_given == 0:
-        for j in range(M):
-            z = max(p[j, 2], 0.0)
-            s = speed0 * (z / zref) ** alpha if alpha != 0.0 else speed0
-            u[j, 0] = s * wind[3]
-            u[j, 1] = s * wind[4]
-            u[j, 2] = s * wind[5]
+        if turbulent:
+            for j in range(M):
+                v0, v1, v2 = box_velocity(box, wind, t, p[j, 0], p[j, 1], p[j, 2])
+                u[j, 0] = v0
+                u[j, 1] = v1
+                u[j, 2] = v2
+        else:
+            for j in range(M):
+                z = max(p[j, 2], 0.0)
+                s = speed0 * (z / zref) ** alpha if alpha != 0.0 else speed0
+                u[j, 0] = s * wind[3]
+                u[j, 1] = s * wind[4]
+                u[j, 2] = s * wind[5]
     if shadow != 0:
         ax0, ax1, ax2 = top[0] - base[0], top[1] - base[1], top[2] - base[2]
         length = math.sqrt(ax0 * ax0 + ax1 * ax1 + ax2 * ax2)
@@ -839,10 +915,14 @@ def engineering_sample(p, u, free_given, wind, shadow, base, top, tower_z, tower
                     break
         s0, s1, s2 = shaft[0], shaft[1], shaft[2]
         if not math.isfinite(un):
-            z = max(hub[2], 0.0)
-            sh = speed0 * (z / zref) ** alpha if alpha != 0.0 else speed0
-            un = ((sh * wind[3] - hub_velocity[0]) * s0 + (sh * wind[4] - hub_velocity[1]) * s1
-                  + (sh * wind[5] - hub_velocity[2]) * s2)
+            if turbulent:
+                ua0, ua1, ua2 = box_rotor_average(box, wind, t, blade_points, w_sec, hub)
+                un = ((ua0 - hub_velocity[0]) * s0 + (ua1 - hub_velocity[1]) * s1) + (ua2 - hub_velocity[2]) * s2
+            else:
+                z = max(hub[2], 0.0)
+                sh = speed0 * (z / zref) ** alpha if alpha != 0.0 else speed0
+                un = ((sh * wind[3] - hub_velocity[0]) * s0 + (sh * wind[4] - hub_velocity[1]) * s1
+                      + (sh * wind[5] - hub_velocity[2]) * s2)
         R2 = tip_radius ** 2
         for j in range(M):
             d0, d1, d2 = p[j, 0] - hub[0], p[j, 1] - hub[1], p[j, 2] - hub[2]
@@ -902,6 +982,8 @@ if numba is not None:
                                   **_opts)(rotor_kinematics)
     rotor_forces = numba.njit(**_opts)(rotor_forces)
     bem_induction = numba.njit(**_opts)(bem_induction)
+    box_velocity = numba.njit(**_opts)(box_velocity)
+    box_rotor_average = numba.njit(**_opts)(box_rotor_average)
     engineering_sample = numba.njit(**_opts)(engineering_sample)
     induction_lag = numba.njit(**_opts)(induction_lag)
     AVAILABLE = True

@@ -42,8 +42,11 @@ def spec(key: str, default: Any, unit: str = "-", doc: str = "", *, minimum: flo
 
 @dataclass(frozen=True)
 class WindSpec:
-    """Steady inflow along +x (rotated by ``direction``): u(z) = u0 (z / z_ref)^alpha (power law)."""
+    """Inflow along +x (rotated by ``direction``): power law u(z) = u0 (z / z_ref)^alpha, uniform, or turbulent."""
 
+    kind: str = spec("kind", "power_law", "-", "power_law: u0 (z / z_ref)^alpha; steady: uniform speed_mps (the "
+                     "shear exponent is set to 0); turbulent: a full-field box (file or generated) convected with "
+                     "the mean wind", choices=("steady", "power_law", "turbulent"))
     speed: float = spec("speed_mps", 11.4, "m/s", "mean wind speed at the reference height", minimum=0.0)
     shear_exponent: float = spec("shear_exponent", 0.14, "-", "power-law exponent alpha; 0 = uniform",
                                  minimum=0.0, maximum=1.0)
@@ -61,6 +64,40 @@ class WindSpec:
                                           "first-order lag of the induction towards each new BEM solution "
                                           "(smooths the updates; seconds for dynamic inflow; 0 = steps)",
                                           minimum=0.0)
+    # -- turbulent wind (kind: turbulent); speed_mps / shear_exponent / reference_height_m are the box's mean wind
+    turbulence_file: str = spec("turbulence_file", "", "-", "TurbSim .bts or Mann u-component file (v, w files "
+                                "next to it), relative to the case directory; empty = generate one into "
+                                "<case>/wind/ (reused when it exists)")
+    turbulence_format: str = spec("turbulence_format", "auto", "-", "format of turbulence_file (auto: .bts is "
+                                  "TurbSim, anything else a HAWC2 Mann box)", choices=("auto", "bts", "mann"))
+    turbulence_model: str = spec("turbulence_model", "kaimal", "-", "generator spectrum (IEC 61400-1 Ed. 3): "
+                                 "Kaimal with exponential coherence (pyconturb) or Mann (hipersim)",
+                                 choices=("kaimal", "mann"))
+    iec_class: str = spec("iec_class", "B", "-", "IEC turbulence class of the normal turbulence model "
+                          "(I_ref 0.16 / 0.14 / 0.12); used when ti_percent is 0", choices=("A", "B", "C", "none"))
+    ti_percent: float = spec("ti_percent", 0.0, "-", "hub-height turbulence intensity in %; > 0 overrides "
+                             "iec_class", minimum=0.0, maximum=100.0)
+    turbulence_seed: int = spec("turbulence_seed", 1, "-", "random seed of the generated box", minimum=0)
+    turbulence_dt: float = spec("turbulence_dt_s", 0.25, "s", "time step of the generated box", minimum=0.0,
+                                exclusive_minimum=True)
+    turbulence_duration: float = spec("turbulence_duration_s", 0.0, "s", "period of the generated box; 0 = the "
+                                      "run's duration", minimum=0.0)
+    turbulence_spacing: float = spec("turbulence_spacing_m", 0.0, "m", "y and z spacing of the generated grid; "
+                                     "0 = tip radius / 6", minimum=0.0)
+    mann_nx: int = spec("mann_nx", 0, "-", "Mann file points along x (0 = from the file name)", minimum=0)
+    mann_ny: int = spec("mann_ny", 0, "-", "Mann file points along y (0 = from the file name)", minimum=0)
+    mann_nz: int = spec("mann_nz", 0, "-", "Mann file points along z (0 = from the file name)", minimum=0)
+    mann_dx: float = spec("mann_dx_m", 0.0, "m", "Mann file spacing along x (0 = from the file name)", minimum=0.0)
+    mann_dy: float = spec("mann_dy_m", 0.0, "m", "Mann file spacing along y (0 = from the file name)", minimum=0.0)
+    mann_dz: float = spec("mann_dz_m", 0.0, "m", "Mann file spacing along z (0 = from the file name)", minimum=0.0)
+
+    def __post_init__(self):
+        if self.kind == "steady" and self.shear_exponent != 0.0:
+            object.__setattr__(self, "shear_exponent", 0.0)   # steady: uniform speed_mps at every height
+
+    @property
+    def turbulent(self) -> bool:
+        return self.kind == "turbulent"
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,8 @@ steps 2-5 and 7 of :meth:`fowt.coupling.loop.Simulation.step_into` for the engin
     point kinematics (:func:`fowt.alm._kernel.rotor_kinematics`)
     -> the sample points (actuator velocity points, then the monitor point)
     -> sampled engineering inflow (:func:`fowt.alm._kernel.engineering_sample`, the BEM induction in place)
-    -> the rotor-relative reference speed at the hub (:meth:`fowt.coupling.loop.Simulation.reference_speed`)
+    -> the rotor-relative reference speed at the hub (:meth:`fowt.coupling.loop.Simulation.reference_speed`;
+       a turbulent box: its disc average over the blade points)
     -> actuator-line forces and integrals (:func:`fowt.alm._kernel.rotor_forces`)
     -> the blade beams advance (:func:`fowt.struct._kernels.blades_step`; elastic blades)
 
@@ -53,10 +54,30 @@ def sample_points(pts, rv, pbuf):
     pbuf[N, 2] = mon[2]
 
 
+def free_reference_wind(wind, box, t, rv, blade_points, w_sec):
+    """The free wind (3,) the reference speed and the BEM induction refer to: the power law at the hub, or the
+    turbulent box's disc average over the blade points (:func:`fowt.alm._kernel.box_rotor_average`)."""
+    if wind.shape[0] > K.W_TURB and wind[K.W_TURB] != 0.0:
+        return K.box_rotor_average(box, wind, t, blade_points, w_sec, rv[K.RV_APEX])
+    z = max(rv[K.RV_APEX][2], 0.0)
+    speed0, zref, alpha = wind[0], wind[1], wind[2]
+    s = speed0 * (z / zref) ** alpha if alpha != 0.0 else speed0
+    return s * wind[3], s * wind[4], s * wind[5]
+
+
+def reference_speed(wind, box, t, rv, blade_points, w_sec, wind_dir):
+    """The reference speed of :meth:`fowt.coupling.loop.Simulation.reference_speed`: the free reference wind
+    less the hub velocity, along the wind direction (at least 1e-6)."""
+    hv = rv[K.RV_HUB_VEL]
+    f0, f1, f2 = free_reference_wind(wind, box, t, rv, blade_points, w_sec)
+    v = ((f0 - hv[0]) * wind_dir[0] + (f1 - hv[1]) * wind_dir[1]) + (f2 - hv[2]) * wind_dir[2]
+    return max(v, 1e-6)
+
+
 def aero_step(kc, sc, drag_s, n_nacelle, pose, vel, azimuth, omega, pitch, pitch_rate, flap, edge, torsion,
               flap_rate, edge_rate, torsion_rate, pts, bv, bs, rv,
-              pbuf, ubuf, wind, shadow, tower_z, tower_d, induction, tip_radius, rotation_sign, r_sec, a, ap, F,
-              w_sec, w_sum, wind_dir,
+              pbuf, ubuf, wind, box, t, shadow, tower_z, tower_d, induction, tip_radius, rotation_sign, r_sec, a, ap,
+              F, w_sec, w_sum, wind_dir,
               airfoil, drag, fo, grid, bucket, bconst, polars, force, so, io,
               blades, fb, ib, dims, bu, bv_, ba, scal, pit, bout, uva, react):
     """Steps 2-5 of the coupled step (module docstring). pbuf/ubuf (N + 1, 3): sample points and velocities
@@ -69,21 +90,13 @@ def aero_step(kc, sc, drag_s, n_nacelle, pose, vel, azimuth, omega, pitch, pitch
     N = pts.shape[1]
     nb = bs.shape[1]
     sample_points(pts, rv, pbuf)
-    K.engineering_sample(pbuf, ubuf, 0, wind, shadow, rv[K.RV_TOWER_BASE], rv[K.RV_TOWER_TOP], tower_z, tower_d,
-                         induction, rv[K.RV_APEX], rv[K.RV_SHAFT], rv[K.RV_HUB_VEL], math.nan, omega, tip_radius,
-                         rotation_sign, r_sec, a, ap, F, w_sec, w_sum, pts[2, 0:nb])
+    K.engineering_sample(pbuf, ubuf, 0, wind, box, t, shadow, rv[K.RV_TOWER_BASE], rv[K.RV_TOWER_TOP], tower_z,
+                         tower_d, induction, rv[K.RV_APEX], rv[K.RV_SHAFT], rv[K.RV_HUB_VEL], math.nan, omega,
+                         tip_radius, rotation_sign, r_sec, a, ap, F, w_sec, w_sum, pts[2, 0:nb])
     for j in range(N):
         if not (math.isfinite(ubuf[j, 0]) and math.isfinite(ubuf[j, 1]) and math.isfinite(ubuf[j, 2])):
             return BAD_FLOW, 0.0
-    # reference speed: the power-law wind at the hub less the hub velocity, along the wind direction
-    hub = rv[K.RV_APEX]
-    hv = rv[K.RV_HUB_VEL]
-    z = max(hub[2], 0.0)
-    speed0, zref, alpha = wind[0], wind[1], wind[2]
-    s = speed0 * (z / zref) ** alpha if alpha != 0.0 else speed0
-    v = ((s * wind[3] - hv[0]) * wind_dir[0] + (s * wind[4] - hv[1]) * wind_dir[1]) + (s * wind[5] - hv[2]) * \
-        wind_dir[2]
-    u_ref = max(v, 1e-6)
+    u_ref = reference_speed(wind, box, t, rv, pts[2, 0:nb], w_sec, wind_dir)
     if not (math.isfinite(u_ref) and u_ref > 0.0):
         return BAD_FLOW, u_ref
     fo[K.FO_WIND] = u_ref
@@ -121,8 +134,8 @@ DONE, STOP_BEFORE, BAD_ROW, PLATFORM_STATUS, STOP_REFACTOR = 0, 1, 2, 3, 4
 
 
 def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value,
-                  kc, sc, drag_s, n_nacelle, pitch_ws, pitch_rate, dfm, pts, bv, bs, rv, pbuf, ubuf, wind, shadow,
-                  tower_z, tower_d, tip_radius, rotation_sign, r_sec, a, ap, F, a_t, ap_t, w_sec, w_sum, wind_dir,
+                  kc, sc, drag_s, n_nacelle, pitch_ws, pitch_rate, dfm, pts, bv, bs, rv, pbuf, ubuf, wind, box,
+                  shadow, tower_z, tower_d, tip_radius, rotation_sign, r_sec, a, ap, F, a_t, ap_t, w_sec, w_sum, wind_dir,
                   airfoil, drag, fo, grid, bucket, bconst, polars, force, so, io,
                   kconst, fb, ib, dims, bu, bvv, ba, scal, pit, bout, uva, react, kband, kcoef, tips, root,
                   blob, iv, st, pose6, vel6, tens, comp, ws, aero6,
@@ -200,12 +213,10 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value,
         nb = bs.shape[1]
         if solve:
             # EngineeringFlow._solve_bem at the observation of this step (compiled path, same operations)
-            hub = rv[K.RV_APEX]
             hv = rv[K.RV_HUB_VEL]
             e = rv[K.RV_SHAFT]
-            z = max(hub[2], 0.0)
-            s_ = wind[0] * (z / wind[1]) ** wind[2] if wind[2] != 0.0 else wind[0]
-            un = ((s_ * wind[3] - hv[0]) * e[0] + (s_ * wind[4] - hv[1]) * e[1]) + (s_ * wind[5] - hv[2]) * e[2]
+            f0, f1, f2 = free_reference_wind(wind, box, ls[L_FLOW_TIME], rv, pts[2, 0:nb], w_sec)
+            un = ((f0 - hv[0]) * e[0] + (f1 - hv[1]) * e[1]) + (f2 - hv[2]) * e[2]
             if un <= 0.1 or omega <= 1e-3:
                 for j in range(a_t.shape[0]):
                     a_t[j] = 0.0
@@ -236,20 +247,14 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value,
                     ap[j] = ap_t[j]
             ls[L_NEXT_SOLVE] = ls[L_FLOW_TIME] + cv[C_IND_UPDATE]
         sample_points(pts, rv, pbuf)
-        K.engineering_sample(pbuf, ubuf, 0, wind, shadow, rv[K.RV_TOWER_BASE], rv[K.RV_TOWER_TOP], tower_z,
-                             tower_d, cv[C_BEM] != 0.0, rv[K.RV_APEX], rv[K.RV_SHAFT], rv[K.RV_HUB_VEL], math.nan,
-                             omega, tip_radius, rotation_sign, r_sec, a, ap, F, w_sec, w_sum, pts[2, 0:nb])
+        ft = ls[L_FLOW_TIME]
+        K.engineering_sample(pbuf, ubuf, 0, wind, box, ft, shadow, rv[K.RV_TOWER_BASE], rv[K.RV_TOWER_TOP],
+                             tower_z, tower_d, cv[C_BEM] != 0.0, rv[K.RV_APEX], rv[K.RV_SHAFT], rv[K.RV_HUB_VEL],
+                             math.nan, omega, tip_radius, rotation_sign, r_sec, a, ap, F, w_sec, w_sum, pts[2, 0:nb])
         for j in range(N):
             if not (math.isfinite(ubuf[j, 0]) and math.isfinite(ubuf[j, 1]) and math.isfinite(ubuf[j, 2])):
                 return k, STOP_BEFORE
-        hub = rv[K.RV_APEX]
-        hv = rv[K.RV_HUB_VEL]
-        z = max(hub[2], 0.0)
-        speed0, zref, alpha = wind[0], wind[1], wind[2]
-        s_ = speed0 * (z / zref) ** alpha if alpha != 0.0 else speed0
-        v_ = ((s_ * wind[3] - hv[0]) * wind_dir[0] + (s_ * wind[4] - hv[1]) * wind_dir[1]) + (
-            s_ * wind[5] - hv[2]) * wind_dir[2]
-        u_ref = max(v_, 1e-6)
+        u_ref = reference_speed(wind, box, ft, rv, pts[2, 0:nb], w_sec, wind_dir)
         if not (math.isfinite(u_ref) and u_ref > 0.0):
             return k, STOP_BEFORE
         fo[K.FO_WIND] = u_ref
@@ -426,6 +431,8 @@ except ImportError:  # pragma: no cover
 
 if numba is not None and K.AVAILABLE and SK_blades_step is not None:
     sample_points = numba.njit(cache=True, fastmath=False, error_model="numpy")(sample_points)
+    free_reference_wind = numba.njit(cache=True, fastmath=False, error_model="numpy")(free_reference_wind)
+    reference_speed = numba.njit(cache=True, fastmath=False, error_model="numpy")(reference_speed)
     aero_step = numba.njit(cache=True, fastmath=False, error_model="numpy")(aero_step)
     advance_steps = numba.njit(cache=True, fastmath=False, error_model="numpy")(advance_steps)
     AVAILABLE = True

@@ -366,7 +366,12 @@ def build_simulation(case: Case, *, model: str | None = None, timing: bool = Fal
     if flow is None:
         from fowt.coupling.engineering import EngineeringFlow
 
-        flow = EngineeringFlow(case.wind, turbine, n_points=case.aero.n_points, rho=case.aero.rho_air)
+        box = None
+        if case.wind.turbulent:
+            from fowt.cases.turbulence import box_for_case
+
+            box = box_for_case(case, turbine)
+        flow = EngineeringFlow(case.wind, turbine, n_points=case.aero.n_points, rho=case.aero.rho_air, box=box)
     control = None
     if case.control.enabled:
         if not _available("fowt.control.baseline"):

@@ -79,8 +79,15 @@ class EngineeringFlow:
     compiled: bool = True
 
     def __init__(self, wind: WindSpec, turbine: Turbine, *, n_points: int = 50, rho: float | None = None,
-                 shadow: bool | None = None, induction: str | None = None, compiled: bool | None = None):
+                 shadow: bool | None = None, induction: str | None = None, compiled: bool | None = None,
+                 box=None):
         self.wind = wind
+        if wind.turbulent and box is None:
+            raise InputError("wind.kind", "turbulent", "a wind box (fowt.cases.turbulence.box_for_case builds it "
+                             "from the case)")
+        #: the turbulent wind box (:class:`fowt.wind.box.WindBox`) or None (power law / uniform)
+        self.box = box if wind.turbulent else None
+        self._box_checked = False
         self.turbine = turbine
         self.n_points = int(n_points)
         self.rho = turbine.rho_air if rho is None else float(rho)
@@ -125,7 +132,14 @@ class EngineeringFlow:
 
             self._kernels = fast
             self._own_wind = type(self).free_wind is EngineeringFlow.free_wind
-            self._wind_vec = np.array([wind.speed, wind.reference_height, wind.shear_exponent, *self.direction])
+            self._wind_vec = np.zeros(fast.K.W_SIZE)
+            self._wind_vec[:6] = [wind.speed, wind.reference_height, wind.shear_exponent, *self.direction]
+            if self.box is not None:
+                self._wind_vec[fast.K.W_TURB] = 1.0
+                self._wind_vec[fast.K.W_U:fast.K.W_DT + 1] = self.box.params()
+                self._box_arr = self.box.u
+            else:
+                self._box_arr = np.zeros((1, 1, 1, 3))
             self._w_sec = self._r * self._dr
             self._w_sum = float(self._w_sec.sum())
             self._no_points = np.zeros((0, 3))
@@ -142,7 +156,11 @@ class EngineeringFlow:
 
     # -- the free wind ---------------------------------------------------------------------------------------
     def free_wind(self, points: np.ndarray) -> np.ndarray:
-        """Power-law wind (N, 3) at ``points`` (N, 3); zero at and below still water."""
+        """Power-law wind (N, 3) at ``points`` (N, 3), zero at and below still water; or the turbulent box's
+        (:meth:`fowt.wind.box.WindBox.velocity` at the flow's time)."""
+        if self.box is not None:
+            p = np.asarray(points, dtype=float)
+            return self.box.velocity(p.reshape(-1, 3), self.time, self.wind.direction).reshape(p.shape)
         z = np.maximum(np.asarray(points, dtype=float)[..., 2], 0.0)
         w = self.wind
         speed = w.speed * (z / w.reference_height) ** w.shear_exponent if w.shear_exponent else \
@@ -150,10 +168,31 @@ class EngineeringFlow:
         return speed[..., None] * self.direction
 
     def reference_wind(self, point: np.ndarray) -> np.ndarray:
-        """Undisturbed wind (3,) at ``point`` (the hub): what Cp and Ct refer to, less the hub's own velocity."""
+        """Undisturbed wind (3,) at ``point`` (the hub): what Cp and Ct refer to, less the hub's own velocity.
+        A turbulent box: its disc average over the actuator blade points (each weighted by its annulus r dr)
+        at the flow's time, or the box at ``point`` before the rotor is observed."""
+        if self.box is not None:
+            return self.rotor_average_wind(point)
         if self._fast and self._own_wind:
             return self._free_speed(float(point[2])) * self.direction
         return self.free_wind(np.asarray(point, dtype=float)[None, :])[0]
+
+    def rotor_average_wind(self, hub=None) -> np.ndarray:
+        """The turbulent box's free wind (3,) averaged over the observed blade points with weights r dr (the
+        wind the BEM induction and the reference speed refer to); at ``hub`` (or the observed hub) when no
+        blade points are known."""
+        obs = self._obs
+        bp = obs.blade_points if obs is not None and obs.blade_points is not None else np.zeros((0, 3))
+        h = np.asarray(hub if hub is not None else (obs.hub if obs is not None else
+                                                      [0.0, 0.0, self.wind.reference_height]), dtype=float)
+        if self._fast:
+            return np.array(self._kernels.K.box_rotor_average(self._box_arr, self._wind_vec, self.time,
+                                                              np.ascontiguousarray(bp, dtype=float), self._w_sec,
+                                                              h))
+        if bp.shape[0] == 0:
+            return self.box.velocity(h[None, :], self.time, self.wind.direction)[0]
+        w = (self._r * self._dr)[np.arange(bp.shape[0]) % self._r.size]
+        return w @ self.box.velocity(bp, self.time, self.wind.direction) / w.sum()
 
     def _free_speed(self, z: float) -> float:
         """The power-law speed at height z (scalar form of :meth:`free_wind`)."""
@@ -178,6 +217,10 @@ class EngineeringFlow:
             self._next_solve = self.time + self.wind.induction_update
 
     def _normal_wind(self, obs: RotorObservation) -> float:
+        if self.box is not None:
+            u = self.rotor_average_wind(obs.hub)
+            v, e = obs.hub_velocity, obs.shaft
+            return float(((u[0] - v[0]) * e[0] + (u[1] - v[1]) * e[1]) + (u[2] - v[2]) * e[2])
         if self._fast and self._own_wind:
             s = self._free_speed(float(obs.hub[2]))
             d, v, e = self.direction, obs.hub_velocity, obs.shaft
@@ -218,6 +261,8 @@ class EngineeringFlow:
 
     # -- FlowModel -------------------------------------------------------------------------------------------
     def sample(self, points: np.ndarray) -> np.ndarray:
+        if self.box is not None and not self._box_checked and self._obs is not None:
+            self._check_box(points)
         if self._fast:
             return self._sample_compiled(points)
         p = np.asarray(points, dtype=float)
@@ -230,6 +275,23 @@ class EngineeringFlow:
         if self.induction == "bem" and self._initialised:
             u = u + self._induced(p, obs)
         return u
+
+    def _check_box(self, points) -> None:
+        """The first sample with the rotor observed: every point must lie inside the box's y-z grid
+        (:func:`fowt.wind.box.check_points_inside` names the one that falls out and by how much)."""
+        from fowt.wind.box import check_points_inside
+
+        p = np.asarray(points, dtype=float).reshape(-1, 3)
+        bp = self._obs.blade_points
+        nb = 0 if bp is None else bp.shape[0]
+        named = {}
+        n = max(self.n_points, 1)
+        for j in range(nb):
+            named[f"blade {j // n + 1} actuator point {j % n + 1}"] = p[j:j + 1]
+        named["nacelle/tower actuator points"] = p[nb:-1]
+        named["monitor point"] = p[-1:]
+        check_points_inside(self.box, named, self.wind.direction)
+        self._box_checked = True
 
     def _sample_compiled(self, points) -> np.ndarray:
         p = np.asarray(points, dtype=float)
@@ -245,7 +307,8 @@ class EngineeringFlow:
         w = self._w_sec
         if obs is None:
             if given == 0:
-                self._kernels.K.engineering_sample(p, u, 0, self._wind_vec, 0, w, w, self._tower_z, self._tower_d,
+                self._kernels.K.engineering_sample(p, u, 0, self._wind_vec, self._box_arr, self.time, 0, w, w,
+                                                   self._tower_z, self._tower_d,
                                                    False, w, w, w, 0.0, 0.0, 1.0, 1.0, self._r, self.a, self.ap,
                                                    self._F, w, 1.0, self._no_points)
             return u
@@ -254,7 +317,7 @@ class EngineeringFlow:
         un = self._normal_wind(obs) if induction and given else math.nan
         bp = obs.blade_points
         self._kernels.K.engineering_sample(
-            p, u, given, self._wind_vec, self._shadow_i, obs.tower_base, obs.tower_top, self._tower_z,
+            p, u, given, self._wind_vec, self._box_arr, self.time, self._shadow_i, obs.tower_base, obs.tower_top, self._tower_z,
             self._tower_d, induction, obs.hub, obs.shaft, obs.hub_velocity, un, obs.rotor_speed, self._tip_f,
             float(self.rotation_sign), self._r, self.a, self.ap, self._F, w, self._w_sum,
             self._no_points if bp is None else bp)

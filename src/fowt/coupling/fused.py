@@ -149,8 +149,8 @@ class FusedStep:
         status, u_ref = self.SK.aero_step(
             f.kc, f.sc, f.drag_s, f.n_nacelle, pose, vel, float(sim.azimuth), omega, f.pitch, f.pitch_rate,
             d["flap"], d["edge"], d["torsion"], d["flap_rate"], d["edge_rate"], d["torsion_rate"],
-            f.pts, f.bv, f.bs, f.rv, self.pbuf, self.ubuf, fl._wind_vec, fl._shadow_i, fl._tower_z, fl._tower_d,
-            fl._bem and fl._initialised, fl._tip_f, float(fl.rotation_sign), fl._r, fl.a, fl.ap, fl._F,
+            f.pts, f.bv, f.bs, f.rv, self.pbuf, self.ubuf, fl._wind_vec, fl._box_arr, float(fl.time), fl._shadow_i,
+            fl._tower_z, fl._tower_d, fl._bem and fl._initialised, fl._tip_f, float(fl.rotation_sign), fl._r, fl.a, fl.ap, fl._F,
             fl._w_sec, fl._w_sum, self.wind_dir, *self._force_args, *bargs)
         if status != 0:
             return self._undo(sim, snap, gen_torque_n, pitch_n)
@@ -378,7 +378,7 @@ class FusedStep:
         k, why = SK.advance_steps(
             rows.shape[0], sim.step_index, ls, cv, rows, L.bound_index, L.bound_value,
             f.kc, f.sc, f.drag_s, f.n_nacelle, f.pitch, f.pitch_rate, dfm, f.pts, f.bv, f.bs, f.rv, self.pbuf,
-            self.ubuf, fl._wind_vec, fl._shadow_i, fl._tower_z, fl._tower_d, fl._tip_f, float(fl.rotation_sign),
+            self.ubuf, fl._wind_vec, fl._box_arr, fl._shadow_i, fl._tower_z, fl._tower_d, fl._tip_f, float(fl.rotation_sign),
             fl._r, fl.a, fl.ap, fl._F, fl._a_target, fl._ap_target, fl._w_sec, fl._w_sum, self.wind_dir,
             f.airfoil, f.drag, f.fo, t_.grid, t_.bucket, t_.bconst, t_.polars, f.force, f.so, f.io,
             kconst, fb, ib, dims, self.bu, self.bvv, self.ba, scal, self.pit, self.bout, self.uva, self.react,

@@ -303,6 +303,12 @@ class Simulation:
         LES inlet profile) or else the monitor-point wind, less the hub's own velocity, along the wind
         direction."""
         fl = self.flow
+        if getattr(fl, "box", None) is not None:
+            # a turbulent box: its disc average over the blade points, in the fused kernel's order
+            u0, u1, u2 = fl.reference_wind(hub).tolist()
+            wd = self.rotor.wind_direction.tolist()
+            h0, h1, h2 = np.asarray(hub_velocity, dtype=float).tolist()
+            return max(((u0 - h0) * wd[0] + (u1 - h1) * wd[1]) + (u2 - h2) * wd[2], 1e-6)
         if getattr(fl, "_fast", False) and getattr(fl, "_own_wind", False):
             # scalar arithmetic in a fixed order: the fused step (coupling._step_kernel) computes the same bits
             s = fl._free_speed(float(hub[2]))

@@ -100,7 +100,8 @@ class EngineeringFlow:
         self.time = 0.0
         self._obs: RotorObservation | None = None
         # induction state: a, a' on the BEM sections, the time of the last solve
-        if self.induction == "bem":
+        if self.induction == "bem" or self.box is not None:
+            # (a turbulent box: the sections' annulus weights r dr average it over the blade points)
             from fowt.alm.blade import blade_sections
 
             sec = blade_sections(turbine, self.n_points)

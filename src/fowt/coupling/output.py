@@ -45,7 +45,8 @@ def standard_channels(n_blades: int, n_aoa: int, n_lines: int) -> list[Channel]:
         c("inflow_v_mps", "m/s", "wind velocity y at the monitor point"),
         c("inflow_w_mps", "m/s", "wind velocity z at the monitor point"),
         c("inflow_rel_mps", "m/s", "rotor-relative wind along the wind direction: undisturbed wind at the hub "
-          "(engineering model; monitor-point wind with CFD) less the hub velocity; Cp, Ct and TSR refer to it"),
+          "(engineering model; a turbulent box: its disc average over the blade points, weights r dr; "
+          "monitor-point wind with CFD) less the hub velocity; Cp, Ct and TSR refer to it"),
         c("rotor_speed_rpm", "rpm", "rotor (low-speed shaft) speed"),
         c("gen_speed_rpm", "rpm", "generator (high-speed shaft) speed"),
         c("azimuth_deg", "deg", "azimuth of blade 1 (0 = up), wrapped to [0, 360)"),

@@ -16,6 +16,16 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--model", choices=["engineering", "les", "external"], default="engineering",
                    help="flow model (default engineering)")
     p.add_argument("--duration", type=float, default=None, help="override the duration (s)")
+    # wind (issue 19; keys of the case file's wind section)
+    p.add_argument("--wind", choices=["power_law", "steady", "turbulent"], default=None,
+                   help="wind kind (default: the preset's power law)")
+    p.add_argument("--ti", type=float, default=None, help="hub-height turbulence intensity (%%), turbulent wind")
+    p.add_argument("--iec-class", choices=["A", "B", "C", "none"], default=None,
+                   help="IEC 61400-1 turbulence class (normal turbulence model when --ti is not given)")
+    p.add_argument("--turbulence-model", choices=["kaimal", "mann"], default=None,
+                   help="generator spectrum (default kaimal: pyconturb; mann: hipersim)")
+    p.add_argument("--turbulence-file", default=None, help="TurbSim .bts or Mann u file (relative to the case)")
+    p.add_argument("--seed", type=int, default=None, help="seed of the generated turbulence box (default 1)")
     p.add_argument("-o", "--output", required=True, help="case directory to write")
     p.add_argument("--force", action="store_true", help="overwrite an existing case.yaml")
     p.add_argument("--json", action="store_true", help="print the written path as JSON")
@@ -34,6 +44,7 @@ def run(args) -> int:
         case = Case(model=args.model)
         if args.duration is not None:
             case = case.replace(duration=args.duration)
+    case = _with_wind(case, args)
     target = Path(args.output) / CASE_FILE
     if target.exists() and not args.force:
         raise InputError("output", str(target), "a directory without a case.yaml (or pass --force)")
@@ -43,3 +54,30 @@ def run(args) -> int:
     else:
         print(f"wrote {path} ({case.description or case.name})")
     return 0
+
+
+def _with_wind(case, args):
+    """The case with the wind options applied, validated by the case schema (file units)."""
+    from fowt.cases.case import from_dict
+    from fowt.errors import InputError
+
+    opts = {"kind": args.wind, "ti_percent": args.ti, "iec_class": args.iec_class,
+            "turbulence_model": args.turbulence_model, "turbulence_file": args.turbulence_file,
+            "turbulence_seed": args.seed}
+    opts = {k: v for k, v in opts.items() if v is not None}
+    if not opts:
+        return case
+    if opts.get("kind", case.wind.kind) != "turbulent" and set(opts) - {"kind"}:
+        raise InputError("--wind", opts.get("kind", case.wind.kind), "turbulent with --ti / --iec-class / "
+                         "--turbulence-model / --turbulence-file / --seed")
+    data = case.to_dict()
+    data["wind"].update(opts)
+    out = from_dict(data)
+    w = out.wind
+    if w.turbulent:
+        level = f"TI {w.ti_percent:g} %" if w.ti_percent > 0 else f"IEC class {w.iec_class}"
+        src = w.turbulence_file or f"{w.turbulence_model} box, {level}, seed {w.turbulence_seed}"
+        wind = f"turbulent wind ({src})"
+    else:
+        wind = f"{w.kind} wind"
+    return out.replace(description=f"{out.description}; {wind}" if out.description else wind)

@@ -12,6 +12,9 @@ per-component costs are wall milliseconds per coupling step from the loop's own 
 part of the run: rotor kinematics and forces, flow sampling incl. the BEM induction update, controllers and
 drivetrain, blade beams, platform). Peak memory from tracemalloc. The target of issue 6 is >= 100.
 
+``turbulent_case``: the same 300 s case in a generated TI 14 % Kaimal box (issue 19) side by side with the
+power-law wind, and the one-off box generation time.
+
 ``aero``: the aero slots measured twice in the same process (wall ms from the loop's timers, and CPU us per step
 from a replay of one step's aero calls on the thread clock, which a loaded machine disturbs much less), on the compiled kernels (numba; chosen because the
 numpy path spent ~2.7 ms per step in call overhead on 3 x 50-point arrays) and on the numpy path, with the
@@ -519,14 +522,63 @@ def full_case(duration: float | None = None, repeats: int = 3) -> dict:
             "fused_kernels": fused_kernel_costs(case)}
 
 
+def turbulent_case(duration: float | None = None, repeats: int = 2) -> dict:
+    """OC3 case 1 in turbulent wind (issue 19): a generated IEC Kaimal box at TI 14 % (pyconturb, the default
+    grid and dt of fowt.cases.turbulence, written as a .bts next to the case and read back), sampled at every
+    actuator point in the fused step; side by side with the same case in power-law wind, alternately, best of
+    ``repeats`` each (whole ``fowt run`` loops incl. start-up and output; the box generation, a one-off reused
+    by later runs, is timed separately)."""
+    from fowt.cases.oc3 import oc3_case
+    from fowt.cases.turbulence import box_for_case
+    from fowt.cases.presets import turbine
+    from fowt.coupling.components import build_simulation
+    from fowt.coupling.loop import run_simulation
+
+    base = oc3_case(1) if duration is None else oc3_case(1, duration=duration)
+    base = dataclasses.replace(base, output=dataclasses.replace(base.output, checkpoint_every=0.0))
+    out = {}
+    with tempfile.TemporaryDirectory() as d:
+        wind = dataclasses.replace(base.wind, kind="turbulent", ti_percent=14.0, turbulence_seed=1,
+                                   turbulence_duration=base.duration)
+        turb = base.replace(wind=wind, file=str(Path(d) / "case.yaml"))
+        t0, c0 = time.perf_counter(), time.process_time()
+        box = box_for_case(turb, turbine(turb.turbine))
+        out["box_generation_wall_s"], out["box_generation_cpu_s"] = time.perf_counter() - t0, \
+            time.process_time() - c0
+        out["box_shape_nt_ny_nz"] = list(box.u.shape[:3])
+        out["box_dt_s"], out["box_spacing_m"] = box.dt, box.dy
+        run_simulation(build_simulation(turb.replace(duration=0.1)), Path(d) / "w.h5", progress=False)
+        runs = {"turbulent": [], "power_law": []}
+        for _ in range(repeats):
+            for name, case in (("turbulent", turb), ("power_law", base)):
+                sim = build_simulation(case)
+                t0, c0 = time.perf_counter(), time.process_time()
+                run_simulation(sim, Path(d) / f"{name}.h5", progress=False)
+                runs[name].append((time.perf_counter() - t0, time.process_time() - c0))
+                if name == "turbulent":
+                    out["fused_steps_share"] = sim._fused.n_steps / case.n_steps if sim._fused else 0.0
+    for name, r in runs.items():
+        wall, cpu = min(w for w, _ in r), min(c for _, c in r)
+        out[name] = {"wall_s": wall, "cpu_s": cpu, "real_time_factor": base.duration / wall,
+                     "real_time_factor_cpu": base.duration / cpu, "cpu_ms_per_step": 1e3 * cpu / base.n_steps}
+    out["cpu_ratio_turbulent_over_power_law"] = out["turbulent"]["cpu_s"] / out["power_law"]["cpu_s"]
+    out["simulated_s"], out["dt_s"], out["target_real_time_factor"] = base.duration, base.dt, 100.0
+    out["load_average_1min"] = os.getloadavg()[0]
+    return out
+
+
 if __name__ == "__main__":
     args = [a for a in sys.argv[1:] if not a.startswith("--")]
+    if "--turbulent-only" in sys.argv:
+        print(json.dumps({"turbulent_case": turbulent_case()}, indent=2))
+        sys.exit(0)
     full = full_case()
     res = {"real_time_factor": full["real_time_factor"], "real_time_factor_cpu": full["real_time_factor_cpu"],
            "target_real_time_factor": 100.0, "headline": "OC3 case 1, its full 300 s at dt = 0.01 s, one core, "
            "whole `fowt run` loop incl. start-up and output (full_case); breakdown_run: the same on a shorter "
            "run with the per-slot timers, the per-step path and the numpy path side by side",
            "full_case": full}
+    res["turbulent_case"] = turbulent_case()
     res["breakdown_run"] = main(float(args[0]) if args else 60.0)
     res["hydro_structure_old_vs_new"] = hydro_structure_old_vs_new()
     if "--no-compile-time" not in sys.argv:

@@ -601,8 +601,16 @@ def write_foam_case(spec: FoamCaseSpec, out: str | os.PathLike, overwrite: bool 
         _foamfile(root / f"{d.fvoptions_location}/fvOptions", "dictionary", "fvOptions",
                   {"fowtActuatorLine": d.fvoption_entry(coeffs)}, location=d.fvoptions_location)
 
-    # ---- initial and boundary fields
-    _write_fields(spec, d, root / "0.orig")
+    # ---- initial and boundary fields (a turbulent case: the box's inlet boundary data)
+    box = None
+    if case is not None and case.wind.turbulent:
+        from fowt.cases.presets import turbine as load_turbine
+        from fowt.cases.turbulence import box_for_case
+
+        box = box_for_case(case, load_turbine(case.turbine))
+    _write_fields(spec, d, root / "0.orig", turbulent=box is not None)
+    if box is not None:
+        write_inlet_boundary_data(spec, box, root, "inletAir" if spec.variant == "vof" else "inlet")
 
     # ---- scripts and the fowt side's record of the case
     _write_scripts(spec, d, root, boxes)
@@ -646,13 +654,65 @@ def _shear_regions(spec: FoamCaseSpec) -> list:
     return out
 
 
-def _write_fields(spec: FoamCaseSpec, d: Dialect, zero: Path) -> None:
+#: the inlet of a turbulent case: the box's boundary data, mapped (ESI v1912 timeVaryingMappedFixedValue)
+TURBULENT_INLET = {"type": "timeVaryingMappedFixedValue", "offset": [0, 0, 0], "setAverage": False,
+                   "mapMethod": "planarInterpolation"}
+
+
+def write_inlet_boundary_data(spec: FoamCaseSpec, box, root: Path, patch: str = "inlet") -> Path:
+    """``constant/boundaryData/<patch>``: the turbulent box at the inlet plane for timeVaryingMappedFixedValue,
+    so the OpenFOAM case sees the wind the engineering model and the built-in LES see. Points: the box's own
+    y-z grid extended by whole spacings to the inlet face's edges (mapped with planarInterpolation); values at
+    times k dt_box over the run (plus one sample): the box at tau = t - x_inlet / U (Taylor), and outside the
+    box's grid the power-law mean wind of the spec (no turbulence there). Written through foamlib."""
+    lo, hi = spec.domain
+    x_in = float(lo[0])
+    z_min = max(float(lo[2]), 0.0)
+    dy, dz = box.dy, box.dz
+    y = box.y[0] + dy * np.arange(np.floor((lo[1] - box.y[0]) / dy), np.ceil((hi[1] - box.y[0]) / dy) + 1)
+    z = box.z[0] + dz * np.arange(np.floor((z_min - box.z[0]) / dz), np.ceil((hi[2] - box.z[0]) / dz) + 1)
+    y = np.unique(np.clip(y, lo[1], hi[1]))
+    z = np.unique(np.clip(z, z_min, hi[2]))
+    Y, Z = np.meshgrid(y, z, indexing="ij")
+    pts = np.column_stack([np.full(Y.size, x_in), Y.ravel(), Z.ravel()])
+    tol = 1e-9
+    inside = (pts[:, 1] >= box.y[0] - tol) & (pts[:, 1] <= box.y[-1] + tol) & (pts[:, 2] >= box.z[0] - tol) & \
+        (pts[:, 2] <= box.z[-1] + tol)
+    mean = spec.wind_speed * (np.maximum(pts[:, 2], 0.0) / spec.reference_height) ** spec.shear_exponent \
+        if spec.shear_exponent else np.full(pts.shape[0], spec.wind_speed)
+    base = Path(root) / "constant" / "boundaryData" / patch
+    base.mkdir(parents=True, exist_ok=True)
+    # no FoamFile header: v1912 reads boundaryData raw (a header is refused: "expected <int> or '('")
+    _raw_list(base / "points", pts)
+    n = int(np.ceil(spec.n_steps * spec.dt / box.dt - 1e-9)) + 1
+    for k in range(n + 1):
+        t = k * box.dt
+        u = np.zeros_like(pts)
+        u[:, 0] = mean
+        u[inside] = box.velocity(pts[inside], t)
+        (base / f"{t:.10g}").mkdir(exist_ok=True)
+        _raw_list(base / f"{t:.10g}" / "U", u)
+    return base
+
+
+def _raw_list(path: Path, values: np.ndarray) -> None:
+    """A headerless OpenFOAM list file (foamlib), as boundaryData is read."""
+    from foamlib import FoamFile
+
+    if path.exists():
+        path.unlink()
+    with FoamFile(path) as f:
+        f[None] = values
+        del f["FoamFile"]
+
+
+def _write_fields(spec: FoamCaseSpec, d: Dialect, zero: Path, turbulent: bool = False) -> None:
     u_in = [spec.wind_speed, 0.0, 0.0]
     vel = {"length": 1, "time": -1}
     nut_dims = {"length": 2, "time": -1}
     if spec.variant == "single":
         _field(zero / "U", "volVectorField", vel, u_in, {
-            "inlet": inlet_velocity(spec, d, spec.domain[0][2]),
+            "inlet": dict(TURBULENT_INLET, value=u_in) if turbulent else inlet_velocity(spec, d, spec.domain[0][2]),
             "outlet": {"type": "inletOutlet", "inletValue": [0, 0, 0], "value": u_in},
             '"(sides|top|bottom)"': {"type": "slip"}})
         _field(zero / "p", "volScalarField", {"length": 2, "time": -2}, 0.0, {
@@ -666,7 +726,7 @@ def _write_fields(spec: FoamCaseSpec, d: Dialect, zero: Path) -> None:
     _field(zero / "U", "volVectorField", vel, u_in, {   # setFields puts still water below z = 0
         "inletWater": {"type": d.wave_velocity_bc, "value": [0, 0, 0]},
         "outletWater": {"type": d.wave_velocity_bc, "value": [0, 0, 0]},
-        "inletAir": inlet_velocity(spec, d, 0.0),
+        "inletAir": dict(TURBULENT_INLET, value=u_in) if turbulent else inlet_velocity(spec, d, 0.0),
         "outletAir": {"type": "pressureInletOutletVelocity", "value": [0, 0, 0]},
         "sides": {"type": "slip"}, "bottom": {"type": "fixedValue", "value": [0, 0, 0]},
         "top": {"type": "slip"}})

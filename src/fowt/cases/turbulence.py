@@ -10,7 +10,7 @@ falls out and by how much; :func:`turbine_points` does it up front here for the 
 Generated boxes (:mod:`fowt.wind.generate`): the grid spans the rotor disc plus 10 % of the tip radius on each
 side and from the tower base (less the same margin) to the top of the disc, spacing ``turbulence_spacing_m`` (0:
 tip radius / 6, ~10.5 m for the 5-MW), time step ``turbulence_dt_s`` (0.25 s: the spectrum resolved to 2 Hz),
-period ``turbulence_duration_s`` (0: the run's duration). It is written as a TurbSim ``.bts`` (readable by
+period ``turbulence_duration_s`` (0: the run's duration, at least 60 s). It is written as a TurbSim ``.bts`` (readable by
 OpenFAST's InflowWind) at ``<case>/wind/turb_<model>_seed<seed>_<hash>.bts``, the hash over every generating
 parameter, and the run reads that file back, so the first run and every rerun see the same (int16-quantised)
 values.
@@ -30,6 +30,8 @@ from fowt.wind.box import WindBox, check_points_inside, read_bts, read_mann
 
 #: relative tolerance of the box's mean speed against wind.speed_mps
 SPEED_TOLERANCE = 0.05
+#: shortest generated box (s): a few integral time scales L_u / U ~ 30 s even for a short run
+MIN_DURATION = 60.0
 #: margin of a generated grid around the rotor disc and the tower, as a fraction of the tip radius
 GRID_MARGIN = 0.10
 
@@ -76,7 +78,7 @@ def generation_request(case, turbine):
     z_hi = hub_z + half
     nz = int(np.ceil((z_hi - z_lo) / h)) + 1
     z = z_lo + h * np.arange(nz)
-    duration = float(w.turbulence_duration) or float(case.duration)
+    duration = float(w.turbulence_duration) or max(float(case.duration), MIN_DURATION)
     dt = float(w.turbulence_dt)
     nt = int(np.ceil(duration / dt - 1e-9))
     if w.iec_class == "none" and not w.ti_percent > 0.0:

@@ -65,13 +65,23 @@ def free_reference_wind(wind, box, t, rv, blade_points, w_sec):
     return s * wind[3], s * wind[4], s * wind[5]
 
 
-def reference_speed(wind, box, t, rv, blade_points, w_sec, wind_dir):
+def relative_speed(f0, f1, f2, rv, wind_dir):
     """The reference speed of :meth:`fowt.coupling.loop.Simulation.reference_speed`: the free reference wind
-    less the hub velocity, along the wind direction (at least 1e-6)."""
+    (f0, f1, f2) less the hub velocity, along the wind direction (at least 1e-6)."""
     hv = rv[K.RV_HUB_VEL]
-    f0, f1, f2 = free_reference_wind(wind, box, t, rv, blade_points, w_sec)
     v = ((f0 - hv[0]) * wind_dir[0] + (f1 - hv[1]) * wind_dir[1]) + (f2 - hv[2]) * wind_dir[2]
     return max(v, 1e-6)
+
+
+def normal_wind(wind, f0, f1, f2, rv):
+    """The rotor-normal wind of the induction for :func:`fowt.alm._kernel.engineering_sample`: a turbulent
+    box's disc average less the hub velocity along the shaft (the kernel's own formula), else nan (the kernel
+    takes the power law at the hub itself)."""
+    if not (wind.shape[0] > K.W_TURB and wind[K.W_TURB] != 0.0):
+        return math.nan
+    hv = rv[K.RV_HUB_VEL]
+    e = rv[K.RV_SHAFT]
+    return ((f0 - hv[0]) * e[0] + (f1 - hv[1]) * e[1]) + (f2 - hv[2]) * e[2]
 
 
 def aero_step(kc, sc, drag_s, n_nacelle, pose, vel, azimuth, omega, pitch, pitch_rate, flap, edge, torsion,
@@ -90,13 +100,16 @@ def aero_step(kc, sc, drag_s, n_nacelle, pose, vel, azimuth, omega, pitch, pitch
     N = pts.shape[1]
     nb = bs.shape[1]
     sample_points(pts, rv, pbuf)
+    # the free reference wind once per step (a turbulent box: its disc average, for the induction and u_ref)
+    f0, f1, f2 = free_reference_wind(wind, box, t, rv, pts[2, 0:nb], w_sec)
     K.engineering_sample(pbuf, ubuf, 0, wind, box, t, shadow, rv[K.RV_TOWER_BASE], rv[K.RV_TOWER_TOP], tower_z,
-                         tower_d, induction, rv[K.RV_APEX], rv[K.RV_SHAFT], rv[K.RV_HUB_VEL], math.nan, omega,
-                         tip_radius, rotation_sign, r_sec, a, ap, F, w_sec, w_sum, pts[2, 0:nb])
+                         tower_d, induction, rv[K.RV_APEX], rv[K.RV_SHAFT], rv[K.RV_HUB_VEL],
+                         normal_wind(wind, f0, f1, f2, rv), omega, tip_radius, rotation_sign, r_sec, a, ap, F,
+                         w_sec, w_sum, pts[2, 0:nb])
     for j in range(N):
         if not (math.isfinite(ubuf[j, 0]) and math.isfinite(ubuf[j, 1]) and math.isfinite(ubuf[j, 2])):
             return BAD_FLOW, 0.0
-    u_ref = reference_speed(wind, box, t, rv, pts[2, 0:nb], w_sec, wind_dir)
+    u_ref = relative_speed(f0, f1, f2, rv, wind_dir)
     if not (math.isfinite(u_ref) and u_ref > 0.0):
         return BAD_FLOW, u_ref
     fo[K.FO_WIND] = u_ref
@@ -211,11 +224,13 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value,
         if rc != 0:
             return k, STOP_BEFORE
         nb = bs.shape[1]
+        ft = ls[L_FLOW_TIME]
+        # the free reference wind once per step (a turbulent box: its disc average over the blade points)
+        f0, f1, f2 = free_reference_wind(wind, box, ft, rv, pts[2, 0:nb], w_sec)
         if solve:
             # EngineeringFlow._solve_bem at the observation of this step (compiled path, same operations)
             hv = rv[K.RV_HUB_VEL]
             e = rv[K.RV_SHAFT]
-            f0, f1, f2 = free_reference_wind(wind, box, ls[L_FLOW_TIME], rv, pts[2, 0:nb], w_sec)
             un = ((f0 - hv[0]) * e[0] + (f1 - hv[1]) * e[1]) + (f2 - hv[2]) * e[2]
             if un <= 0.1 or omega <= 1e-3:
                 for j in range(a_t.shape[0]):
@@ -247,14 +262,14 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value,
                     ap[j] = ap_t[j]
             ls[L_NEXT_SOLVE] = ls[L_FLOW_TIME] + cv[C_IND_UPDATE]
         sample_points(pts, rv, pbuf)
-        ft = ls[L_FLOW_TIME]
         K.engineering_sample(pbuf, ubuf, 0, wind, box, ft, shadow, rv[K.RV_TOWER_BASE], rv[K.RV_TOWER_TOP],
                              tower_z, tower_d, cv[C_BEM] != 0.0, rv[K.RV_APEX], rv[K.RV_SHAFT], rv[K.RV_HUB_VEL],
-                             math.nan, omega, tip_radius, rotation_sign, r_sec, a, ap, F, w_sec, w_sum, pts[2, 0:nb])
+                             normal_wind(wind, f0, f1, f2, rv), omega, tip_radius, rotation_sign, r_sec, a, ap, F,
+                             w_sec, w_sum, pts[2, 0:nb])
         for j in range(N):
             if not (math.isfinite(ubuf[j, 0]) and math.isfinite(ubuf[j, 1]) and math.isfinite(ubuf[j, 2])):
                 return k, STOP_BEFORE
-        u_ref = reference_speed(wind, box, ft, rv, pts[2, 0:nb], w_sec, wind_dir)
+        u_ref = relative_speed(f0, f1, f2, rv, wind_dir)
         if not (math.isfinite(u_ref) and u_ref > 0.0):
             return k, STOP_BEFORE
         fo[K.FO_WIND] = u_ref
@@ -432,7 +447,8 @@ except ImportError:  # pragma: no cover
 if numba is not None and K.AVAILABLE and SK_blades_step is not None:
     sample_points = numba.njit(cache=True, fastmath=False, error_model="numpy")(sample_points)
     free_reference_wind = numba.njit(cache=True, fastmath=False, error_model="numpy")(free_reference_wind)
-    reference_speed = numba.njit(cache=True, fastmath=False, error_model="numpy")(reference_speed)
+    relative_speed = numba.njit(cache=True, fastmath=False, error_model="numpy")(relative_speed)
+    normal_wind = numba.njit(cache=True, fastmath=False, error_model="numpy")(normal_wind)
     aero_step = numba.njit(cache=True, fastmath=False, error_model="numpy")(aero_step)
     advance_steps = numba.njit(cache=True, fastmath=False, error_model="numpy")(advance_steps)
     AVAILABLE = True

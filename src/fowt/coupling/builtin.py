@@ -495,7 +495,7 @@ def build_les_flow(turbine, *, wind_speed: float, shear_exponent: float = 0.14, 
                    domain: tuple[float, float, float] | None = None, x0: float | None = None,
                    hub: tuple[float, float, float] | None = None, uniform: bool = False,
                    surface: float = 0.0, n_points: int | None = None,
-                   fine_half_height: float | None = None, waves=None) -> LESFlow:
+                   fine_half_height: float | None = None, waves=None, box=None) -> LESFlow:
     """An :class:`LESFlow` for ``turbine``: domain (lx, ly, lz) in m (default: the reference study's, scaled by
     the rotor diameter), inlet at ``x0`` (default 2 D upstream of the rotor), slip bottom at ``surface``.
 
@@ -506,7 +506,11 @@ def build_les_flow(turbine, *, wind_speed: float, shear_exponent: float = 0.14, 
     correction, ``settings.fllc``).
 
     ``settings.free_surface``: a two-phase domain (:func:`_free_surface_setup`) with ``waves`` (the case's
-    :class:`fowt.cases.case.WaveSpec`: kind, period, amplitude, ramp) entering at the inlet."""
+    :class:`fowt.cases.case.WaveSpec`: kind, period, amplitude, ramp) entering at the inlet.
+
+    ``box``: a turbulent wind box (:class:`fowt.wind.box.WindBox`) entering through the inlet plane
+    (:func:`box_inflow`); the initial field is the same box convected through the domain (Taylor),
+    divergence-cleaned by the solver's initial projection; the outlet sponge relaxes to the mean profile."""
     from fowt.solver.boundary import Boundaries, Inlet, Outlet, Slip
     from fowt.solver.flow import FlowSolver, Sponge
     from fowt.solver.grid import Grid
@@ -552,7 +556,7 @@ def build_les_flow(turbine, *, wind_speed: float, shear_exponent: float = 0.14, 
     if st.free_surface:
         return _free_surface_flow(turbine, grid, st, wave, fs, wind_speed=wind_speed,
                                   shear_exponent=shear_exponent, reference_height=reference_height, rho=rho, nu=nu,
-                                  surface=surface, n_points=n_points, D=D)
+                                  surface=surface, n_points=n_points, D=D, box=box)
     if uniform:
         u0 = float(wind_speed)
 
@@ -560,6 +564,9 @@ def build_les_flow(turbine, *, wind_speed: float, shear_exponent: float = 0.14, 
             return u0 + 0.0 * np.asarray(y) * np.asarray(z), 0.0, 0.0
     else:
         inflow = power_law_wind(float(wind_speed), float(reference_height), float(shear_exponent), surface)
+    mean_inflow = inflow
+    if box is not None:
+        inflow = box_inflow(box, inflow)
     bc = Boundaries(grid, **{"x-": Inlet(inflow), "x+": Outlet(), "y-": Slip(), "y+": Slip(), "z-": Slip(),
                              "z+": Slip()})
     sponge = None
@@ -568,9 +575,12 @@ def build_les_flow(turbine, *, wind_speed: float, shear_exponent: float = 0.14, 
         length = min(st.sponge_length_d * D, 0.3 * nx * h)
         # relaxation rate: a few e-foldings while the flow crosses the layer
         sponge = Sponge(x_start=x_end - length, x_end=x_end, rate=3.0 * max(wind_speed, 1.0) / length,
-                        velocity=inflow)
+                        velocity=mean_inflow)
     solver = FlowSolver(grid, bc, nu=nu, rho=rho, smagorinsky=st.smagorinsky, sponge=sponge, scheme=st.scheme)
-    solver.set_velocity(u=lambda x, y, z: inflow(0.0, x, y, z)[0] + 0.0 * x)
+    if box is None:
+        solver.set_velocity(u=lambda x, y, z: inflow(0.0, x, y, z)[0] + 0.0 * x)
+    else:   # the box convected through the domain at t = 0, projected divergence-free by set_velocity
+        solver.set_velocity(*(lambda x, y, z, c=c: box_field(box, mean_inflow, 0.0, x, y, z)[c] for c in range(3)))
     fllc = None
     if st.fllc and n_points is not None:
         from fowt.alm.blade import blade_sections
@@ -653,7 +663,7 @@ def wind_over_wave_inlet(wave, wind, x_inlet: float, surface: float = 0.0, z_fac
 
 
 def _free_surface_flow(turbine, grid, st: LESSettings, wave, fs: dict, *, wind_speed, shear_exponent,
-                       reference_height, rho, nu, surface, n_points, D) -> LESFlow:
+                       reference_height, rho, nu, surface, n_points, D, box=None) -> LESFlow:
     """The two-phase LES: water below ``surface`` (slip bed), the wave and wind at the inlet, convective
     outlet behind a sponge (velocity to the wind profile, fraction to still water), slip sides and top,
     pressure='mg' (multigrid-preconditioned CG of the variable-density equation: the split mode over-damps
@@ -663,7 +673,8 @@ def _free_surface_flow(turbine, grid, st: LESSettings, wave, fs: dict, *, wind_s
     from fowt.solver.inflow import power_law_wind
 
     wind = power_law_wind(float(wind_speed), float(reference_height), float(shear_exponent), surface)
-    inlet = wind_over_wave_inlet(wave, wind, grid.x0, surface, z_faces=grid.zf)
+    inlet = wind_over_wave_inlet(wave, box_inflow(box, wind) if box is not None else wind, grid.x0, surface,
+                                 z_faces=grid.zf)
     bc = Boundaries(grid, **{"x-": inlet, "x+": Outlet(), "y-": Slip(), "y+": Slip(), "z-": Slip(),
                              "z+": Slip()})
     lx = grid.lx
@@ -721,10 +732,45 @@ def flow_model_for_case(case, turbine, settings: LESSettings | None = None) -> L
 
         st = dataclasses.replace(st, flow_dt=None)
     hub_height = _hub_height(turbine)
+    box = None
+    if case.wind.turbulent:
+        from fowt.cases.turbulence import box_for_case
+
+        box = box_for_case(case, turbine)
     return build_les_flow(turbine, wind_speed=case.wind.speed, shear_exponent=case.wind.shear_exponent,
                           reference_height=case.wind.reference_height, rho=case.aero.rho_air, settings=st,
                           hub=(0.0, 0.0, hub_height), n_points=case.aero.n_points,
-                          waves=case.waves if st.free_surface else None)
+                          waves=case.waves if st.free_surface else None, box=box)
+
+
+def box_field(box, mean, t, x, y, z):
+    """(u, v, w) of the turbulent box at broadcastable earth coordinates x, y, z at time t (Taylor, wind along
+    +x), and the mean profile ``mean(t, x, y, z)`` outside the box's y-z grid (no turbulence there)."""
+    x, y, z = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float), np.asarray(z, float))
+    pts = np.column_stack([x.ravel(), y.ravel(), z.ravel()])
+    out = box.velocity(pts, t)
+    outside = (pts[:, 1] < box.y[0]) | (pts[:, 1] > box.y[-1]) | (pts[:, 2] < box.z[0]) | (pts[:, 2] > box.z[-1])
+    if outside.any():
+        m = np.broadcast_to(np.asarray(mean(t, pts[outside, 0], pts[outside, 1], pts[outside, 2])[0], float),
+                            (int(outside.sum()),))
+        out[outside] = 0.0
+        out[outside, 0] = m
+    return tuple(out[:, c].reshape(x.shape) for c in range(3))
+
+
+def box_inflow(box, mean):
+    """The LES inlet velocity(t, x, y, z) of a turbulent box (:class:`fowt.solver.boundary.Inlet`): the box at
+    the inlet plane, tau = t - x_inlet / U (Taylor's frozen turbulence, as the engineering model samples it),
+    trilinear; the mean profile outside the box's grid. Chosen over a forcing region upstream of the rotor:
+    the inlet plane needs no extra source term or its own divergence cleaning (the solver's projection makes
+    the interior divergence-free and the outlet flux correction balances the inlet's fluctuating mass flux),
+    costs one lookup per inlet face per flow step, and the resolved part of the box convects to the rotor
+    with the LES's own dynamics (the scales below ~2 cells are lost on the way, as in any LES inflow)."""
+
+    def velocity(t, x, y, z):
+        return box_field(box, mean, t, x, y, z)
+
+    return velocity
 
 
 def _hub_height(turbine) -> float:

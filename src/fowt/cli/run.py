@@ -63,6 +63,7 @@ def run(args) -> int:
     from fowt.coupling.loop import run_simulation
     from fowt.coupling.output import RUN_FILES, existing_run, read_run
     from fowt.errors import FowtError, InputError, ResultExistsError
+    from fowt.io import output_directory
 
     if args.overwrite and args.restart:
         raise InputError("--overwrite", "with --restart", "one of them: --restart continues the run in place, "
@@ -77,6 +78,7 @@ def run(args) -> int:
     case = default if default is not None else load_case(args.case)
     case_dir = Path(args.case) if Path(args.case).is_dir() or default is not None else Path(args.case).parent
     out_dir = Path(args.output) if args.output else case_dir
+    output_directory(out_dir)   # a path that cannot be written: an error before any work
     if args.model:
         case = case.replace(model=args.model)
     # the case as run, for the run directory (which always holds the case it ran) when that is not the case's
@@ -143,11 +145,21 @@ def run(args) -> int:
 
 
 def _portable(case, case_dir: Path):
-    """The case with a relative ``turbine:`` path made absolute (from the case directory), so that its copy in
-    another run directory names the same deck."""
+    """The case with relative paths (``turbine:``, ``control.discon_library``, ``control.discon_infile``) made
+    absolute (from the case directory), so that its copy in another run directory names the same files."""
+    import dataclasses
+
     from fowt.cases.presets import TURBINES
 
-    if case.turbine in TURBINES or Path(case.turbine).is_absolute():
+    def absolute(name: str) -> str:
+        p = case_dir / name
+        return str(p.resolve()) if name and not Path(name).is_absolute() and p.exists() else name
+
+    c = case.control   # the DISCON library and its input file are paths from the case directory too
+    control = dataclasses.replace(c, discon_library=absolute(c.discon_library),
+                                  discon_infile=absolute(c.discon_infile))
+    if control != c:
+        case = case.replace(control=control)
+    if case.turbine in TURBINES:
         return case
-    p = case_dir / case.turbine
-    return case.replace(turbine=str(p.resolve())) if p.exists() else case
+    return case.replace(turbine=absolute(case.turbine))

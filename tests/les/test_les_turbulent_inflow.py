@@ -1,0 +1,46 @@
+"""The built-in LES in turbulent wind (issue 19): the box enters through the inlet plane (Taylor, trilinear, the
+mean profile outside the box's grid), the initial field is the box convected through the domain and projected
+divergence-free, and the turbulence reaches the rotor plane (no rotor) with the box's TI."""
+
+import dataclasses
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("openfast_io.turbsim_file")
+
+from fowt.cases.presets import turbine as get_turbine  # noqa: E402
+from fowt.coupling.builtin import LESSettings, box_inflow, build_les_flow  # noqa: E402
+from fowt.solver.inflow import power_law_wind  # noqa: E402
+from fowt.wind.box import read_bts  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "coupling"))
+from test_coupling_turbulent import _write_bts  # noqa: E402
+
+
+def test_inlet_plane_carries_the_box_and_the_initial_field_is_divergence_free(tmp_path):
+    box = read_bts(_write_bts(tmp_path / "box.bts", 11.4))
+    t = get_turbine("nrel5mw_oc3")
+    flow = build_les_flow(t, wind_speed=11.4, settings=LESSettings(cells_per_radius=3, average_start=0.0),
+                          hub=(0.0, 0.0, 90.0), box=box)
+    s = flow.solver
+    g = s.grid
+    vals = s.bc._inlet_values(3.7)
+    # u at the inlet faces (x0, yc, zc): the box at tau = t - x0 / U inside its grid, the power law outside
+    Y, Z = np.meshgrid(g.yc, g.zc_g, indexing="ij")
+    pts = np.column_stack([np.full(Y.size, g.x0), Y.ravel(), Z.ravel()])
+    inside = (np.abs(pts[:, 1]) <= 80.0) & (pts[:, 2] >= 0.0) & (pts[:, 2] <= 170.0)
+    np.testing.assert_allclose(vals[0].ravel()[inside], box.velocity(pts[inside], 3.7)[:, 0], rtol=0, atol=1e-12)
+    mean = power_law_wind(11.4, 90.0, 0.14)(0.0, 0.0, 0.0, pts[~inside, 2])[0]
+    np.testing.assert_allclose(vals[0].ravel()[~inside], mean, rtol=0, atol=1e-12)
+    # the initial field: turbulent (the box convected through the domain) and divergence-free
+    v = s.cell_velocity()[1, 1:-1, 1:-1, 1:-1]
+    zc = g.zc_g[1:-1]
+    core = v[:, np.abs(g.yc[1:-1] if g.yc.size == v.shape[1] + 2 else g.yc) < 60, :][:, :, (zc > 40) & (zc < 150)]
+    assert np.std(core) > 0.2
+    assert s.divergence_max() < 1e-8 * 11.4 / g.dx
+    # the callable is what the LES inlet holds
+    f = box_inflow(box, power_law_wind(11.4, 90.0, 0.14))
+    np.testing.assert_array_equal(f(3.7, g.x0, g.yc[:, None], g.zc_g[None, :])[0], vals[0])

@@ -44,3 +44,38 @@ def test_inlet_plane_carries_the_box_and_the_initial_field_is_divergence_free(tm
     # the callable is what the LES inlet holds
     f = box_inflow(box, power_law_wind(11.4, 90.0, 0.14))
     np.testing.assert_array_equal(f(3.7, g.x0, g.yc[:, None], g.zc_g[None, :])[0], vals[0])
+
+
+#: LES resolution of the TI check: R / 8 (the default of the coupled LES case); R / 6 gave 0.86 of the box's TI,
+#: R / 3 0.6-0.8 (the scales below ~2 cells are lost between the inlet and the rotor)
+CELLS_PER_RADIUS = 8.0
+
+
+@pytest.mark.slow
+def test_rotor_plane_ti_without_a_rotor_is_the_box_ti(tmp_path):
+    """A generated Kaimal box at TI 10 % (uniform mean, 11.4 m/s) through the LES inlet: over 200 s the TI at
+    five rotor-plane points 2 D downstream of the inlet is within 15 % of the box's own TI at those points and
+    times (the same realisation: the box convected by Taylor's hypothesis), and the signals correlate."""
+    pytest.importorskip("pyconturb")
+    from fowt.cases.oc3 import oc3_case
+    from fowt.cases.turbulence import box_for_case
+
+    c = oc3_case(1, duration=240.0)
+    w = dataclasses.replace(c.wind, kind="turbulent", ti_percent=10.0, shear_exponent=0.0)
+    c = c.replace(wind=w, file=str(tmp_path / "case.yaml"))
+    t = get_turbine(c.turbine)
+    box = box_for_case(c, t)
+    flow = build_les_flow(t, wind_speed=11.4, shear_exponent=0.0, hub=(0.0, 0.0, 90.0), box=box,
+                          settings=LESSettings(cells_per_radius=CELLS_PER_RADIUS, average_start=0.0))
+    pts = np.array([[0.0, 0.0, 90.0], [0.0, 30.0, 90.0], [0.0, -30.0, 90.0], [0.0, 0.0, 120.0], [0.0, 0.0, 60.0]])
+    les, ref = [], []
+    while flow.time < 230.0:
+        flow.advance(0.5)
+        if flow.time >= 30.0:
+            les.append(flow.sample(pts)[:, 0])
+            ref.append(box.velocity(pts, flow.time)[:, 0])
+    les, ref = np.array(les), np.array(ref)
+    ti_les, ti_box = les.std(0) / les.mean(0), ref.std(0) / ref.mean(0)
+    assert 0.06 < ti_box.mean() < 0.13                          # a TI 10 % box over this 200 s window
+    assert ti_les.mean() == pytest.approx(ti_box.mean(), rel=0.15), (ti_les, ti_box)
+    assert np.corrcoef(les[:, 0], ref[:, 0])[0, 1] > 0.6

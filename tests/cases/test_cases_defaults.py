@@ -51,6 +51,13 @@ MIRRORS = {
     "wind.direction_deg": (0.0, "OC3 case 1: wind along +x"),
     "wind.tower_shadow": None, "wind.induction": None, "wind.induction_update_s": None,
     "wind.induction_time_constant_s": None,
+    # turbulent wind (issue 19): model settings; the IEC class default B mirrors no preset (OC3 is steady)
+    "wind.kind": ("power_law", "OC3 study: power-law wind"), "wind.turbulence_file": None,
+    "wind.turbulence_format": None, "wind.turbulence_model": None, "wind.iec_class": None,
+    "wind.ti_percent": None, "wind.turbulence_seed": None, "wind.turbulence_dt_s": None,
+    "wind.turbulence_duration_s": None, "wind.turbulence_spacing_m": None, "wind.mann_nx": None,
+    "wind.mann_ny": None, "wind.mann_nz": None, "wind.mann_dx_m": None, "wind.mann_dy_m": None,
+    "wind.mann_dz_m": None,
     "waves.kind": ("stokes2", "OC3 study: Stokes second-order regular waves"),
     "waves.period_s": (SEA_STATES[CASE1_SEA][0], "OC3 case 1 sea state 5 period"),
     "waves.amplitude_m": (SEA_STATES[CASE1_SEA][1], "OC3 case 1 sea state 5 amplitude"),

@@ -46,25 +46,34 @@ def test_inlet_plane_carries_the_box_and_the_initial_field_is_divergence_free(tm
     np.testing.assert_array_equal(f(3.7, g.x0, g.yc[:, None], g.zc_g[None, :])[0], vals[0])
 
 
-#: LES resolution of the TI check: R / 8 (the default of the coupled LES case); R / 6 gave 0.86 of the box's TI,
-#: R / 3 0.6-0.8 (the scales below ~2 cells are lost between the inlet and the rotor)
+#: LES resolution of the TI check: R / 8 (the default of the coupled LES case). Measured (seed 1, 200 s): a Mann
+#: box (solenoidal by construction) arrives with 0.90 of its TI at R / 8 and 0.89 at R / 6; a Kaimal (Veers) box,
+#: whose u, v, w are generated independently and so are not divergence-free, with 0.85 at R / 8 and 0.86 at R / 6:
+#: the solver's projection removes its divergent part at the inlet. R / 3 keeps only 0.6-0.8.
 CELLS_PER_RADIUS = 8.0
 
 
-@pytest.mark.slow
-def test_rotor_plane_ti_without_a_rotor_is_the_box_ti(tmp_path):
-    """A generated Kaimal box at TI 10 % (uniform mean, 11.4 m/s) through the LES inlet: over 200 s the TI at
-    five rotor-plane points 2 D downstream of the inlet is within 15 % of the box's own TI at those points and
-    times (the same realisation: the box convected by Taylor's hypothesis), and the signals correlate."""
-    pytest.importorskip("pyconturb")
+@pytest.fixture(scope="module")
+def mann_box(tmp_path_factory):
+    """A generated Mann box at TI 10 % (uniform mean 11.4 m/s, 240 s), as a case with these keys gets it."""
+    pytest.importorskip("hipersim")
     from fowt.cases.oc3 import oc3_case
     from fowt.cases.turbulence import box_for_case
 
+    d = tmp_path_factory.mktemp("mann")
     c = oc3_case(1, duration=240.0)
-    w = dataclasses.replace(c.wind, kind="turbulent", ti_percent=10.0, shear_exponent=0.0)
-    c = c.replace(wind=w, file=str(tmp_path / "case.yaml"))
-    t = get_turbine(c.turbine)
-    box = box_for_case(c, t)
+    w = dataclasses.replace(c.wind, kind="turbulent", ti_percent=10.0, shear_exponent=0.0, turbulence_model="mann")
+    c = c.replace(wind=w, file=str(d / "case.yaml"))
+    return box_for_case(c, get_turbine(c.turbine))
+
+
+@pytest.mark.slow
+def test_rotor_plane_ti_without_a_rotor_is_the_box_ti(mann_box):
+    """The Mann box at TI 10 % through the LES inlet: over 200 s the TI at five rotor-plane points 2 D downstream
+    of the inlet is within 15 % of the box's own TI at those points and times (the same realisation: the box
+    convected by Taylor's hypothesis), and the signals correlate."""
+    box = mann_box
+    t = get_turbine("nrel5mw_oc3")
     flow = build_les_flow(t, wind_speed=11.4, shear_exponent=0.0, hub=(0.0, 0.0, 90.0), box=box,
                           settings=LESSettings(cells_per_radius=CELLS_PER_RADIUS, average_start=0.0))
     pts = np.array([[0.0, 0.0, 90.0], [0.0, 30.0, 90.0], [0.0, -30.0, 90.0], [0.0, 0.0, 120.0], [0.0, 0.0, 60.0]])
@@ -79,3 +88,39 @@ def test_rotor_plane_ti_without_a_rotor_is_the_box_ti(tmp_path):
     assert 0.06 < ti_box.mean() < 0.13                          # a TI 10 % box over this 200 s window
     assert ti_les.mean() == pytest.approx(ti_box.mean(), rel=0.15), (ti_les, ti_box)
     assert np.corrcoef(les[:, 0], ref[:, 0])[0, 1] > 0.6
+
+
+@pytest.mark.slow
+def test_wake_deficit_at_6d_is_smaller_in_turbulent_inflow(mann_box):
+    """Behind an actuator disc carrying the rotor's thrust (Ct 0.75 on the disc-averaged wind, spread as the
+    actuator line spreads its forces; not the coupled actuator-line rotor, to keep this cheap) on a 9.5 D box
+    at R / 4: the velocity deficit 6 D downstream (mean over a cross of points within 0.9 R, last 80 s of 200 s)
+    is smaller in the TI 10 % box than in laminar inflow of the same mean (measured with a Kaimal box of the same
+    TI: 0.18 against 0.23)."""
+    t = get_turbine("nrel5mw_oc3")
+    R, U = float(t.geometry.tip_radius), 11.4
+    D = 2.0 * R
+    rr = (np.arange(8) + 0.5) / 8 * R
+    Rg, Ag = np.meshgrid(rr, np.arange(16) * 2 * np.pi / 16, indexing="ij")
+    disc = np.column_stack([np.zeros(Rg.size), Rg.ravel() * np.sin(Ag.ravel()), 90.0 + Rg.ravel() * np.cos(Ag.ravel())])
+    w = Rg.ravel() / Rg.sum()                                   # annulus area weights
+    thrust = 0.5 * 1.225 * np.pi * R * R * 0.75 * U * U
+    r = np.linspace(-0.9, 0.9, 7) * R
+    probes = np.column_stack([np.full(14, 6 * D), np.r_[r, np.zeros(7)], np.r_[np.full(7, 90.0), 90.0 + r]])
+    deficit = {}
+    for name, bx in (("laminar", None), ("turbulent", mann_box)):
+        flow = build_les_flow(t, wind_speed=U, shear_exponent=0.0, hub=(0.0, 0.0, 90.0), box=bx,
+                              settings=LESSettings(cells_per_radius=4.0, average_start=0.0, domain_length_d=9.5))
+        eps = np.full(disc.shape[0], 2.0 * flow.solver.grid.dx)
+        acc = []
+        while flow.time < 200.0:
+            u = flow.sample(disc)[:, 0]
+            f = np.zeros_like(disc)
+            f[:, 0] = -thrust * w * (np.mean(u) / U) ** 2         # on the fluid, against the wind
+            flow.spread(disc, f, eps)
+            flow.advance(0.5)
+            if flow.time >= 120.0:
+                acc.append(flow.sample(probes)[:, 0])
+        deficit[name] = 1.0 - np.mean(acc) / U
+    assert 0.1 < deficit["laminar"] < 0.5, deficit               # a wake is there
+    assert deficit["turbulent"] < 0.9 * deficit["laminar"], deficit

@@ -3,7 +3,8 @@ box_inflow: three staggered face sets per flow step) against a whole flow step, 
 the default LES grid of OC3 case 1 (cells_per_radius 8 unless given as the first argument). Prints JSON.
 
 share = inlet evaluation / flow step with the turbulent inlet (the target of issue 19 is < 10 %); the power-law
-step is measured alongside for the difference."""
+step is measured alongside, with the CFL sub-steps each flow step takes (the turbulent field's velocity peaks
+need more) and the cost per sub-step."""
 
 from __future__ import annotations
 
@@ -40,14 +41,30 @@ def main(cells_per_radius: float = 8.0, steps: int = 10) -> dict:
     g = flows["turbulent"].solver.grid
     out["grid"] = [g.nx, g.ny, g.nz]
     dt = 0.9 * g.dx / 20.0
+    import fowt.coupling.builtin as B
+
+    calls = [0]
+    real_field = B.box_field
+
+    def counted(*a, **k):
+        calls[0] += 1
+        return real_field(*a, **k)
+
+    B.box_field = counted
     cost = {k: [] for k in flows}
+    subs = {k: [] for k in flows}
     for _ in range(2):
         for name, fl in flows.items():
             fl.advance(dt)                          # warm
+            n0 = fl.solver.step
             c0 = time.process_time()
             for _ in range(steps):
                 fl.advance(dt)
             cost[name].append((time.process_time() - c0) / steps)
+            subs[name].append((fl.solver.step - n0) / steps)
+    B.box_field = real_field
+    n_timed = 2 * (steps + 1)
+    evals_per_step = calls[0] / 3 / n_timed    # inlet evaluations (3 face sets each, one per new time) per step
     bc = flows["turbulent"].solver.bc
     c0 = time.process_time()
     for k in range(steps):
@@ -58,11 +75,16 @@ def main(cells_per_radius: float = 8.0, steps: int = 10) -> dict:
     n_eval = getattr(sub, "scheme", "rk3")
     out.update({"flow_step_cpu_s": {k: min(v) for k, v in cost.items()}, "inlet_evaluation_cpu_s": inlet,
                 "scheme": n_eval, "flow_dt_s": dt})
-    # an RK3 step evaluates the inlet at each substep time (3 distinct times)
-    evals = 3 if n_eval == "rk3" else 1
-    out["inlet_share_of_turbulent_step"] = evals * inlet / out["flow_step_cpu_s"]["turbulent"]
+    # every solver sub-step (and RK stage) at a new time evaluates the inlet once (three face sets): counted
+    out["inlet_evaluations_per_flow_step"] = evals_per_step
+    out["inlet_share_of_turbulent_step"] = evals_per_step * inlet / out["flow_step_cpu_s"]["turbulent"]
     out["step_ratio_turbulent_over_power_law"] = out["flow_step_cpu_s"]["turbulent"] / \
         out["flow_step_cpu_s"]["power_law"]
+    # the turbulent field's velocity peaks take more CFL-limited solver sub-steps per flow step: per sub-step
+    out["solver_substeps_per_flow_step"] = {k: float(np.mean(v)) for k, v in subs.items()}
+    per_sub = {k: out["flow_step_cpu_s"][k] / out["solver_substeps_per_flow_step"][k] for k in flows}
+    out["cpu_s_per_solver_substep"] = per_sub
+    out["substep_ratio_turbulent_over_power_law"] = per_sub["turbulent"] / per_sub["power_law"]
     out["load_average_1min"] = os.getloadavg()[0]
     return out
 

@@ -77,6 +77,7 @@ def test_box_velocity_is_taylor_convected_trilinear_as_scipy_interpolates_it():
         wind[K.W_U:K.W_DT + 1] = box.params()
         got = np.array([K.box_velocity(box.u, wind, t, *p) for p in pts])
         np.testing.assert_allclose(got, expect, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(box.velocity(pts, t, direction, compiled=True), expect, rtol=0, atol=1e-12)
 
 
 def test_points_outside_the_box_are_named_with_the_distance():

@@ -818,6 +818,15 @@ def box_velocity(box, wind, t, x, y, z):
     return ub * d0 - vb * d1, ub * d1 + vb * d0, wb
 
 
+def box_velocity_points(box, wind, t, pts, out):
+    """:func:`box_velocity` at every point of pts (N, 3) into out (N, 3) (the LES inlet, OpenFOAM data)."""
+    for j in range(pts.shape[0]):
+        v0, v1, v2 = box_velocity(box, wind, t, pts[j, 0], pts[j, 1], pts[j, 2])
+        out[j, 0] = v0
+        out[j, 1] = v1
+        out[j, 2] = v2
+
+
 def box_rotor_average(box, wind, t, blade_points, w_sec, hub):
     """The disc average of the box wind over the actuator blade points (each weighted by its annulus r dr,
     w_sec[j % n]); at the hub when there are no blade points."""
@@ -984,6 +993,7 @@ if numba is not None:
     bem_induction = numba.njit(**_opts)(bem_induction)
     box_velocity = numba.njit(**_opts)(box_velocity)
     box_rotor_average = numba.njit(**_opts)(box_rotor_average)
+    box_velocity_points = numba.njit(**_opts)(box_velocity_points)
     engineering_sample = numba.njit(**_opts)(engineering_sample)
     induction_lag = numba.njit(**_opts)(induction_lag)
     AVAILABLE = True

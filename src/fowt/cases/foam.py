@@ -689,7 +689,7 @@ def write_inlet_boundary_data(spec: FoamCaseSpec, box, root: Path, patch: str = 
         t = k * box.dt
         u = np.zeros_like(pts)
         u[:, 0] = mean
-        u[inside] = box.velocity(pts[inside], t)
+        u[inside] = box.velocity(pts[inside], t, compiled=True)
         (base / f"{t:.10g}").mkdir(exist_ok=True)
         _raw_list(base / f"{t:.10g}" / "U", u)
     return base

@@ -796,7 +796,7 @@ def box_field(box, mean, t, x, y, z):
     +x), and the mean profile ``mean(t, x, y, z)`` outside the box's y-z grid (no turbulence there)."""
     x, y, z = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float), np.asarray(z, float))
     pts = np.column_stack([x.ravel(), y.ravel(), z.ravel()])
-    out = box.velocity(pts, t)
+    out = box.velocity(pts, t, compiled=True)
     outside = (pts[:, 1] < box.y[0]) | (pts[:, 1] > box.y[-1]) | (pts[:, 2] < box.z[0]) | (pts[:, 2] > box.z[-1])
     if outside.any():
         m = np.broadcast_to(np.asarray(mean(t, pts[outside, 0], pts[outside, 1], pts[outside, 2])[0], float),

@@ -92,11 +92,22 @@ class WindBox:
         return np.array([self.mean_speed, self.y[0], self.z[0], self.dy, self.dz, self.dt])
 
     # -- sampling (the numpy reference of the compiled kernel fowt.alm._kernel.box_velocity) --------------------
-    def velocity(self, points: np.ndarray, t: float, direction: float = 0.0) -> np.ndarray:
+    def velocity(self, points: np.ndarray, t: float, direction: float = 0.0, compiled: bool = False) -> np.ndarray:
         """Earth-frame wind (N, 3) at ``points`` (N, 3) at time ``t`` (Taylor convection along ``direction``,
-        rad from +x towards +y)."""
+        rad from +x towards +y). ``compiled``: through the engineering model's numba kernel
+        (:func:`fowt.alm._kernel.box_velocity`, the same formula; ~10x faster on a few thousand points)."""
         p = np.asarray(points, dtype=float).reshape(-1, 3)
         c, s = np.cos(direction), np.sin(direction)
+        if compiled:
+            from fowt.alm import _kernel as K
+
+            if K.AVAILABLE:
+                wind = np.zeros(K.W_SIZE)
+                wind[3], wind[4], wind[K.W_TURB] = c, s, 1.0
+                wind[K.W_U:K.W_DT + 1] = self.params()
+                out = np.empty_like(p)
+                K.box_velocity_points(self.u, wind, float(t), np.ascontiguousarray(p), out)
+                return out
         xb = p[:, 0] * c + p[:, 1] * s
         yb = -p[:, 0] * s + p[:, 1] * c
         nt, ny, nz = self.u.shape[:3]

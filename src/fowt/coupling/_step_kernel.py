@@ -65,6 +65,31 @@ def free_reference_wind(wind, box, t, rv, blade_points, w_sec):
     return s * wind[3], s * wind[4], s * wind[5]
 
 
+def turbulent(wind):
+    return wind.shape[0] > K.W_TURB and wind[K.W_TURB] != 0.0
+
+
+def box_free_wind(box, wind, t, pbuf, ubuf, nb, w_sec, rv):
+    """A turbulent box's free wind at every sample point into ubuf (one look-up per point) and its disc average
+    over the leading nb blade points -- the same values in the same order as
+    :func:`fowt.alm._kernel.box_rotor_average`, so the per-step path's separate average is the same bits."""
+    K.box_velocity_points(box, wind, t, pbuf, ubuf)
+    if nb == 0:
+        return K.box_velocity(box, wind, t, rv[K.RV_APEX][0], rv[K.RV_APEX][1], rv[K.RV_APEX][2])
+    n = w_sec.shape[0]
+    s0 = 0.0
+    s1 = 0.0
+    s2 = 0.0
+    sw = 0.0
+    for j in range(nb):
+        wj = w_sec[j % n]
+        s0 += wj * ubuf[j, 0]
+        s1 += wj * ubuf[j, 1]
+        s2 += wj * ubuf[j, 2]
+        sw += wj
+    return s0 / sw, s1 / sw, s2 / sw
+
+
 def relative_speed(f0, f1, f2, rv, wind_dir):
     """The reference speed of :meth:`fowt.coupling.loop.Simulation.reference_speed`: the free reference wind
     (f0, f1, f2) less the hub velocity, along the wind direction (at least 1e-6)."""
@@ -100,9 +125,14 @@ def aero_step(kc, sc, drag_s, n_nacelle, pose, vel, azimuth, omega, pitch, pitch
     N = pts.shape[1]
     nb = bs.shape[1]
     sample_points(pts, rv, pbuf)
-    # the free reference wind once per step (a turbulent box: its disc average, for the induction and u_ref)
-    f0, f1, f2 = free_reference_wind(wind, box, t, rv, pts[2, 0:nb], w_sec)
-    K.engineering_sample(pbuf, ubuf, 0, wind, box, t, shadow, rv[K.RV_TOWER_BASE], rv[K.RV_TOWER_TOP], tower_z,
+    # the free reference wind once per step (a turbulent box: its disc average, for the induction and u_ref;
+    # the box's free wind at every point then goes into the sample as given)
+    turb = turbulent(wind)
+    if turb:
+        f0, f1, f2 = box_free_wind(box, wind, t, pbuf, ubuf, nb, w_sec, rv)
+    else:
+        f0, f1, f2 = free_reference_wind(wind, box, t, rv, pts[2, 0:nb], w_sec)
+    K.engineering_sample(pbuf, ubuf, 1 if turb else 0, wind, box, t, shadow, rv[K.RV_TOWER_BASE], rv[K.RV_TOWER_TOP], tower_z,
                          tower_d, induction, rv[K.RV_APEX], rv[K.RV_SHAFT], rv[K.RV_HUB_VEL],
                          normal_wind(wind, f0, f1, f2, rv), omega, tip_radius, rotation_sign, r_sec, a, ap, F,
                          w_sec, w_sum, pts[2, 0:nb])
@@ -225,8 +255,14 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value,
             return k, STOP_BEFORE
         nb = bs.shape[1]
         ft = ls[L_FLOW_TIME]
-        # the free reference wind once per step (a turbulent box: its disc average over the blade points)
-        f0, f1, f2 = free_reference_wind(wind, box, ft, rv, pts[2, 0:nb], w_sec)
+        # the free reference wind once per step (a turbulent box: its disc average over the blade points, from
+        # the box's free wind at every sample point, which then goes into the sample as given)
+        sample_points(pts, rv, pbuf)
+        turb = turbulent(wind)
+        if turb:
+            f0, f1, f2 = box_free_wind(box, wind, ft, pbuf, ubuf, nb, w_sec, rv)
+        else:
+            f0, f1, f2 = free_reference_wind(wind, box, ft, rv, pts[2, 0:nb], w_sec)
         if solve:
             # EngineeringFlow._solve_bem at the observation of this step (compiled path, same operations)
             hv = rv[K.RV_HUB_VEL]
@@ -261,8 +297,7 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value,
                     a[j] = a_t[j]
                     ap[j] = ap_t[j]
             ls[L_NEXT_SOLVE] = ls[L_FLOW_TIME] + cv[C_IND_UPDATE]
-        sample_points(pts, rv, pbuf)
-        K.engineering_sample(pbuf, ubuf, 0, wind, box, ft, shadow, rv[K.RV_TOWER_BASE], rv[K.RV_TOWER_TOP],
+        K.engineering_sample(pbuf, ubuf, 1 if turb else 0, wind, box, ft, shadow, rv[K.RV_TOWER_BASE], rv[K.RV_TOWER_TOP],
                              tower_z, tower_d, cv[C_BEM] != 0.0, rv[K.RV_APEX], rv[K.RV_SHAFT], rv[K.RV_HUB_VEL],
                              normal_wind(wind, f0, f1, f2, rv), omega, tip_radius, rotation_sign, r_sec, a, ap, F,
                              w_sec, w_sum, pts[2, 0:nb])
@@ -448,6 +483,8 @@ if numba is not None and K.AVAILABLE and SK_blades_step is not None:
     sample_points = numba.njit(cache=True, fastmath=False, error_model="numpy")(sample_points)
     free_reference_wind = numba.njit(cache=True, fastmath=False, error_model="numpy")(free_reference_wind)
     relative_speed = numba.njit(cache=True, fastmath=False, error_model="numpy")(relative_speed)
+    turbulent = numba.njit(cache=True, fastmath=False, error_model="numpy")(turbulent)
+    box_free_wind = numba.njit(cache=True, fastmath=False, error_model="numpy")(box_free_wind)
     normal_wind = numba.njit(cache=True, fastmath=False, error_model="numpy")(normal_wind)
     aero_step = numba.njit(cache=True, fastmath=False, error_model="numpy")(aero_step)
     advance_steps = numba.njit(cache=True, fastmath=False, error_model="numpy")(advance_steps)

@@ -1,0 +1,126 @@
+"""The built-in LES in turbulent wind (issue 19): the box enters through the inlet plane (Taylor, trilinear, the
+mean profile outside the box's grid), the initial field is the box convected through the domain and projected
+divergence-free, and the turbulence reaches the rotor plane (no rotor) with the box's TI."""
+
+import dataclasses
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("openfast_io.turbsim_file")
+
+from fowt.cases.presets import turbine as get_turbine  # noqa: E402
+from fowt.coupling.builtin import LESSettings, box_inflow, build_les_flow  # noqa: E402
+from fowt.solver.inflow import power_law_wind  # noqa: E402
+from fowt.wind.box import read_bts  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "coupling"))
+from test_coupling_turbulent import _write_bts  # noqa: E402
+
+
+def test_inlet_plane_carries_the_box_and_the_initial_field_is_divergence_free(tmp_path):
+    box = read_bts(_write_bts(tmp_path / "box.bts", 11.4))
+    t = get_turbine("nrel5mw_oc3")
+    flow = build_les_flow(t, wind_speed=11.4, settings=LESSettings(cells_per_radius=3, average_start=0.0),
+                          hub=(0.0, 0.0, 90.0), box=box)
+    s = flow.solver
+    g = s.grid
+    vals = s.bc._inlet_values(3.7)
+    # u at the inlet faces (x0, yc, zc): the box at tau = t - x0 / U inside its grid, the power law outside
+    Y, Z = np.meshgrid(g.yc, g.zc_g, indexing="ij")
+    pts = np.column_stack([np.full(Y.size, g.x0), Y.ravel(), Z.ravel()])
+    inside = (np.abs(pts[:, 1]) <= 80.0) & (pts[:, 2] >= 0.0) & (pts[:, 2] <= 170.0)
+    np.testing.assert_allclose(vals[0].ravel()[inside], box.velocity(pts[inside], 3.7)[:, 0], rtol=0, atol=1e-12)
+    mean = power_law_wind(11.4, 90.0, 0.14)(0.0, 0.0, 0.0, pts[~inside, 2])[0]
+    np.testing.assert_allclose(vals[0].ravel()[~inside], mean, rtol=0, atol=1e-12)
+    # the initial field: turbulent (the box convected through the domain) and divergence-free
+    v = s.cell_velocity()[1, 1:-1, 1:-1, 1:-1]
+    zc = g.zc_g[1:-1]
+    core = v[:, np.abs(g.yc[1:-1] if g.yc.size == v.shape[1] + 2 else g.yc) < 60, :][:, :, (zc > 40) & (zc < 150)]
+    assert np.std(core) > 0.2
+    assert s.divergence_max() < 1e-8 * 11.4 / g.dx
+    # the callable is what the LES inlet holds
+    f = box_inflow(box, power_law_wind(11.4, 90.0, 0.14))
+    np.testing.assert_array_equal(f(3.7, g.x0, g.yc[:, None], g.zc_g[None, :])[0], vals[0])
+
+
+#: LES resolution of the TI check: R / 8 (the default of the coupled LES case). Measured (seed 1, 200 s): a Mann
+#: box (solenoidal by construction) arrives with 0.90 of its TI at R / 8 and 0.89 at R / 6; a Kaimal (Veers) box,
+#: whose u, v, w are generated independently and so are not divergence-free, with 0.85 at R / 8 and 0.86 at R / 6:
+#: the solver's projection removes its divergent part at the inlet. R / 3 keeps only 0.6-0.8.
+CELLS_PER_RADIUS = 8.0
+
+
+@pytest.fixture(scope="module")
+def mann_box(tmp_path_factory):
+    """A generated Mann box at TI 10 % (uniform mean 11.4 m/s, 240 s), as a case with these keys gets it."""
+    pytest.importorskip("hipersim")
+    from fowt.cases.oc3 import oc3_case
+    from fowt.cases.turbulence import box_for_case
+
+    d = tmp_path_factory.mktemp("mann")
+    c = oc3_case(1, duration=240.0)
+    w = dataclasses.replace(c.wind, kind="turbulent", ti_percent=10.0, shear_exponent=0.0, turbulence_model="mann")
+    c = c.replace(wind=w, file=str(d / "case.yaml"))
+    return box_for_case(c, get_turbine(c.turbine))
+
+
+@pytest.mark.slow
+def test_rotor_plane_ti_without_a_rotor_is_the_box_ti(mann_box):
+    """The Mann box at TI 10 % through the LES inlet: over 200 s the TI at five rotor-plane points 2 D downstream
+    of the inlet is within 15 % of the box's own TI at those points and times (the same realisation: the box
+    convected by Taylor's hypothesis), and the signals correlate."""
+    box = mann_box
+    t = get_turbine("nrel5mw_oc3")
+    flow = build_les_flow(t, wind_speed=11.4, shear_exponent=0.0, hub=(0.0, 0.0, 90.0), box=box,
+                          settings=LESSettings(cells_per_radius=CELLS_PER_RADIUS, average_start=0.0))
+    pts = np.array([[0.0, 0.0, 90.0], [0.0, 30.0, 90.0], [0.0, -30.0, 90.0], [0.0, 0.0, 120.0], [0.0, 0.0, 60.0]])
+    les, ref = [], []
+    while flow.time < 230.0:
+        flow.advance(0.5)
+        if flow.time >= 30.0:
+            les.append(flow.sample(pts)[:, 0])
+            ref.append(box.velocity(pts, flow.time)[:, 0])
+    les, ref = np.array(les), np.array(ref)
+    ti_les, ti_box = les.std(0) / les.mean(0), ref.std(0) / ref.mean(0)
+    assert 0.06 < ti_box.mean() < 0.13                          # a TI 10 % box over this 200 s window
+    assert ti_les.mean() == pytest.approx(ti_box.mean(), rel=0.15), (ti_les, ti_box)
+    assert np.corrcoef(les[:, 0], ref[:, 0])[0, 1] > 0.6
+
+
+@pytest.mark.slow
+def test_wake_deficit_at_6d_is_smaller_in_turbulent_inflow(mann_box):
+    """Behind an actuator disc carrying the rotor's thrust (Ct 0.75 on the disc-averaged wind, spread as the
+    actuator line spreads its forces; not the coupled actuator-line rotor, to keep this cheap) on a 9.5 D box
+    at R / 4: the velocity deficit 6 D downstream (mean over a cross of points within 0.9 R, last 80 s of 200 s)
+    is smaller in the TI 10 % box than in laminar inflow of the same mean (measured with a Kaimal box of the same
+    TI: 0.18 against 0.23)."""
+    t = get_turbine("nrel5mw_oc3")
+    R, U = float(t.geometry.tip_radius), 11.4
+    D = 2.0 * R
+    rr = (np.arange(8) + 0.5) / 8 * R
+    Rg, Ag = np.meshgrid(rr, np.arange(16) * 2 * np.pi / 16, indexing="ij")
+    disc = np.column_stack([np.zeros(Rg.size), Rg.ravel() * np.sin(Ag.ravel()), 90.0 + Rg.ravel() * np.cos(Ag.ravel())])
+    w = Rg.ravel() / Rg.sum()                                   # annulus area weights
+    thrust = 0.5 * 1.225 * np.pi * R * R * 0.75 * U * U
+    r = np.linspace(-0.9, 0.9, 7) * R
+    probes = np.column_stack([np.full(14, 6 * D), np.r_[r, np.zeros(7)], np.r_[np.full(7, 90.0), 90.0 + r]])
+    deficit = {}
+    for name, bx in (("laminar", None), ("turbulent", mann_box)):
+        flow = build_les_flow(t, wind_speed=U, shear_exponent=0.0, hub=(0.0, 0.0, 90.0), box=bx,
+                              settings=LESSettings(cells_per_radius=4.0, average_start=0.0, domain_length_d=9.5))
+        eps = np.full(disc.shape[0], 2.0 * flow.solver.grid.dx)
+        acc = []
+        while flow.time < 200.0:
+            u = flow.sample(disc)[:, 0]
+            f = np.zeros_like(disc)
+            f[:, 0] = -thrust * w * (np.mean(u) / U) ** 2         # on the fluid, against the wind
+            flow.spread(disc, f, eps)
+            flow.advance(0.5)
+            if flow.time >= 120.0:
+                acc.append(flow.sample(probes)[:, 0])
+        deficit[name] = 1.0 - np.mean(acc) / U
+    assert 0.1 < deficit["laminar"] < 0.5, deficit               # a wake is there
+    assert deficit["turbulent"] < 0.9 * deficit["laminar"], deficit

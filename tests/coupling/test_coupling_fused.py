@@ -70,6 +70,23 @@ def test_fused_restart_continues_the_per_step_run_bit_for_bit(tmp_path):
         assert np.array_equal(a[name], b[name]), name
 
 
+def test_fused_and_restarted_runs_in_a_jonswap_sea_equal_the_per_step_run_bit_for_bit(tmp_path):
+    """The irregular sea's Morison path (strip phases by recurrence along the hull, fowt.hydro._kernel) is the
+    same arithmetic on the per-step and the fused path, and stateless across steps: a restart continues exactly."""
+    c = _case(1, 1.0)
+    sea = dataclasses.replace(c.waves, kind="jonswap", hs=6.0, tp=10.0, gamma=3.3, n_components=200, ramp=0.0)
+    case = dataclasses.replace(c, waves=sea)
+    _run(case, tmp_path / "a" / "run.h5", fused=False)
+    _run(case, tmp_path / "b" / "run.h5", fused=True, duration=0.5)        # checkpoint at 0.5 s
+    fused = _run(case, tmp_path / "b" / "run.h5", fused=True, duration=1.0, restart=True)
+    assert fused._fused is not None and fused._fused.n_steps > 0
+    a, b = read_run(tmp_path / "a" / "run.h5"), read_run(tmp_path / "b" / "run.h5")
+    assert a.time.size == b.time.size == 100
+    assert np.ptp(a["wave_elevation_m"]) > 0.1          # the sea is on
+    for name in a.channels:
+        assert np.array_equal(a[name], b[name]), name
+
+
 def test_single_steps_through_the_fused_aero_call_equal_the_per_step_path():
     """Simulation.step (no run loop: one fused call of steps 2-5 and 7 per step) gives the per-step rows."""
     case = _case(1, 0.5)

@@ -81,3 +81,27 @@ def test_morison_kernel_unit_drag_and_inertia():
     expect = -0.5 * P.rho * P.cd * np.sum(hull.diameter[wet] * hull.length[wet]) * v * v
     assert new.force[0] == pytest.approx(expect, rel=1e-12)
     assert abs(new.force[1]) < 1e-9 * abs(expect) and abs(new.force[2]) < 1e-9 * abs(expect)
+
+
+def _spread_sea(stretching):
+    """A 200-component JONSWAP sea with a spread of headings (the default irregular-sea size)."""
+    base = Waves.jonswap(6.0, 10.0, n_components=200, depth=320.0, seed=4)
+    rng = np.random.default_rng(11)
+    return Waves(base.amplitude, base.omega, heading=rng.uniform(-0.6, 0.6, 200), phase=base.phase, depth=320.0,
+                 stretching=stretching, ramp_time=10.0)
+
+
+@pytest.mark.parametrize("stretching", ["wheeler", "vertical", "extrapolation"])
+def test_morison_kernel_irregular_recurrence_matches_numpy(stretching):
+    """The kernel takes an irregular sea's strip phases by recurrence along the hull axis (one complex multiply
+    per component and strip, restarted where the strip spacing changes: 1.5 m strips give three spacings on the
+    OC3 hull); the numpy reference evaluates every phase directly. Agreement to 1e-10 of the largest component
+    on tilted, moving, drifted poses (the recurrence's rounding grows ~1e-16 per strip)."""
+    hull = MorisonHull(oc3hywind(), _spread_sea(stretching), strip_length=1.5)
+    assert len(np.unique(np.round(hull.length, 9))) == 3
+    for q, nu, t in STATES + [(np.array([12.0, -4.0, 0.8, 0.08, -0.12, 0.4]), np.full(6, 0.05), 4.2)]:
+        ref = hull.loads(q, nu, t)
+        new = hull.fast_loads(q, nu, t)
+        _close(new.force, ref.force)
+        _close(new.added_mass, ref.added_mass)
+        assert new.wetted_length == pytest.approx(ref.wetted_length, rel=1e-12)

@@ -136,22 +136,28 @@ def wave_kinematics(comp, ws, x, y, z, t, out):
 def wave_kinematics_ramped(comp, ws, r, dr, x, y, z, t, out):
     """:func:`wave_kinematics` with the ramp factor r and its rate dr given (one ramp per time instant)."""
     nc = comp.shape[0]
-    eta0 = 0.0
-    c0 = 1.0
-    s0 = 0.0
     # cos / sin of every component's phase, once: the elevation sum and the kinematics below share them
     # (an irregular sea has hundreds of components; measured on the OC3 hull with 200 JONSWAP components,
     # evaluating them twice made the Morison loads ~1.6x dearer)
     cs = np.empty((nc, 2))
     for i in range(nc):
         th = comp[i, 2] * (x * comp[i, 4] + y * comp[i, 5]) - comp[i, 1] * t + comp[i, 3]
-        c = math.cos(th)
-        cs[i, 0] = c
+        cs[i, 0] = math.cos(th)
         cs[i, 1] = math.sin(th)
-        if i == 0:
-            c0 = c
-            s0 = cs[i, 1]
-        eta0 += comp[i, 0] * c
+    return wave_kinematics_phased(comp, ws, r, dr, z, cs, out)
+
+
+@njit(cache=True, inline="always")
+def wave_kinematics_phased(comp, ws, r, dr, z, cs, out):
+    """:func:`wave_kinematics_ramped` at a point whose component phases theta_i = k_i (x cos b_i + y sin b_i)
+    - w_i t + phi_i are given as cs[i] = (cos theta_i, sin theta_i): elevation (the Wheeler stretching's eta
+    at this point), then the kinematics at z."""
+    nc = comp.shape[0]
+    eta0 = 0.0
+    for i in range(nc):
+        eta0 += comp[i, 0] * cs[i, 0]
+    c0 = cs[0, 0] if nc > 0 else 1.0
+    s0 = cs[0, 1] if nc > 0 else 0.0
     order2 = ws[W_ORDER] == 2.0
     # double angle of the first component (Stokes second harmonic)
     c2t = 2.0 * c0 * c0 - 1.0
@@ -224,6 +230,51 @@ def wave_kinematics_ramped(comp, ws, r, dr, x, y, z, t, out):
     return eta
 
 
+
+# component count from which morison_loads takes the strip phases by recurrence along the hull (below it the
+# direct cos / sin per strip is as cheap: a regular wave keeps the direct path, bit for bit)
+RECURRENCE_MIN_COMPONENTS = 8
+
+
+@njit(cache=True, inline="always")
+def _strip_phase_direct(comp, strips, s, q, e0, e1, t, cs):
+    """cs[i] = (cos, sin) of component i's phase at the centre of the whole strip s (hull axis e)."""
+    zc = 0.5 * (strips[s, 0] + strips[s, 1])
+    x, y = q[0] + zc * e0, q[1] + zc * e1
+    for i in range(comp.shape[0]):
+        th = comp[i, 2] * (x * comp[i, 4] + y * comp[i, 5]) - comp[i, 1] * t + comp[i, 3]
+        cs[i, 0] = math.cos(th)
+        cs[i, 1] = math.sin(th)
+
+
+@njit(cache=True, inline="always")
+def _strip_phase_advance(comp, strips, s, s_from, q, e0, e1, t, cs, step, gk, spacing):
+    """Move the strip-centre phases cs from strip s_from to strip s (> s_from): the centres lie on the hull axis,
+    theta_i(z_c + D) = theta_i(z_c) + k_i (e_x cos b_i + e_y sin b_i) D, so each strip's e^{i theta} is its
+    neighbour's times e^{i gk_i D}: one complex multiply per component instead of a cos and a sin. step holds
+    e^{i gk D} for the spacing D = spacing (recomputed where the spacing changes, at the stations). Returns the
+    spacing in step. s_from < 0: direct evaluation at s."""
+    if s_from < 0:
+        _strip_phase_direct(comp, strips, s, q, e0, e1, t, cs)
+        return spacing
+    nc = comp.shape[0]
+    for p in range(s_from + 1, s + 1):
+        D = 0.5 * (strips[p, 0] + strips[p, 1]) - 0.5 * (strips[p - 1, 0] + strips[p - 1, 1])
+        if not abs(D - spacing) <= 1e-12 * abs(D):
+            # edges a + (b - a) i / n are equal to ~1e-15 m: one step factor per station interval (the phase
+            # error of reusing it, k * 1e-12 m per strip at most, is far below the 1e-10 agreement)
+            spacing = D
+            for i in range(nc):
+                a = gk[i] * D
+                step[i, 0] = math.cos(a)
+                step[i, 1] = math.sin(a)
+        for i in range(nc):
+            c, sn = cs[i, 0], cs[i, 1]
+            cs[i, 0] = c * step[i, 0] - sn * step[i, 1]
+            cs[i, 1] = sn * step[i, 0] + c * step[i, 1]
+    return spacing
+
+
 @njit(cache=True)
 def morison_loads(comp, ws, strips, hp, q, nu, t, force, A, with_added_mass):
     """Morison strip loads of morison.MorisonHull.loads at pose q, velocity nu (earth axes) and time t:
@@ -244,6 +295,19 @@ def morison_loads(comp, ws, strips, hp, q, nu, t, force, A, with_added_mass):
     r_t, dr_t = wave_ramp(ws, t)
     n = strips.shape[0]
     kin = np.zeros(7)
+    nc = comp.shape[0]
+    # irregular sea: strip-centre phases by recurrence along the hull axis (_strip_phase_advance); the depth
+    # dependence exp(k ze) stays evaluated per strip, because the Wheeler-stretched ze = d (z - eta) / (d + eta)
+    # uses each strip's own eta (a tilted hull's strips stand at different x, y)
+    rec = waves and nc >= RECURRENCE_MIN_COMPONENTS and ws[W_ORDER] != 2.0
+    ncr = nc if rec else 0
+    cs = np.empty((ncr, 2))
+    step = np.empty((ncr, 2))
+    gk = np.empty(ncr)
+    for i in range(ncr):
+        gk[i] = comp[i, 2] * (e0 * comp[i, 4] + e1 * comp[i, 5])
+    cs_strip = -1          # the strip whose whole-strip centre phases cs holds
+    spacing = math.nan
     f0 = f1 = f2 = m0 = m1 = m2 = 0.0
     sm = smx = smy = smz = 0.0
     qxx = qyy = qzz = qxy = qxz = qyz = 0.0
@@ -257,7 +321,16 @@ def morison_loads(comp, ws, strips, hp, q, nu, t, force, A, with_added_mass):
         if waves:
             top, bot = max(loz, hiz), min(loz, hiz)
             if top >= -bound and bot <= bound:
-                eta = wave_elevation(comp, ws, 0.5 * (lox + q[0] + zhi * e0), 0.5 * (loy + q[1] + zhi * e1), t)
+                if rec:
+                    spacing = _strip_phase_advance(comp, strips, s, cs_strip, q, e0, e1, t, cs, step, gk, spacing)
+                    cs_strip = s
+                    eta = 0.0
+                    for i in range(nc):
+                        eta += comp[i, 0] * cs[i, 0]
+                    eta *= r_t
+                else:
+                    eta = wave_elevation(comp, ws, 0.5 * (lox + q[0] + zhi * e0), 0.5 * (loy + q[1] + zhi * e1),
+                                         t)
             elif top < -bound:
                 eta = math.inf
             else:
@@ -280,7 +353,12 @@ def morison_loads(comp, ws, strips, hp, q, nu, t, force, A, with_added_mass):
         vbx = nu[0] + nu[4] * rz - nu[5] * ry
         vby = nu[1] + nu[5] * rx - nu[3] * rz
         vbz = nu[2] + nu[3] * ry - nu[4] * rx
-        if waves:
+        if rec and frac == 1.0:
+            if cs_strip != s:
+                spacing = _strip_phase_advance(comp, strips, s, cs_strip, q, e0, e1, t, cs, step, gk, spacing)
+                cs_strip = s
+            wave_kinematics_phased(comp, ws, r_t, dr_t, cz, cs, kin)
+        elif waves:
             wave_kinematics_ramped(comp, ws, r_t, dr_t, cx, cyy, cz, t, kin)
         wx, wy, wz = kin[0] - vbx, kin[1] - vby, kin[2] - vbz
         wa = wx * e0 + wy * e1 + wz * e2

@@ -20,7 +20,7 @@ import math
 import numpy as np
 from numba import njit
 
-from fowt.hydro._kernel import H_WAVES, N_HP, N_WS, morison_loads, wave_elevation
+from fowt.hydro._kernel import H_WAVES, N_COMP, N_HP, N_WS, morison_loads, wave_elevation
 from fowt.mooring._kernel import _system
 from fowt.struct._kernels import rigid_rk4
 
@@ -83,8 +83,8 @@ def platform_step(blob, iv, st, aero, t, dt):  # pragma: no cover - compiled
     o += 144
     vecs = blob[o:o + 12].reshape((2, 6))
     o += 12
-    comp = blob[o:o + 8 * nc].reshape((nc, 8))
-    o += 8 * nc
+    comp = blob[o:o + N_COMP * nc].reshape((nc, N_COMP))
+    o += N_COMP * nc
     ws = blob[o:o + N_WS]
     o += N_WS
     strips = blob[o:o + 6 * ns].reshape((ns, 6))

@@ -10,8 +10,8 @@ objects other than :class:`fowt.hydro.waves.Waves`.
 
 Packed data (built once by :func:`pack_waves` / :func:`pack_hull`):
 
-* ``comp`` (n_components, 8): amplitude a, circular frequency w, wave number k, phase, cos / sin of the heading,
-  exp(-2 k d) and exp(2 k d) (finite depth; zero in deep water);
+* ``comp`` (n_components, 10): amplitude a, circular frequency w, wave number k, phase, cos / sin of the heading,
+  exp(-2 k d) and exp(2 k d) (finite depth; zero in deep water), 1 / (1 - exp(-2 k d)), 1 / (1 + exp(-2 k d));
 * ``ws`` (N_WS,): scalars, slots ``W_*`` below (depth, order, stretching, ramp, g, rho, return current and
   the Stokes second-order constants of Dean & Dalrymple 1991 Sec. 11.2);
 * ``strips`` (n_strips, 6): z_lo, z_hi, length, mean diameter, frustum volume, axial area change;
@@ -38,6 +38,7 @@ STRETCH_CODES = {"wheeler": 0, "vertical": 1, "extrapolation": 2, "none": 3}
 W_DEPTH, W_FINITE, W_ORDER, W_STRETCH, W_RAMP, W_G, W_RHO = 0, 1, 2, 3, 4, 5, 6
 W_CURX, W_CURY, W_CURRENT, W_ETA2, W_S4, W_S2, W_C2, W_Q = 7, 8, 9, 10, 11, 12, 13, 14
 N_WS = 15
+N_COMP = 10     # columns of comp (pack_waves)
 
 H_RHO, H_CD, H_CA, H_CD_AX, H_CA_AX, H_KEEL_Z, H_KEEL_AREA, H_KEEL_VOL, H_BOUND, H_WAVES = range(10)
 N_HP = 10
@@ -47,12 +48,12 @@ def pack_waves(waves):
     """(comp, ws) of a :class:`fowt.hydro.waves.Waves` (None: still water, zero components)."""
     ws = np.zeros(N_WS)
     if waves is None:
-        return np.zeros((0, 8)), ws
+        return np.zeros((0, N_COMP)), ws
     d = waves.depth
     e3 = np.exp(-2.0 * waves.k * d) if np.isfinite(d) else np.zeros_like(waves.k)
     comp = np.ascontiguousarray(np.stack([waves.amplitude, waves.omega, waves.k, waves.phase, waves._cb,
-                                          waves._sb, e3, np.exp(2.0 * waves.k * d) if np.isfinite(d) else e3],
-                                         axis=1), dtype=float)
+                                          waves._sb, e3, np.exp(2.0 * waves.k * d) if np.isfinite(d) else e3,
+                                          1.0 / (1.0 - e3), 1.0 / (1.0 + e3)], axis=1), dtype=float)
     ws[W_DEPTH] = d if np.isfinite(d) else 0.0
     ws[W_FINITE] = 1.0 if np.isfinite(d) else 0.0
     ws[W_ORDER] = waves.order
@@ -124,6 +125,19 @@ def _ratios(k, z, e3, finite):
     return (e1 + e2) / (1.0 - e3), (e1 - e2) / (1.0 - e3), (e1 + e2) / (1.0 + e3), e1
 
 
+@njit(cache=True, inline="always")
+def _ratios_of(e1, e3, im, ip, finite):
+    """:func:`_ratios` from e1 = exp(kz) given, with the reciprocals im = 1/(1 - e3), ip = 1/(1 + e3) (comp
+    columns 8, 9: multiplications instead of divisions). Where e2 = e3/e1 < 2^-55 e1, e1 +- e2 rounds to e1 and
+    the division is skipped (the same result; most components of a sea in deep-ish water)."""
+    if finite == 0.0:
+        return e1, e1, e1, e1
+    if e3 < 2.7755575615628914e-17 * e1 * e1:
+        return e1 * im, e1 * im, e1 * ip, e1
+    e2 = e3 / e1
+    return (e1 + e2) * im, (e1 - e2) * im, (e1 + e2) * ip, e1
+
+
 @njit(cache=True)
 def wave_kinematics(comp, ws, x, y, z, t, out):
     """Velocity out[0:3], local acceleration out[3:6] and dynamic pressure out[6] at one point (zero above the
@@ -152,6 +166,55 @@ def wave_kinematics_phased(comp, ws, r, dr, z, cs, out):
     """:func:`wave_kinematics_ramped` at a point whose component phases theta_i = k_i (x cos b_i + y sin b_i)
     - w_i t + phi_i are given as cs[i] = (cos theta_i, sin theta_i): elevation (the Wheeler stretching's eta
     at this point), then the kinematics at z."""
+    none = cs[0:0, 0]              # empty views (no allocation): direct exponentials
+    return wave_kinematics_depth(comp, ws, r, dr, z, cs, none, none, none, 0.0, out)
+
+
+# exp(k_i ze) by recurrence from the previous strip (wave_kinematics_depth): restarted with direct exponentials
+# every DEPTH_RESTART strips (bounds the rounding growth of the products to ~DEPTH_RESTART^2 / 2 ulp, ~1e-14)
+DEPTH_RESTART = 16
+DEPTH_TAYLOR_MAX = 0.02     # |k dD| below which exp(k dD) is its 8th-order Taylor polynomial (error < 1.5e-21)
+
+
+@njit(cache=True, inline="always")
+def _depth_factors(comp, ze, ex, exs, dstate, kmax):
+    """ex[i] = exp(k_i ze) for the strips of one Morison evaluation, taken in order up the hull.
+
+    State dstate = (ze of the previous strip, its step D, strips since the last restart). The strips' evaluation
+    depths ze_s are nearly equally spaced (exactly on an upright hull; Wheeler's ze = d (z - eta)/(d + eta) with
+    each strip's own eta bends them slightly on a tilted one), so exp(k ze_s) = exp(k ze_{s-1}) exp(k D_s) and
+    exp(k D_s) = exp(k D_{s-1}) exp(k (D_s - D_{s-1})), the last factor a Taylor polynomial of its tiny argument
+    (|x| <= DEPTH_TAYLOR_MAX: truncation x^9 / 9! < 1.5e-21); otherwise, and every DEPTH_RESTART strips, the
+    exponentials are evaluated directly. Same values as exp(k_i ze) to ~1e-14 relative."""
+    nc = comp.shape[0]
+    if not dstate[0] == dstate[0] or dstate[2] >= DEPTH_RESTART:     # no previous strip (nan) or restart
+        for i in range(nc):
+            ex[i] = math.exp(comp[i, 2] * ze)
+        dstate[1] = math.nan
+        dstate[2] = 0.0
+    else:
+        D = ze - dstate[0]
+        dd = D - dstate[1]
+        if abs(dd) * kmax <= DEPTH_TAYLOR_MAX:
+            for i in range(nc):
+                x = comp[i, 2] * dd
+                p = 1.0 + x * (1.0 + x * (0.5 + x * (1.0 / 6.0 + x * (1.0 / 24.0 + x * (1.0 / 120.0 + x * (
+                    1.0 / 720.0 + x * (1.0 / 5040.0 + x * (1.0 / 40320.0))))))))
+                exs[i] *= p
+                ex[i] *= exs[i]
+        else:
+            for i in range(nc):
+                exs[i] = math.exp(comp[i, 2] * D)
+                ex[i] *= exs[i]
+        dstate[1] = D
+        dstate[2] += 1.0
+    dstate[0] = ze
+
+
+@njit(cache=True, inline="always")
+def wave_kinematics_depth(comp, ws, r, dr, z, cs, ex, exs, dstate, kmax, out):
+    """:func:`wave_kinematics_phased`; with ex, exs, dstate of length nc, nc, 3 the depth factors exp(k_i ze)
+    come from :func:`_depth_factors` (strips taken in order), with empty ones they are evaluated directly."""
     nc = comp.shape[0]
     eta0 = 0.0
     for i in range(nc):
@@ -183,10 +246,16 @@ def wave_kinematics_phased(comp, ws, r, dr, z, cs, out):
     rho, g = ws[W_RHO], ws[W_G]
     above = max(z, 0.0)
     ux = uy = ax = ay = uz = duz = pd = pd2 = 0.0
+    recur = ex.shape[0] == nc and nc > 0
+    if recur:
+        _depth_factors(comp, ze, ex, exs, dstate, kmax)
     for i in range(nc):
         a, w, k = comp[i, 0], comp[i, 1], comp[i, 2]
         cth, sth = cs[i, 0], cs[i, 1]
-        c_s, s_s, c_c, e1 = _ratios(k, ze, comp[i, 6], finite)
+        if recur:
+            c_s, s_s, c_c, e1 = _ratios_of(ex[i], comp[i, 6], comp[i, 8], comp[i, 9], finite)
+        else:
+            c_s, s_s, c_c, e1 = _ratios(k, ze, comp[i, 6], finite)
         hc = a * w * c_s * cth
         dhc = a * w * w * c_s * sth
         uzi = a * w * s_s * sth
@@ -304,8 +373,13 @@ def morison_loads(comp, ws, strips, hp, q, nu, t, force, A, with_added_mass):
     cs = np.empty((ncr, 2))
     step = np.empty((ncr, 2))
     gk = np.empty(ncr)
+    ex = np.empty(ncr)
+    exs = np.empty(ncr)
+    dstate = np.full(3 if rec else 0, math.nan)
+    kmax = 0.0
     for i in range(ncr):
         gk[i] = comp[i, 2] * (e0 * comp[i, 4] + e1 * comp[i, 5])
+        kmax = max(kmax, comp[i, 2])
     cs_strip = -1          # the strip whose whole-strip centre phases cs holds
     spacing = math.nan
     f0 = f1 = f2 = m0 = m1 = m2 = 0.0
@@ -357,7 +431,7 @@ def morison_loads(comp, ws, strips, hp, q, nu, t, force, A, with_added_mass):
             if cs_strip != s:
                 spacing = _strip_phase_advance(comp, strips, s, cs_strip, q, e0, e1, t, cs, step, gk, spacing)
                 cs_strip = s
-            wave_kinematics_phased(comp, ws, r_t, dr_t, cz, cs, kin)
+            wave_kinematics_depth(comp, ws, r_t, dr_t, cz, cs, ex, exs, dstate, kmax, kin)
         elif waves:
             wave_kinematics_ramped(comp, ws, r_t, dr_t, cx, cyy, cz, t, kin)
         wx, wy, wz = kin[0] - vbx, kin[1] - vby, kin[2] - vbz

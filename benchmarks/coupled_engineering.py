@@ -22,7 +22,10 @@ ratios; ``aero_first_run_compile_s`` is the first-run time of those kernels with
 later process loads them from the cache: ``aero_first_run_cached_s``). FOWT_BENCH_COMPILE=0 skips that probe.
 
 ``irregular_sea`` (issue 19): OC3 case 1 with its regular Stokes wave and with JONSWAP seas (Hs 6 m, Tp 10 s,
-100 and 200 components) side by side, real-time factors and the compiled Morison evaluation's cost per sea.
+100 and 200 components) side by side, real-time factors and the compiled Morison evaluation's cost per sea,
+on the default kernel (strip recurrences) and with every strip's cos / sin / exp direct (W_DIRECT, the previous
+algorithm) in the same process. Run alone: ``PYTHONPATH=src python3 -c "import sys, json;
+sys.path.insert(0, 'benchmarks'); import coupled_engineering as ce; print(json.dumps(ce.irregular_sea()))"``.
 """
 
 from __future__ import annotations
@@ -531,19 +534,44 @@ def irregular_sea(duration: float = 30.0, n_components=(100, 200)) -> dict:
                 w, cp = time.perf_counter() - t0, time.process_time() - c0
                 best[name] = (min(best[name][0], w), min(best[name][1], cp))
         tb = nrel5mw_oc3()
-        for name, c in cases.items():
-            args = FloatingPlatform(c, tb).morison.compiled_arrays()
+
+        def eval_us(comp, ws, strips, hp, reps=300):
             q, nu, f, A = np.array([5.0, 0, 0, 0, 0.05, 0]), np.zeros(6), np.zeros(6), np.zeros((6, 6))
-            HK.morison_loads(*args, q, nu, 30.0, f, A, True)
-            c0 = time.process_time()
-            for i in range(500):
-                HK.morison_loads(*args, q, nu, 30.0 + 0.01 * i, f, A, True)
-            morison_us = 1e6 * (time.process_time() - c0) / 500
+            HK.morison_loads(comp, ws, strips, hp, q, nu, 30.0, f, A, True)
+            best_us = math.inf
+            for _ in range(5):
+                c0 = time.process_time()
+                for i in range(reps):
+                    HK.morison_loads(comp, ws, strips, hp, q, nu, 30.0 + 0.01 * i, f, A, True)
+                best_us = min(best_us, 1e6 * (time.process_time() - c0) / reps)
+            return best_us
+
+        for name, c in cases.items():
+            comp, ws, strips, hp = FloatingPlatform(c, tb).morison.compiled_arrays()
+            ws_direct = ws.copy()
+            ws_direct[HK.W_DIRECT] = 1.0
+            morison_us, direct_us = eval_us(comp, ws, strips, hp), eval_us(comp, ws_direct, strips, hp)
             w, cp = best[name]
             out[name] = {"simulated_s": c.duration, "wall_s": w, "cpu_s": cp, "real_time_factor": c.duration / w,
                          "real_time_factor_cpu": c.duration / cp, "morison_eval_cpu_us": morison_us,
-                         "n_components": int(args[0].shape[0]), "n_strips": int(args[2].shape[0])}
-    return {"note": "same case and path; only the sea differs. Target of issue 19: >= 100 with the irregular sea",
+                         "morison_eval_direct_cpu_us": direct_us, "n_components": int(comp.shape[0]),
+                         "n_strips": int(strips.shape[0])}
+    reg = out["stokes2"]["cpu_s"]
+    for name in out:
+        out[name]["cpu_ratio_over_regular"] = out[name]["cpu_s"] / reg
+        out[name]["morison_direct_over_recurrence"] = (out[name]["morison_eval_direct_cpu_us"]
+                                                       / out[name]["morison_eval_cpu_us"])
+    return {"note": "same case and path; only the sea differs. Target of issue 19: >= 100 with the irregular sea. "
+                    "morison_eval_cpu_us: the default kernel (irregular seas: strip phases and exp(k ze) by "
+                    "recurrence up the hull, exact to ~1e-14, fowt.hydro._kernel); morison_eval_direct_cpu_us: "
+                    "the same kernel with every strip's cos, sin and exp evaluated directly (W_DIRECT, the "
+                    "previous algorithm), same process, best of 5 x 300 evaluations",
+            "method_choice": "measured first: 200 components x 65 strips, the direct sum spent ~2/3 of a "
+                             "Morison evaluation in cos/sin and most of the rest in exp and divisions. The "
+                             "recurrences remove them without changing the result (no interpolation error, "
+                             "stateless across steps so restart and fused/per-step stay bit-equal); a SeaState-"
+                             "like time-space grid would need a precomputation of the whole record (jittered "
+                             "frequencies: no FFT) and trades exactness for an interpolation error",
             "cases": out}
 
 

@@ -105,3 +105,10 @@ def test_morison_kernel_irregular_recurrence_matches_numpy(stretching):
         _close(new.force, ref.force)
         _close(new.added_mass, ref.added_mass)
         assert new.wetted_length == pytest.approx(ref.wetted_length, rel=1e-12)
+        # and against the kernel's own direct evaluation (cos, sin, exp per strip; W_DIRECT), a closer check
+        comp, ws, strips, hp = hull.compiled_arrays()
+        ws_direct = ws.copy()
+        ws_direct[_kernel.W_DIRECT] = 1.0
+        f, A = np.empty(6), np.empty((6, 6))
+        _kernel.morison_loads(comp, ws_direct, strips, hp, q, nu, t, f, A, True)
+        _close(new.force, f, rel=1e-13)

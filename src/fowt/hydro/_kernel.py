@@ -12,8 +12,9 @@ Packed data (built once by :func:`pack_waves` / :func:`pack_hull`):
 
 * ``comp`` (n_components, 10): amplitude a, circular frequency w, wave number k, phase, cos / sin of the heading,
   exp(-2 k d) and exp(2 k d) (finite depth; zero in deep water), 1 / (1 - exp(-2 k d)), 1 / (1 + exp(-2 k d));
-* ``ws`` (N_WS,): scalars, slots ``W_*`` below (depth, order, stretching, ramp, g, rho, return current and
-  the Stokes second-order constants of Dean & Dalrymple 1991 Sec. 11.2);
+* ``ws`` (N_WS,): scalars, slots ``W_*`` below (depth, order, stretching, ramp, g, rho, return current,
+  the Stokes second-order constants of Dean & Dalrymple 1991 Sec. 11.2, and W_DIRECT: 1 turns the irregular
+  sea's strip recurrences of :func:`morison_loads` off, for the benchmark's and the tests' side-by-side);
 * ``strips`` (n_strips, 6): z_lo, z_hi, length, mean diameter, frustum volume, axial area change;
 * ``hp`` (N_HP,): hull scalars, slots ``H_*``.
 """
@@ -37,7 +38,8 @@ STRETCH_CODES = {"wheeler": 0, "vertical": 1, "extrapolation": 2, "none": 3}
 
 W_DEPTH, W_FINITE, W_ORDER, W_STRETCH, W_RAMP, W_G, W_RHO = 0, 1, 2, 3, 4, 5, 6
 W_CURX, W_CURY, W_CURRENT, W_ETA2, W_S4, W_S2, W_C2, W_Q = 7, 8, 9, 10, 11, 12, 13, 14
-N_WS = 15
+W_DIRECT = 15   # 1: morison_loads evaluates every strip's phases and exponentials directly (benchmark, tests)
+N_WS = 16
 N_COMP = 10     # columns of comp (pack_waves)
 
 H_RHO, H_CD, H_CA, H_CD_AX, H_CA_AX, H_KEEL_Z, H_KEEL_AREA, H_KEEL_VOL, H_BOUND, H_WAVES = range(10)
@@ -368,7 +370,7 @@ def morison_loads(comp, ws, strips, hp, q, nu, t, force, A, with_added_mass):
     # irregular sea: strip-centre phases by recurrence along the hull axis (_strip_phase_advance); the depth
     # dependence exp(k ze) stays evaluated per strip, because the Wheeler-stretched ze = d (z - eta) / (d + eta)
     # uses each strip's own eta (a tilted hull's strips stand at different x, y)
-    rec = waves and nc >= RECURRENCE_MIN_COMPONENTS and ws[W_ORDER] != 2.0
+    rec = waves and nc >= RECURRENCE_MIN_COMPONENTS and ws[W_ORDER] != 2.0 and ws[W_DIRECT] == 0.0
     ncr = nc if rec else 0
     cs = np.empty((ncr, 2))
     step = np.empty((ncr, 2))

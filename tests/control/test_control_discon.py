@@ -202,33 +202,15 @@ def test_discon_records_are_one_based_bladed_numbers():
     assert (REC["n_blades"], REC["wind_speed"], REC["swap_size"]) == (61, 27, 129)
 
 
-def _rosco_library():
-    """ROSCO's compiled controller: $FOWT_ROSCO_LIBDISCON, or lib/libdiscon.so of an installed rosco wheel."""
-    import importlib.util
-    import os
-    from pathlib import Path
-
-    env = os.environ.get("FOWT_ROSCO_LIBDISCON")
-    if env:
-        return Path(env)
-    spec = importlib.util.find_spec("rosco")
-    if spec is None or not spec.submodule_search_locations:
-        return None
-    lib = Path(list(spec.submodule_search_locations)[0]) / "lib" / "libdiscon.so"
-    return lib if lib.is_file() else None
-
-
 @pytest.mark.slow
-def test_rosco_through_the_bridge_holds_rated_operation(tmp_path):
+def test_rosco_through_the_bridge_holds_rated_operation(tmp_path, rosco_libdiscon):
     """A real ROSCO build (2.10, NREL 5-MW DISCON.IN of the preset) drives the rigid rotor on the preset's
     Cp table: above rated it holds 12.1 rpm and 5 MW with the pitch of the baseline steady solve."""
     from fowt.cases.presets import data_dir, nrel5mw
     from fowt.control import Drivetrain, DrivetrainParameters, read_rotor_performance, simulate
     from fowt.control import steady_operating_point
 
-    lib = _rosco_library()
-    if lib is None:
-        pytest.skip("no ROSCO libdiscon.so (install the rosco wheel or set FOWT_ROSCO_LIBDISCON)")
+    lib = rosco_libdiscon
     for name in ("DISCON.IN", "Cp_Ct_Cq.NREL5MW.txt"):
         shutil.copy(data_dir("nrel5mw") / name, tmp_path / name)
     t = nrel5mw()

@@ -2,8 +2,6 @@
 directory, and with controllers on the case names a DISCON library and its input file (ROSCO here)."""
 
 import hashlib
-import importlib.util
-import os
 import shutil
 from pathlib import Path
 
@@ -12,17 +10,6 @@ import pytest
 
 from fowt.cases.presets import data_dir
 from fowt.cli import main
-
-
-def rosco_library():
-    env = os.environ.get("FOWT_ROSCO_LIBDISCON")
-    if env:
-        return Path(env)
-    spec = importlib.util.find_spec("rosco")
-    if spec is None or not spec.submodule_search_locations:
-        return None
-    lib = Path(list(spec.submodule_search_locations)[0]) / "lib" / "libdiscon.so"
-    return lib if lib.is_file() else None
 
 
 def own_case(tmp_path, control: str) -> Path:
@@ -59,11 +46,8 @@ def test_discon_library_that_does_not_exist(tmp_path, capsys):
             "control.discon_library", "nothing.so", "own/lib/nothing.so")
 
 
-def test_own_deck_with_rosco_runs_from_another_directory(tmp_path, monkeypatch, capsys):
-    lib = rosco_library()
-    if lib is None:
-        pytest.skip("no ROSCO libdiscon.so (install the rosco wheel, .ci/setup.d/rosco.sh, or set "
-                    "FOWT_ROSCO_LIBDISCON)")
+def test_own_deck_with_rosco_runs_from_another_directory(tmp_path, monkeypatch, capsys, rosco_libdiscon):
+    lib = rosco_libdiscon
     d = own_case(tmp_path, f"  controller: discon\n  discon_library: {lib}\n  discon_infile: deck/DISCON.IN\n")
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()

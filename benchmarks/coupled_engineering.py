@@ -369,17 +369,25 @@ def numba_compile_time() -> dict:
 
 
 def _arrays_copy(args):
+    """A copy of a chunk's arguments: arrays copied, the components' records field by field."""
     import numpy as np
 
-    return [x.copy() if isinstance(x, np.ndarray) else x for x in args]
+    def copy(x):
+        if isinstance(x, np.ndarray):
+            return x.copy()
+        if isinstance(x, tuple) and hasattr(x, "_fields"):
+            return type(x)(*(copy(v) for v in x))
+        return x
+
+    return [copy(x) for x in args]
 
 
 def fused_kernel_costs(case, t_record: float = 20.0, reps: int = 2000) -> dict:
     """CPU microseconds per step of each compiled kernel inside the fused chunk, called in a compiled loop
     with the very arguments of a real chunk (recorded at t ~ t_record s of ``case``): point kinematics,
     engineering sampling (incl. induction), forces, the blade Newmark step, the platform step (Morison + RK4 +
-    mooring), the BEM re-solve (every ``induction_update``, per solve and amortised), against a whole chunk of
-    the same state (the rest: controller, output row, commits, guard)."""
+    mooring), the tower loads, the BEM re-solve (every ``induction_update``, per solve and amortised), against a
+    whole chunk of the same state (the rest: controller, output row, commits, guard)."""
     import numba
     import numpy as np
 
@@ -388,14 +396,9 @@ def fused_kernel_costs(case, t_record: float = 20.0, reps: int = 2000) -> dict:
     from fowt.coupling._platform_kernel import platform_step
     from fowt.coupling.components import build_simulation
     from fowt.coupling.loop import run_simulation
+    from fowt.coupling.tower_loads import tower_loads
     from fowt.struct._kernels import blades_step
 
-    names = ("n_max step0 ls cv rows bound_index bound_value kc sc drag_s n_nacelle pitch_ws pitch_rate dfm pts bv "
-             "bs rv pbuf ubuf wind shadow tower_z tower_d tip_radius rotation_sign r_sec a ap F a_t ap_t w_sec "
-             "w_sum wind_dir airfoil drag fo grid bucket bconst polars force so io kconst fb ib dims bu bvv ba "
-             "scal pit bout uva react kband kcoef tips root blob iv st pose6 vel6 tens comp ws aero6 bem_sc "
-             "bem_twist bem_airfoil bem_radius bem_grid bem_bucket bem_bconst bem_polars scan best_scan bem_out "
-             "twist_w vy_w bem_cache ua_state ua_par ua_tab ua_ctl db_state db_par el_par el_diag el_twist el_lam").split()
     rec = {}
     real = SK.advance_steps
     step_rec = int(round(t_record / case.dt))
@@ -417,47 +420,62 @@ def fused_kernel_costs(case, t_record: float = 20.0, reps: int = 2000) -> dict:
     if "a" not in rec:
         return {"note": "no full chunk recorded"}
     a = rec["a"]
-    A = dict(zip(names, a))
-    assert len(names) == len(a)
+    # advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value, chunk, rotor, inflow, blades, platform,
+    #               control, tower)
+    ls, cv = a[2], a[3]
+    chunk, R, I, Bl, P, _C, T = (_arrays_copy([x])[0] for x in a[7:14])
 
     @numba.njit
-    def loop_kin(n, kc, sc, drag_s, n_nac, pose6, vel6, az, om, pitch_ws, pitch_rate, dfm, pts, bv, bs, rv):
+    def loop_kin(n, R, pose6, vel6, az, om, dfm):
         for i in range(n):
-            K.rotor_kinematics(kc, sc, drag_s, n_nac, pose6, vel6, az + 1e-4 * i, om, 0.0, 0.0, pitch_ws,
-                               pitch_rate, dfm[0], dfm[1], dfm[2], dfm[3], dfm[4], dfm[5], pts, bv, bs, rv)
+            K.rotor_kinematics(R.kinematics_const, R.section_const, R.drag_stations, R.n_nacelle, pose6, vel6,
+                               az + 1e-4 * i, om, 0.0, 0.0, R.pitch, R.pitch_rate, dfm[0], dfm[1], dfm[2], dfm[3],
+                               dfm[4], dfm[5], R.points, R.blade_axes, R.blade_state, R.rotor_vectors,
+                               R.tower_kinematics)
 
     @numba.njit
-    def loop_sample(n, pbuf, ubuf, wind, shadow, rv, tower_z, tower_d, om, tip_r, rsign, r_sec, a_, ap, F, w_sec,
-                    w_sum, pts, nb):
+    def loop_sample(n, pbuf, ubuf, I, R, om, nb):
+        rv = R.rotor_vectors
         for i in range(n):
-            K.engineering_sample(pbuf, ubuf, 0, wind, shadow, rv[K.RV_TOWER_BASE], rv[K.RV_TOWER_TOP], tower_z,
-                                 tower_d, True, rv[K.RV_APEX], rv[K.RV_SHAFT], rv[K.RV_HUB_VEL], np.nan, om, tip_r,
-                                 rsign, r_sec, a_, ap, F, w_sec, w_sum, pts[2, 0:nb])
+            K.engineering_sample(pbuf, ubuf, 0, I.wind, I.box, 0.0, I.shadow, rv[K.RV_TOWER_BASE],
+                                 rv[K.RV_TOWER_TOP], I.tower_z, I.tower_d, True, rv[K.RV_APEX], rv[K.RV_SHAFT],
+                                 rv[K.RV_HUB_VEL], np.nan, om, I.tip_radius, I.rotation_sign, I.radius, I.a, I.ap,
+                                 I.tip_factor, I.section_weights, I.weight_sum, R.points[2, 0:nb])
 
     @numba.njit
-    def loop_forces(n, sc, airfoil, drag, fo, grid, bucket, bconst, polars, n_nac, om, pts, bv, bs, rv, u, force,
-                    so, io, ua_s, ua_p, ua_t, ua_c):
+    def loop_forces(n, R, om, u):
         for i in range(n):
-            K.rotor_forces(sc, airfoil, drag, fo, grid, bucket, bconst, polars, n_nac, om, pts, bv, bs, rv, u,
-                           force, so, io, ua_s, ua_p, ua_t, ua_c)
+            K.rotor_forces(R.section_const, R.airfoil, R.drag, R.force_options, R.polar_grid, R.polar_bucket,
+                           R.polar_bconst, R.polars, R.n_nacelle, om, R.points, R.blade_axes, R.blade_state,
+                           R.rotor_vectors, u, R.forces, R.section_out, R.integral_out, R.stall_state,
+                           R.stall_params, R.stall_table, R.stall_control)
 
     @numba.njit
-    def loop_blades(n, fb, ib, dims, bu, bvv, ba, f1, f2, f3, g, scal, pit, bout, uva, react):
+    def loop_blades(n, Bl, f1, f2, f3, g):
         for i in range(n):
-            blades_step(fb, ib, dims, bu, bvv, ba, f1, f2, f3, g, scal, pit, bout, uva, react)
+            blades_step(Bl.packed, Bl.index, Bl.dims, Bl.u, Bl.v, Bl.a, f1, f2, f3, g, Bl.scalars, Bl.pitch, Bl.out,
+                        Bl.uva, Bl.reactions)
 
     @numba.njit
-    def loop_platform(n, blob, iv, st, st0, aero6, t, dt):
+    def loop_platform(n, P, st0, aero6, t, dt):
+        st = P.state
         for i in range(n):
             for j in range(st.shape[0]):
                 st[j] = st0[j]
-            platform_step(blob, iv, st, aero6, t, dt)
+            platform_step(P.packed, P.index, st, aero6, t, dt)
 
     @numba.njit
-    def loop_bem(n, sc, tw, af, vx, vy, nb_, R, Rh, tsr, g, b, bc, pol, scan, best, out, cache):
+    def loop_tower(n, T, pose6, vel0, vel1, dt, R, n_rn, out):
         for i in range(n):
-            K.bem_induction(sc, tw, af, vx, vy, nb_, R, Rh, 1, True, tsr, g, b, bc, pol, scan, best, 1e-10, 100,
-                            out, cache)
+            tower_loads(T.load_params, pose6, vel0, vel1, dt, R.points[0], R.forces, n_rn, 4.0e7, 1.0e5,
+                        R.rotor_vectors[K.RV_SHAFT], out)
+
+    @numba.njit
+    def loop_bem(n, I, tw, vx, vy, nb_, R, Rh, tsr):
+        for i in range(n):
+            K.bem_induction(I.bem_section_const, tw, I.bem_airfoil, vx, vy, nb_, R, Rh, 1, True, tsr, I.bem_grid,
+                            I.bem_bucket, I.bem_bconst, I.bem_polars, I.bem_scan, I.bem_best_scan, 1e-10, 100,
+                            I.bem_out, I.bem_cache)
 
     def cpu_us(f, *args, n=reps):
         f(1, *args)
@@ -468,37 +486,27 @@ def fused_kernel_costs(case, t_record: float = 20.0, reps: int = 2000) -> dict:
             best = min(best, (time.process_time() - c0) / n)
         return 1e6 * best
 
-    C = {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in A.items()}
-    om, az = C["ls"][SK.L_OMEGA], C["ls"][SK.L_AZ]
-    C["pose6"][:] = C["st"][:6]
+    om, az = ls[SK.L_OMEGA], ls[SK.L_AZ]
+    pose6, vel6 = P.state[:6].copy(), chunk.velocity.copy()
     out = {}
-    out["rotor_kinematics"] = cpu_us(loop_kin, C["kc"], C["sc"], C["drag_s"], C["n_nacelle"], C["pose6"], C["vel6"],
-                                     az, om, C["pitch_ws"], C["pitch_rate"], C["dfm"], C["pts"], C["bv"], C["bs"],
-                                     C["rv"])
-    SK.sample_points(C["pts"], C["rv"], C["pbuf"])
-    nb = C["bs"].shape[1]
-    N = C["pts"].shape[1]
-    out["flow_sample"] = cpu_us(loop_sample, C["pbuf"], C["ubuf"], C["wind"], C["shadow"], C["rv"], C["tower_z"],
-                                C["tower_d"], om, C["tip_radius"], C["rotation_sign"], C["r_sec"], C["a"], C["ap"],
-                                C["F"], C["w_sec"], C["w_sum"], C["pts"], nb)
-    out["rotor_forces"] = cpu_us(loop_forces, C["sc"], C["airfoil"], C["drag"], C["fo"], C["grid"], C["bucket"],
-                                 C["bconst"], C["polars"], C["n_nacelle"], om, C["pts"], C["bv"], C["bs"], C["rv"],
-                                 C["ubuf"][:N], C["force"], C["so"], C["io"], C["ua_state"], C["ua_par"],
-                                 C["ua_tab"], C["ua_ctl"])
-    B, n = C["pitch_ws"].shape[0], C["sc"].shape[1]
-    so, r0 = C["so"], K.RV_ROOTS
-    out["blades"] = cpu_us(loop_blades, C["fb"], C["ib"], C["dims"], C["bu"], C["bvv"], C["ba"],
-                           so[K.SO_FLAP].reshape((B, n)).copy(), so[K.SO_EDGE].reshape((B, n)).copy(),
-                           so[K.SO_TORSION].reshape((B, n)).copy(), C["rv"][r0 + 4 * B:r0 + 5 * B].copy(),
-                           C["scal"], C["pit"], C["bout"], C["uva"], C["react"])
-    out["platform"] = cpu_us(loop_platform, C["blob"], C["iv"], C["st"].copy(), C["st"].copy(), C["aero6"],
-                             float(C["step0"]) * case.dt, case.dt)
-    cv = C["cv"]
+    out["rotor_kinematics"] = cpu_us(loop_kin, R, pose6, vel6, az, om, chunk.deform)
+    SK.sample_points(R.points, R.rotor_vectors, chunk.sample_xyz)
+    nb = R.blade_state.shape[1]
+    N = R.points.shape[1]
+    out["flow_sample"] = cpu_us(loop_sample, chunk.sample_xyz, chunk.sample_uvw, I, R, om, nb)
+    out["rotor_forces"] = cpu_us(loop_forces, R, om, chunk.sample_uvw[:N])
+    B, n = R.pitch.shape[0], R.section_const.shape[1]
+    so, r0 = R.section_out, K.RV_ROOTS
+    out["blades"] = cpu_us(loop_blades, Bl, so[K.SO_FLAP].reshape((B, n)).copy(),
+                           so[K.SO_EDGE].reshape((B, n)).copy(), so[K.SO_TORSION].reshape((B, n)).copy(),
+                           R.rotor_vectors[r0 + 4 * B:r0 + 5 * B].copy())
+    out["platform"] = cpu_us(loop_platform, P, P.state.copy(), chunk.platform_loads, float(a[1]) * case.dt, case.dt)
+    if cv[SK.C_TWR] != 0.0:
+        out["tower_loads"] = cpu_us(loop_tower, T, pose6, vel6, vel6.copy(), case.dt, R, int(cv[SK.C_N_RN]),
+                                    np.zeros(12))
     V = 11.4
-    bem = cpu_us(loop_bem, C["bem_sc"], C["bem_twist"] + C["ls"][SK.L_PITCH], C["bem_airfoil"], V,
-                 np.maximum(om * C["bem_radius"], 1e-9), int(cv[SK.C_BEM_NB]), cv[SK.C_BEM_R], cv[SK.C_BEM_RH],
-                 om * cv[SK.C_BEM_R] / V, C["bem_grid"], C["bem_bucket"], C["bem_bconst"], C["bem_polars"],
-                 C["scan"], C["best_scan"], C["bem_out"], C["bem_cache"], n=200)
+    bem = cpu_us(loop_bem, I, I.bem_twist + ls[SK.L_PITCH], V, np.maximum(om * I.bem_radius, 1e-9),
+                 int(cv[SK.C_BEM_NB]), cv[SK.C_BEM_R], cv[SK.C_BEM_RH], om * cv[SK.C_BEM_R] / V, n=200)
     out["bem_resolve_per_solve"] = bem
     out["bem_resolve"] = bem * case.dt / case.wind.induction_update
     best = math.inf
@@ -507,12 +515,12 @@ def fused_kernel_costs(case, t_record: float = 20.0, reps: int = 2000) -> dict:
         c0 = time.process_time()
         k, _why = real(*args)
         best = min(best, (time.process_time() - c0) / max(k, 1))
-    chunk = 1e6 * best
+    chunk_us = 1e6 * best
     parts = sum(v for key, v in out.items() if key != "bem_resolve_per_solve")
-    out["whole_chunk"] = chunk
-    out["rest_of_chunk"] = chunk - parts
-    return {"cpu_us_per_step": out, "chunk_steps": int(a[0]), "actuator_points": int(A["pts"].shape[1]),
-            "blade_dofs": int(A["dims"][0]), "morison_strips": int(A["iv"][1]),
+    out["whole_chunk"] = chunk_us
+    out["rest_of_chunk"] = chunk_us - parts
+    return {"cpu_us_per_step": out, "chunk_steps": int(a[0]), "actuator_points": int(N),
+            "blade_dofs": int(Bl.dims[0]), "morison_strips": int(P.index[1]),
             "note": "each kernel run alone in a compiled loop on the arguments of a chunk recorded at t = "
                     f"{t_record:g} s (its inputs held: a steady-state cost), best of 5 x {reps}; rest_of_chunk = "
                     "controller, output row, commits and guard inside advance_steps"}

@@ -120,10 +120,10 @@ def _inject(monkeypatch, at_step: int, fault):
     real = components.build_simulation
 
     def build(case, **kw):
-        sim = real(case, **kw)
+        sim = real(case, **{**kw, "fused": False})   # the per-step path, whose step the fault is injected into
         done = []
 
-        def step_into(vec):      # an instance attribute: the loop takes the per-step path
+        def step_into(vec):
             sim._step_into(vec)
             if sim.step_index == at_step and not done:
                 done.append(True)

@@ -36,7 +36,7 @@ def test_restart_reproduces_the_continuous_run_bit_for_bit(tmp_path):
 
 
 def test_divergence_names_channel_and_time_and_keeps_last_good_checkpoint(tmp_path):
-    sim = build_simulation(_short(2, 0.6))
+    sim = build_simulation(_short(2, 0.6), fused=False)   # the per-step path, whose flow samples the fault
     sample = sim.flow.sample
 
     def bad(points):
@@ -70,7 +70,7 @@ def test_ctrl_c_writes_a_checkpoint_that_restarts(tmp_path):
     import signal
 
     case = _short(2, 0.3, name="fixed")
-    sim = build_simulation(case)
+    sim = build_simulation(case, fused=False)   # the per-step path, whose step sends the signal
     step = sim.step_into
 
     def interrupting_step(vec):

@@ -90,14 +90,14 @@ def test_cfd_rotor_gets_the_free_wind_for_shen(with_reference, expected):
     sim = build_simulation(case, flow=_UniformFlow(11.4, with_reference))
     assert sim.rotor.line.tip_loss == "shen"
     seen = []
-    forces = sim.rotor.line.forces
+    loads = sim.rotor.loads
 
-    def spy(kin, u, **kw):
-        loads = forces(kin, u, **kw)
-        seen.append(loads.tsr)
-        return loads
+    def spy(rk, u, rotor_speed, pitch, deform, wind_speed=None):
+        seen.append((rotor_speed, wind_speed))
+        return loads(rk, u, rotor_speed, pitch, deform, wind_speed=wind_speed)
 
-    sim.rotor.line.forces = spy
+    sim.rotor.loads = spy        # the CFD flow runs the per-step path, which calls the rotor slot
     sim.step()
     omega_r = 12.1 * np.pi / 30 * sim.rotor.tip_radius
-    assert seen == [pytest.approx(omega_r / expected, rel=1e-12)]
+    # Shen's tip-speed ratio Omega R / U from the wind speed the rotor is given
+    assert [w * sim.rotor.tip_radius / u for w, u in seen] == [pytest.approx(omega_r / expected, rel=1e-12)]

@@ -12,6 +12,7 @@ for the kernels (with the O(1) angle locator); :func:`bem_induction` is the comp
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numpy as np
 
@@ -71,6 +72,20 @@ def section_constants(sections, blade_aero) -> np.ndarray:
     sc[K.SC_DR] = sections.dr
     sc[K.SC_RADIUS] = sections.radius
     return sc
+
+
+#: the compiled rotor's arrays as one record for the fused coupled step (:func:`fowt.coupling._step_kernel.
+#: advance_steps`; built by :meth:`CompiledLine.fused_arrays`): the kinematics and section constants, the drag
+#: points' stations and the number of nacelle points, the blades' pitch and pitch rate (B), the point workspaces
+#: (points (4, N, 3): positions, velocities, velocity positions, body axis; blade_axes (3, Nb, 3); blade_state
+#: (4, Nb); rotor_vectors (RV_* rows)), the airfoil index and drag data, the force options (FO_*), the polar
+#: table, the outputs (forces (N, 3), section_out (SO_*, Nb), integral_out (IO_*)), the packed dynamic-stall
+#: model (fowt.alm.unsteady) and the flexible tower's kinematics vector (TW_*; [0] = 0: rigid)
+RotorArrays = namedtuple("RotorArrays", (
+    "kinematics_const", "section_const", "drag_stations", "n_nacelle", "pitch", "pitch_rate", "points",
+    "blade_axes", "blade_state", "rotor_vectors", "airfoil", "drag", "force_options", "polar_grid",
+    "polar_bucket", "polar_bconst", "polars", "forces", "section_out", "integral_out", "stall_state",
+    "stall_params", "stall_table", "stall_control", "tower_kinematics"))
 
 
 class CompiledLine:
@@ -153,6 +168,13 @@ class CompiledLine:
         self.torsion_load = so[K.SO_TORSION].reshape(B, n)
         self.aoa = so[K.SO_ALPHA].reshape(B, n)
         self.platform_load = self.io[K.IO_LOAD_F:K.IO_LOAD_F + 6]
+
+    def fused_arrays(self) -> RotorArrays:
+        """This rotor's arrays for the fused coupled step (views: the kernel works in this rotor's workspaces)."""
+        t = self.table
+        return RotorArrays(self.kc, self.sc, self.drag_s, self.n_nacelle, self.pitch, self.pitch_rate, self.pts,
+                           self.bv, self.bs, self.rv, self.airfoil, self.drag, self.fo, t.grid, t.bucket, t.bconst,
+                           t.polars, self.force, self.so, self.io, *self.ua, self.tw)
 
     # ------------------------------------------------------------------------------------------------ stages
     def kinematics(self, pose, vel, azimuth, rotor_speed, pitch, deform=None, *, pitch_rate=0.0,
@@ -289,5 +311,5 @@ def bem_scan_cache(sc: np.ndarray, n_blades: int, tip_radius: float, hub_radius:
     return cache
 
 
-__all__ = ["AVAILABLE", "BLADE", "CompiledLine", "PolarTable", "bem_induction", "bem_scan_cache",
+__all__ = ["AVAILABLE", "BLADE", "CompiledLine", "PolarTable", "RotorArrays", "bem_induction", "bem_scan_cache",
            "section_constants"]

@@ -9,6 +9,7 @@ computes the same bits as :meth:`fowt.control.baseline.BaselineController.step`.
 from __future__ import annotations
 
 import types
+from collections import namedtuple
 
 from fowt._jit import kernel
 from fowt.control import baseline as _b
@@ -22,4 +23,10 @@ baseline_update = kernel(types.FunctionType(_b.baseline_update.__code__, _g, "ba
 
 torsional_step = kernel(_d.torsional_step, error_model="numpy")
 
-__all__ = ["baseline_update", "torque_law_scalar", "torsional_step"]
+#: the controller's and drivetrain's arrays as one record for the fused coupled step
+#: (fowt.coupling._step_kernel): the baseline controller's kernel constants
+#: (:func:`fowt.control.baseline.kernel_constants`), the torsional drivetrain's held-torque step matrix
+#: [Phi | Gamma] (4, 6; :meth:`fowt.control.drivetrain.TorsionalDrivetrain.step_matrix`) and its scratch (2, 4)
+ControlArrays = namedtuple("ControlArrays", ("constants", "drivetrain_step", "drivetrain_work"))
+
+__all__ = ["ControlArrays", "baseline_update", "torque_law_scalar", "torsional_step"]

@@ -24,6 +24,7 @@ call; see :mod:`fowt.coupling.fused`, which packs its arguments and syncs the Py
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 from fowt import _jit
 from fowt._jit import kernel
@@ -125,53 +126,64 @@ def normal_wind(wind, f0, f1, f2, rv):
     return ((f0 - hv[0]) * e[0] + (f1 - hv[1]) * e[1]) + (f2 - hv[2]) * e[2]
 
 
-def aero_step(kc, sc, drag_s, n_nacelle, pose, vel, azimuth, omega, pitch, pitch_rate, flap, edge, torsion,
-              flap_rate, edge_rate, torsion_rate, pts, bv, bs, rv,
-              pbuf, ubuf, wind, box, t, shadow, tower_z, tower_d, induction, tip_radius, rotation_sign, r_sec, a, ap,
-              F, w_sec, w_sum, wind_dir,
-              airfoil, drag, fo, grid, bucket, bconst, polars, force, so, io,
-              blades, fb, ib, dims, bu, bv_, ba, scal, pit, bout, uva, react, ua_state, ua_par, ua_tab, ua_ctl, tw):
-    """Steps 2-5 of the coupled step (module docstring). pbuf/ubuf (N + 1, 3): sample points and velocities
-    (the last row the monitor point); fo[FO_WIND] and fo[FO_RHO] as the loop sets them (rho already in fo);
-    ua_*: the dynamic-stall model of the forces (:mod:`fowt.alm.unsteady`, its time set by the caller); tw:
-    the flexible tower's kinematics vector (K.TW_*; [0]: rigid). Returns (status, u_ref)."""
-    rc = K.rotor_kinematics(kc, sc, drag_s, n_nacelle, pose, vel, azimuth, omega, 0.0, 0.0, pitch, pitch_rate,
-                            flap, edge, torsion, flap_rate, edge_rate, torsion_rate, pts, bv, bs, rv, tw)
+def aero_step(rotor, inflow, elastic, blades, pose, vel, azimuth, omega, flap, edge, torsion, flap_rate, edge_rate,
+              torsion_rate, sample_xyz, sample_uvw, t, induction, wind_direction):
+    """Steps 2-5 and 7 of the coupled step (module docstring) in the records of :func:`advance_steps`
+    (``rotor``: :class:`fowt.alm.compiled.RotorArrays`, ``inflow``: :class:`fowt.coupling.engineering.InflowArrays`,
+    ``blades``: :class:`fowt.struct.blades.BladeArrays`, advanced when ``elastic``). sample_xyz / sample_uvw
+    (N + 1, 3): sample points and velocities (the last row the monitor point); the rotor's force options
+    (FO_WIND, FO_RHO) and its dynamic-stall time as the loop sets them; induction: whether the BEM induction
+    applies. Returns (status, u_ref)."""
+    rc = K.rotor_kinematics(rotor.kinematics_const, rotor.section_const, rotor.drag_stations, rotor.n_nacelle, pose,
+                            vel, azimuth, omega, 0.0, 0.0, rotor.pitch, rotor.pitch_rate, flap, edge, torsion,
+                            flap_rate, edge_rate, torsion_rate, rotor.points, rotor.blade_axes, rotor.blade_state,
+                            rotor.rotor_vectors, rotor.tower_kinematics)
     if rc != 0:
         return BAD_KINEMATICS, 0.0
-    N = pts.shape[1]
-    nb = bs.shape[1]
-    sample_points(pts, rv, pbuf)
+    N = rotor.points.shape[1]
+    nb = rotor.blade_state.shape[1]
+    sample_points(rotor.points, rotor.rotor_vectors, sample_xyz)
     # the free reference wind once per step (a turbulent box: its disc average, for the induction and u_ref;
     # the box's free wind at every point then goes into the sample as given)
-    turb = turbulent(wind)
+    turb = turbulent(inflow.wind)
     if turb:
-        f0, f1, f2 = box_free_wind(box, wind, t, pbuf, ubuf, nb, w_sec, rv)
+        f0, f1, f2 = box_free_wind(inflow.box, inflow.wind, t, sample_xyz, sample_uvw, nb, inflow.section_weights,
+                                   rotor.rotor_vectors)
     else:
-        f0, f1, f2 = free_reference_wind(wind, box, t, rv, pts[2, 0:nb], w_sec)
-    K.engineering_sample(pbuf, ubuf, 1 if turb else 0, wind, box, t, shadow, rv[K.RV_TOWER_BASE], rv[K.RV_TOWER_TOP], tower_z,
-                         tower_d, induction, rv[K.RV_APEX], rv[K.RV_SHAFT], rv[K.RV_HUB_VEL],
-                         normal_wind(wind, f0, f1, f2, rv), omega, tip_radius, rotation_sign, r_sec, a, ap, F,
-                         w_sec, w_sum, pts[2, 0:nb])
+        f0, f1, f2 = free_reference_wind(inflow.wind, inflow.box, t, rotor.rotor_vectors, rotor.points[2, 0:nb],
+                                         inflow.section_weights)
+    K.engineering_sample(sample_xyz, sample_uvw, 1 if turb else 0, inflow.wind, inflow.box, t, inflow.shadow,
+                         rotor.rotor_vectors[K.RV_TOWER_BASE], rotor.rotor_vectors[K.RV_TOWER_TOP], inflow.tower_z,
+                         inflow.tower_d, induction, rotor.rotor_vectors[K.RV_APEX], rotor.rotor_vectors[K.RV_SHAFT],
+                         rotor.rotor_vectors[K.RV_HUB_VEL], normal_wind(inflow.wind, f0, f1, f2, rotor.rotor_vectors),
+                         omega, inflow.tip_radius, inflow.rotation_sign, inflow.radius, inflow.a, inflow.ap,
+                         inflow.tip_factor, inflow.section_weights, inflow.weight_sum, rotor.points[2, 0:nb])
     for j in range(N):
-        if not (math.isfinite(ubuf[j, 0]) and math.isfinite(ubuf[j, 1]) and math.isfinite(ubuf[j, 2])):
+        if not (math.isfinite(sample_uvw[j, 0]) and math.isfinite(sample_uvw[j, 1])
+                and math.isfinite(sample_uvw[j, 2])):
             return BAD_FLOW, 0.0
-    u_ref = relative_speed(f0, f1, f2, rv, wind_dir)
+    u_ref = relative_speed(f0, f1, f2, rotor.rotor_vectors, wind_direction)
     if not (math.isfinite(u_ref) and u_ref > 0.0):
         return BAD_FLOW, u_ref
-    fo[K.FO_WIND] = u_ref
-    rc = K.rotor_forces(sc, airfoil, drag, fo, grid, bucket, bconst, polars, n_nacelle, omega, pts, bv, bs, rv,
-                        ubuf[0:N], force, so, io, ua_state, ua_par, ua_tab, ua_ctl)
+    rotor.force_options[K.FO_WIND] = u_ref
+    rc = K.rotor_forces(rotor.section_const, rotor.airfoil, rotor.drag, rotor.force_options, rotor.polar_grid,
+                        rotor.polar_bucket, rotor.polar_bconst, rotor.polars, rotor.n_nacelle, omega, rotor.points,
+                        rotor.blade_axes, rotor.blade_state, rotor.rotor_vectors, sample_uvw[0:N], rotor.forces,
+                        rotor.section_out, rotor.integral_out, rotor.stall_state, rotor.stall_params,
+                        rotor.stall_table, rotor.stall_control)
     if rc >= 0:
         return BAD_FORCES, u_ref
-    if blades:
+    if elastic:
         # 7. the blade beams under the point loads and the weight in the blade frames (RotorBlades stepper)
-        B = pitch.shape[0]
-        n = sc.shape[1]
+        B = rotor.pitch.shape[0]
+        n = rotor.section_const.shape[1]
         r0 = K.RV_ROOTS
-        ok = SK_blades_step(fb, ib, dims, bu, bv_, ba, so[K.SO_FLAP].reshape((B, n)), so[K.SO_EDGE].reshape((B, n)),
-                            so[K.SO_TORSION].reshape((B, n)), rv[r0 + 4 * B:r0 + 5 * B], scal, pit, bout, uva,
-                            react)
+        ok = SK_blades_step(blades.packed, blades.index, blades.dims, blades.u, blades.v, blades.a,
+                            rotor.section_out[K.SO_FLAP].reshape((B, n)),
+                            rotor.section_out[K.SO_EDGE].reshape((B, n)),
+                            rotor.section_out[K.SO_TORSION].reshape((B, n)),
+                            rotor.rotor_vectors[r0 + 4 * B:r0 + 5 * B], blades.scalars, blades.pitch, blades.out,
+                            blades.uva, blades.reactions)
         if not ok:
             return BAD_BLADES, u_ref
     return OK, u_ref
@@ -194,39 +206,53 @@ C_SIZE = 43
 #: why :func:`advance_steps` stopped
 DONE, STOP_BEFORE, BAD_ROW, PLATFORM_STATUS, STOP_REFACTOR = 0, 1, 2, 3, 4
 
+#: the coupled loop's own buffers between the components inside a chunk (:func:`advance_steps`): the flow's
+#: sample points and velocities (N + 1, 3; the last row the monitor point), the unit wind direction (3), the blade
+#: response the next step's kinematics take (deform (6, B, n): flap, edge, torsion and their rates; tips (3, B):
+#: flap, edge, torsion in degrees; root_moments (2, B): out-of-plane, in-plane), the platform pose and velocity at
+#: t_n (6) and the loads on it (6; 10 with the flexible tower: its generalised forces last)
+ChunkBuffers = namedtuple("ChunkBuffers", ("sample_xyz", "sample_uvw", "wind_direction", "deform", "tips",
+                                           "root_moments", "pose", "velocity", "platform_loads"))
 
-def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value,
-                  kc, sc, drag_s, n_nacelle, pitch_ws, pitch_rate, dfm, pts, bv, bs, rv, pbuf, ubuf, wind, box,
-                  shadow, tower_z, tower_d, tip_radius, rotation_sign, r_sec, a, ap, F, a_t, ap_t, w_sec, w_sum, wind_dir,
-                  airfoil, drag, fo, grid, bucket, bconst, polars, force, so, io,
-                  kconst, fb, ib, dims, bu, bvv, ba, scal, pit, bout, uva, react, kband, kcoef, tips, root,
-                  blob, iv, st, pose6, vel6, tens, comp, ws, aero6,
-                  bem_sc, bem_twist, bem_airfoil, bem_radius, bem_grid, bem_bucket, bem_bconst, bem_polars, scan,
-                  best_scan, bem_out, twist_w, vy_w, bem_cache, ua_state, ua_par, ua_tab, ua_ctl, db_state, db_par,
-                  el_par, el_diag, el_twist, el_lam, drv_pg, drv_x, twr_tp, twr_v, tw, twc, twy):
+
+def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value, chunk, rotor, inflow, blades, platform,
+                  control, tower):
     """Up to n_max coupling steps of the engineering model from step index step0, in the order of
-    :meth:`fowt.coupling.loop.Simulation.step_into`, each output row into rows[k]. Stops before a step the
-    per-step path must run (the first step, any bad input, a blade refactorisation the compiled factorisation
-    refuses), after a row the guard
-    rejects and after a platform step with a status other than OK. A blade refactorisation due at (Omega, new
-    pitch) runs here (:func:`fowt.struct._kernels.refactorise_packed`, the call RotorBlades makes on the
-    per-step path) and is counted in ls[L_N_FACT]; the new factorised point is cv[C_F_OMEGA], cv[C_F_PITCH].
-    The torsional drivetrain (cv[C_TORS]): drv_pg its [Phi | Gamma] step matrix, drv_x (2, 4) scratch.
-    The tower-base and tower-top loads (cv[C_TWR]; the row's last 12 values): twr_tp their parameters
-    (:func:`fowt.coupling.tower_loads.tower_load_parameters`), cv[C_N_RN] the blade and nacelle points, twr_v
-    (6) scratch (the platform velocity at t_n).
-    The flexible tower (cv[C_FLEX]; fowt.coupling.flexible_tower): tw its kinematics vector (a view of the
-    platform state st: the modal states), twc its constants block, twy (11) scratch (the modal state at t_n, the
-    rotor-nacelle assembly's angular velocity);
-    its tower-top displacement goes into the row before the tower loads, its generalised forces into aero6[6:10].
+    :meth:`fowt.coupling.loop.Simulation.step_into`, each output row into rows[k].
+
+    Each component passes its own record of arrays, built by the component (its ``fused_arrays()``):
+    ``rotor`` (:class:`fowt.alm.compiled.RotorArrays`), ``inflow`` (:class:`fowt.coupling.engineering.InflowArrays`),
+    ``blades`` (:class:`fowt.struct.blades.BladeArrays`), ``platform``
+    (:class:`fowt.coupling.platform_slot.PlatformArrays`), ``control`` (:class:`fowt.control._kernel.ControlArrays`),
+    ``tower`` (:class:`fowt.coupling.tower_loads.TowerArrays`); ``chunk`` (:class:`ChunkBuffers`) holds the loop's
+    buffers between them (sample points and velocities, the blade response, the platform pose, velocity and loads).
+    ls: the loop state (L_*), cv: the chunk's constants (C_*), synced with the Python objects at chunk ends;
+    bound_index / bound_value: the guard's bounds on the row.
+
+    Stops before a step the per-step path must run (the first step, any bad input, a blade refactorisation the
+    compiled factorisation refuses), after a row the guard rejects and after a platform step with a status other
+    than OK. A blade refactorisation due at (Omega, new pitch) runs here
+    (:func:`fowt.struct._kernels.refactorise_packed`, the call RotorBlades makes on the per-step path) and is
+    counted in ls[L_N_FACT]; the new factorised point is cv[C_F_OMEGA], cv[C_F_PITCH].
+    The torsional drivetrain (cv[C_TORS]): control.drivetrain_step its [Phi | Gamma] step matrix, drivetrain_work
+    (2, 4) scratch. The tower-base and tower-top loads (cv[C_TWR]; the row's last 12 values): tower.load_params
+    their parameters (:func:`fowt.coupling.tower_loads.tower_load_parameters`), cv[C_N_RN] the blade and nacelle
+    points, tower.velocity_n (6) scratch (the platform velocity at t_n).
+    The flexible tower (cv[C_FLEX]; fowt.coupling.flexible_tower): tower_state its kinematics vector (a
+    view of the platform state: the modal states), tower.modal_block its constants block, tower.work (11) scratch
+    (the modal state at t_n, the rotor-nacelle assembly's angular velocity); its tower-top displacement goes into
+    the row before the tower loads, its generalised forces into chunk.platform_loads[6:10].
     Returns (steps done, why)."""
     dt = cv[C_DT]
-    B = pitch_ws.shape[0]
-    n = sc.shape[1]
-    N = pts.shape[1]
+    B = rotor.pitch.shape[0]
+    n = rotor.section_const.shape[1]
+    N = rotor.points.shape[1]
     r0 = K.RV_ROOTS
     width = rows.shape[1]
-    m_lines = tens.shape[0]
+    m_lines = platform.row_tail.shape[0]
+    vectors = rotor.rotor_vectors
+    uvw = chunk.sample_uvw
+    tower_state = rotor.tower_kinematics
     for k in range(n_max):
         t = (step0 + k) * dt
         # re-solve of the BEM induction due (EngineeringFlow.observe); at t = 0 the per-step path does it
@@ -250,7 +276,7 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value,
                 return k, STOP_BEFORE
             q_c, p_c, vs_c, pc_c, i_c, f_c = CK_baseline_update(
                 t, dt_filter, gen_speed, ls[L_C_FILT], pitch_n, ls[L_C_TORQUE], ls[L_C_PITCH], ls[L_C_VS],
-                ls[L_C_PC], ls[L_C_INT], kconst)
+                ls[L_C_PC], ls[L_C_INT], control.constants)
             gen_torque = q_c
             pitch_new = p_c
         else:
@@ -264,106 +290,130 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value,
             w2f = fo_w * fo_w
             if abs(pitch_new - cv[C_F_PITCH]) > cv[C_P_TOL] or abs(
                     omega * omega - w2f) > cv[C_W_TOL] * max(w2f, 1e-12):
-                if not (math.isfinite(omega) and SK_refactorise(fb, dims, kband, kcoef, omega, pitch_new)):
+                if not (math.isfinite(omega) and SK_refactorise(blades.packed, blades.dims, blades.k_band,
+                                                                blades.k_coef, omega, pitch_new)):
                     ls[L_REFACTOR_PITCH] = pitch_new   # the caller's refactorisation names the bad point
                     return k, STOP_REFACTOR
                 cv[C_F_OMEGA] = omega
                 cv[C_F_PITCH] = pitch_new
-                scal[1] = omega
-                scal[2] = pitch_new
+                blades.scalars[1] = omega
+                blades.scalars[2] = pitch_new
                 ls[L_N_FACT] += 1.0
         # 1. platform pose and velocity at t_n
         if cv[C_PLATFORM] != 0.0:
             for j in range(6):
-                pose6[j] = st[j]
+                chunk.pose[j] = platform.state[j]
         # 2.-5. kinematics, inflow, reference speed, forces (the pitch at t_n)
         for j in range(B):
-            pitch_ws[j] = pitch_n
-        rc = K.rotor_kinematics(kc, sc, drag_s, n_nacelle, pose6, vel6, ls[L_AZ], omega, 0.0, 0.0, pitch_ws,
-                                pitch_rate, dfm[0], dfm[1], dfm[2], dfm[3], dfm[4], dfm[5], pts, bv, bs, rv, tw)
+            rotor.pitch[j] = pitch_n
+        rc = K.rotor_kinematics(rotor.kinematics_const, rotor.section_const, rotor.drag_stations, rotor.n_nacelle,
+                                chunk.pose, chunk.velocity, ls[L_AZ], omega, 0.0, 0.0, rotor.pitch, rotor.pitch_rate,
+                                chunk.deform[0], chunk.deform[1], chunk.deform[2], chunk.deform[3], chunk.deform[4],
+                                chunk.deform[5], rotor.points, rotor.blade_axes, rotor.blade_state,
+                                vectors, tower_state)
         if rc != 0:
             return k, STOP_BEFORE
-        nb = bs.shape[1]
+        nb = rotor.blade_state.shape[1]
         ft = ls[L_FLOW_TIME]
         # the free reference wind once per step (a turbulent box: its disc average over the blade points, from
         # the box's free wind at every sample point, which then goes into the sample as given)
-        sample_points(pts, rv, pbuf)
-        turb = turbulent(wind)
+        sample_points(rotor.points, vectors, chunk.sample_xyz)
+        turb = turbulent(inflow.wind)
         if turb:
-            f0, f1, f2 = box_free_wind(box, wind, ft, pbuf, ubuf, nb, w_sec, rv)
+            f0, f1, f2 = box_free_wind(inflow.box, inflow.wind, ft, chunk.sample_xyz, uvw, nb,
+                                       inflow.section_weights, vectors)
         else:
-            f0, f1, f2 = free_reference_wind(wind, box, ft, rv, pts[2, 0:nb], w_sec)
+            f0, f1, f2 = free_reference_wind(inflow.wind, inflow.box, ft, vectors, rotor.points[2, 0:nb],
+                                             inflow.section_weights)
         if solve:
             # EngineeringFlow._solve_bem at the observation of this step (compiled path, same operations)
-            hv = rv[K.RV_HUB_VEL]
-            e = rv[K.RV_SHAFT]
+            hv = vectors[K.RV_HUB_VEL]
+            e = vectors[K.RV_SHAFT]
             un = ((f0 - hv[0]) * e[0] + (f1 - hv[1]) * e[1]) + (f2 - hv[2]) * e[2]
-            db_par[DB_U0] = un
+            inflow.dbemt_params[DB_U0] = un
             if un <= 0.1 or omega <= 1e-3:
-                for j in range(a_t.shape[0]):
-                    a_t[j] = 0.0
-                    ap_t[j] = 0.0
+                for j in range(inflow.a_target.shape[0]):
+                    inflow.a_target[j] = 0.0
+                    inflow.ap_target[j] = 0.0
             else:
                 V = un / cv[C_COS_TILT]
                 pc = min(max(pitch_n, -1.5), 1.5)
-                for j in range(twist_w.shape[0]):
-                    off = bs[3, j]
+                for j in range(inflow.bem_twist_work.shape[0]):
+                    off = rotor.blade_state[3, j]
                     if not math.isfinite(off):
                         return k, STOP_BEFORE
-                    twist_w[j] = (bem_twist[j] + off) + pc
+                    inflow.bem_twist_work[j] = (inflow.bem_twist[j] + off) + pc
                 vx = V * cv[C_COS_YAW] * cv[C_COS_TILT] * cv[C_COS_PRECONE]
                 lo = 1e-9 * max(vx, 1.0)
-                for j in range(vy_w.shape[0]):
-                    vy_w[j] = max(omega * bem_radius[j], lo)
+                for j in range(inflow.bem_vy_work.shape[0]):
+                    inflow.bem_vy_work[j] = max(omega * inflow.bem_radius[j], lo)
                 tsr = omega * cv[C_BEM_R] / V
-                K.bem_induction(bem_sc, twist_w, bem_airfoil, vx, vy_w, int(cv[C_BEM_NB]), cv[C_BEM_R], cv[C_BEM_RH],
-                                int(cv[C_BEM_TIP_MODE]), cv[C_BEM_HUB] != 0.0, tsr, bem_grid, bem_bucket, bem_bconst,
-                                bem_polars, scan, best_scan, 1e-10, 100, bem_out, bem_cache)
-                for j in range(a_t.shape[0]):
-                    a_t[j] = bem_out[0, j]
-                    ap_t[j] = bem_out[1, j]
-                    F[j] = bem_out[2, j]
+                K.bem_induction(inflow.bem_section_const, inflow.bem_twist_work, inflow.bem_airfoil, vx,
+                                inflow.bem_vy_work, int(cv[C_BEM_NB]), cv[C_BEM_R], cv[C_BEM_RH],
+                                int(cv[C_BEM_TIP_MODE]), cv[C_BEM_HUB] != 0.0, tsr, inflow.bem_grid,
+                                inflow.bem_bucket, inflow.bem_bconst, inflow.bem_polars, inflow.bem_scan,
+                                inflow.bem_best_scan, 1e-10, 100, inflow.bem_out, inflow.bem_cache)
+                for j in range(inflow.a_target.shape[0]):
+                    inflow.a_target[j] = inflow.bem_out[0, j]
+                    inflow.ap_target[j] = inflow.bem_out[1, j]
+                    inflow.tip_factor[j] = inflow.bem_out[2, j]
             if cv[C_LAG] == 0.0:
-                for j in range(a.shape[0]):
-                    a[j] = a_t[j]
-                    ap[j] = ap_t[j]
+                for j in range(inflow.a.shape[0]):
+                    inflow.a[j] = inflow.a_target[j]
+                    inflow.ap[j] = inflow.ap_target[j]
             ls[L_NEXT_SOLVE] = ls[L_FLOW_TIME] + cv[C_IND_UPDATE]
-        if el_par[0] != 0.0 and cv[C_BEM] != 0.0:
+        if inflow.element_params[0] != 0.0 and cv[C_BEM] != 0.0:
             # per-element BEM induction at the blade points (fowt.alm.element_bem), as EngineeringFlow samples
-            EB_element_sample(pbuf, ubuf, wind, box, ft, shadow, rv[K.RV_TOWER_BASE], rv[K.RV_TOWER_TOP], tower_z,
-                              tower_d, rv[K.RV_APEX], rv[K.RV_SHAFT], rv[K.RV_HUB_VEL], math.nan, omega,
-                              tip_radius, rotation_sign, r_sec, a, ap, F, w_sec, w_sum, nb, pts, bv, bs, rv, bem_sc,
-                              bem_twist, bem_airfoil, bem_grid, bem_bucket, bem_bconst, bem_polars, scan, best_scan,
-                              bem_out, bem_cache, el_twist, el_lam, el_par, el_diag)
+            EB_element_sample(chunk.sample_xyz, uvw, inflow.wind, inflow.box, ft, inflow.shadow,
+                              vectors[K.RV_TOWER_BASE], vectors[K.RV_TOWER_TOP],
+                              inflow.tower_z, inflow.tower_d, vectors[K.RV_APEX],
+                              vectors[K.RV_SHAFT], vectors[K.RV_HUB_VEL], math.nan, omega,
+                              inflow.tip_radius, inflow.rotation_sign, inflow.radius, inflow.a, inflow.ap,
+                              inflow.tip_factor, inflow.section_weights, inflow.weight_sum, nb, rotor.points,
+                              rotor.blade_axes, rotor.blade_state, vectors, inflow.bem_section_const,
+                              inflow.bem_twist, inflow.bem_airfoil, inflow.bem_grid, inflow.bem_bucket,
+                              inflow.bem_bconst, inflow.bem_polars, inflow.bem_scan, inflow.bem_best_scan,
+                              inflow.bem_out, inflow.bem_cache, inflow.element_twist, inflow.element_lambda,
+                              inflow.element_params, inflow.element_diag)
         else:
-            K.engineering_sample(pbuf, ubuf, 1 if turb else 0, wind, box, ft, shadow, rv[K.RV_TOWER_BASE],
-                                 rv[K.RV_TOWER_TOP], tower_z, tower_d, cv[C_BEM] != 0.0, rv[K.RV_APEX],
-                                 rv[K.RV_SHAFT], rv[K.RV_HUB_VEL], normal_wind(wind, f0, f1, f2, rv), omega,
-                                 tip_radius, rotation_sign, r_sec, a, ap, F, w_sec, w_sum, pts[2, 0:nb])
+            K.engineering_sample(chunk.sample_xyz, uvw, 1 if turb else 0, inflow.wind, inflow.box, ft,
+                                 inflow.shadow, vectors[K.RV_TOWER_BASE],
+                                 vectors[K.RV_TOWER_TOP], inflow.tower_z, inflow.tower_d,
+                                 cv[C_BEM] != 0.0, vectors[K.RV_APEX], vectors[K.RV_SHAFT],
+                                 vectors[K.RV_HUB_VEL],
+                                 normal_wind(inflow.wind, f0, f1, f2, vectors), omega, inflow.tip_radius,
+                                 inflow.rotation_sign, inflow.radius, inflow.a, inflow.ap, inflow.tip_factor,
+                                 inflow.section_weights, inflow.weight_sum, rotor.points[2, 0:nb])
         for j in range(N):
-            if not (math.isfinite(ubuf[j, 0]) and math.isfinite(ubuf[j, 1]) and math.isfinite(ubuf[j, 2])):
+            if not (math.isfinite(uvw[j, 0]) and math.isfinite(uvw[j, 1]) and math.isfinite(uvw[j, 2])):
                 return k, STOP_BEFORE
-        u_ref = relative_speed(f0, f1, f2, rv, wind_dir)
+        u_ref = relative_speed(f0, f1, f2, vectors, chunk.wind_direction)
         if not (math.isfinite(u_ref) and u_ref > 0.0):
             return k, STOP_BEFORE
-        fo[K.FO_WIND] = u_ref
-        fo[K.FO_RHO] = cv[C_RHO]
-        ua_ctl[UA_CTL_T] = t
-        rc = K.rotor_forces(sc, airfoil, drag, fo, grid, bucket, bconst, polars, n_nacelle, omega, pts, bv, bs,
-                            rv, ubuf[0:N], force, so, io, ua_state, ua_par, ua_tab, ua_ctl)
+        rotor.force_options[K.FO_WIND] = u_ref
+        rotor.force_options[K.FO_RHO] = cv[C_RHO]
+        rotor.stall_control[UA_CTL_T] = t
+        rc = K.rotor_forces(rotor.section_const, rotor.airfoil, rotor.drag, rotor.force_options, rotor.polar_grid,
+                            rotor.polar_bucket, rotor.polar_bconst, rotor.polars, rotor.n_nacelle, omega,
+                            rotor.points, rotor.blade_axes, rotor.blade_state, vectors,
+                            uvw[0:N], rotor.forces, rotor.section_out, rotor.integral_out,
+                            rotor.stall_state, rotor.stall_params, rotor.stall_table, rotor.stall_control)
         if rc >= 0:
             return k, STOP_BEFORE
-        torque = io[K.IO_TORQUE]
+        torque = rotor.integral_out[K.IO_TORQUE]
         if cv[C_CONTROL] == 0.0:   # prescribed speed: the generator balances the aerodynamic torque
             gen_torque = cv[C_GB_EFF] * torque / cv[C_GB]
         # 7. blades into temporaries
         if cv[C_BLADES] != 0.0:
             for j in range(B):
-                pit[j] = pitch_new
-            scal[0] = omega
-            ok = SK_blades_step(fb, ib, dims, bu, bvv, ba, so[K.SO_FLAP].reshape((B, n)),
-                                so[K.SO_EDGE].reshape((B, n)), so[K.SO_TORSION].reshape((B, n)),
-                                rv[r0 + 4 * B:r0 + 5 * B], scal, pit, bout, uva, react)
+                blades.pitch[j] = pitch_new
+            blades.scalars[0] = omega
+            ok = SK_blades_step(blades.packed, blades.index, blades.dims, blades.u, blades.v, blades.a,
+                                rotor.section_out[K.SO_FLAP].reshape((B, n)),
+                                rotor.section_out[K.SO_EDGE].reshape((B, n)),
+                                rotor.section_out[K.SO_TORSION].reshape((B, n)),
+                                vectors[r0 + 4 * B:r0 + 5 * B], blades.scalars, blades.pitch, blades.out,
+                                blades.uva, blades.reactions)
             if not ok:
                 return k, STOP_BEFORE
         # 8. drivetrain
@@ -372,17 +422,17 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value,
         wr_n = ls[L_D_OMEGA]
         if cv[C_CONTROL] != 0.0 and tors:
             # rotor and generator on the torsional shaft (fowt.control.drivetrain.torsional_step)
-            xi = drv_x[0]
+            xi = control.drivetrain_work[0]
             xi[0] = ls[L_D_AZ]
             xi[1] = ls[L_D_TWIST]
             xi[2] = ls[L_D_OMEGA]
             xi[3] = ls[L_D_WG]
-            if not CK_torsional_step(drv_pg, xi, torque, gen_torque, drv_x[1]):
+            if not CK_torsional_step(control.drivetrain_step, xi, torque, gen_torque, control.drivetrain_work[1]):
                 return k, STOP_BEFORE
-            az1 = drv_x[1, 0]
-            tw1 = drv_x[1, 1]
-            omega1 = drv_x[1, 2]
-            wg1 = drv_x[1, 3]
+            az1 = control.drivetrain_work[1, 0]
+            tw1 = control.drivetrain_work[1, 1]
+            omega1 = control.drivetrain_work[1, 2]
+            wg1 = control.drivetrain_work[1, 3]
         elif cv[C_CONTROL] != 0.0:
             omega1 = omega + dt * (torque - cv[C_D_GB] * gen_torque / cv[C_D_EFF]) / cv[C_D_INERTIA]
             if not math.isfinite(omega1):
@@ -394,13 +444,13 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value,
         # ---- the output row at t_n (commands of step 4, blade response at t_n)
         row = rows[k]
         q = 0.5 * cv[C_RHO] * cv[C_AREA] * (u_ref * u_ref)
-        power = io[K.IO_POWER]
-        thrust = io[K.IO_THRUST]
+        power = rotor.integral_out[K.IO_POWER]
+        thrust = rotor.integral_out[K.IO_THRUST]
         RPM, DEG = cv[C_RPM], cv[C_DEG]
         row[0] = t
-        row[1] = ubuf[N, 0]
-        row[2] = ubuf[N, 1]
-        row[3] = ubuf[N, 2]
+        row[1] = uvw[N, 0]
+        row[2] = uvw[N, 1]
+        row[3] = uvw[N, 2]
         row[4] = u_ref
         row[5] = omega * RPM
         row[6] = wg * cv[C_GB] * RPM
@@ -416,26 +466,26 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value,
         row[16] = omega * cv[C_TIP] / u_ref
         o = 17
         for j in range(n):
-            row[o + j] = so[K.SO_ALPHA, j] * DEG
+            row[o + j] = rotor.section_out[K.SO_ALPHA, j] * DEG
         o += n
         for b in range(B):
             if cv[C_BLADES] != 0.0:
-                row[o + b] = root[0, b]
-                row[o + B + b] = root[1, b]
+                row[o + b] = chunk.root_moments[0, b]
+                row[o + B + b] = chunk.root_moments[1, b]
             else:
-                row[o + b] = io[K.IO_OOP + b]
-                row[o + B + b] = io[K.IO_OOP + B + b]
-        row[o + 2 * B] = io[K.IO_LSS_NORM]
-        row[o + 2 * B + 1] = io[K.IO_YAW]
+                row[o + b] = rotor.integral_out[K.IO_OOP + b]
+                row[o + B + b] = rotor.integral_out[K.IO_OOP + B + b]
+        row[o + 2 * B] = rotor.integral_out[K.IO_LSS_NORM]
+        row[o + 2 * B + 1] = rotor.integral_out[K.IO_YAW]
         o += 2 * B + 2
         for b in range(B):
-            row[o + b] = tips[0, b]
-            row[o + B + b] = tips[1, b]
-            row[o + 2 * B + b] = tips[2, b]
+            row[o + b] = chunk.tips[0, b]
+            row[o + B + b] = chunk.tips[1, b]
+            row[o + 2 * B + b] = chunk.tips[2, b]
         o += 3 * B
         for j in range(6):
-            row[o + j] = pose6[j]
-            row[o + 6 + j] = vel6[j]
+            row[o + j] = chunk.pose[j]
+            row[o + 6 + j] = chunk.velocity[j]
         for j in range(3, 6):
             row[o + j] *= DEG
             row[o + 6 + j] *= DEG
@@ -444,41 +494,43 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value,
             if ls[L_ETA_OK] != 0.0 and ls[L_ETA_T] == t:
                 row[o] = ls[L_ETA_V]
             else:
-                row[o] = HK_wave_elevation(comp, ws, st[0], st[1], t)
+                row[o] = HK_wave_elevation(platform.wave_components, platform.wave_work, platform.state[0],
+                                           platform.state[1], t)
         else:
             row[o] = 0.0
         if width > o + 1:
             for j in range(m_lines):
-                row[o + 1 + j] = tens[j]
+                row[o + 1 + j] = platform.row_tail[j]
         if tors:   # the low-speed-shaft torque at t_n, last in the row
             row[o + 1 + m_lines] = cv[C_K_SHAFT] * ls[L_D_TWIST] + cv[C_C_SHAFT] * (ls[L_D_OMEGA] - ls[L_D_WG])
         flex = cv[C_FLEX] != 0.0
         if flex:   # the tower-top displacement at t_n (before the tower loads)
             ot = width - 14
-            row[ot] = tw[K.TW_P] * tw[K.TW_Q] + tw[K.TW_P + 1] * tw[K.TW_Q + 1]
-            row[ot + 1] = tw[K.TW_P + 2] * tw[K.TW_Q + 2] + tw[K.TW_P + 3] * tw[K.TW_Q + 3]
+            row[ot] = tower_state[K.TW_P] * tower_state[K.TW_Q] + tower_state[K.TW_P + 1] * tower_state[K.TW_Q + 1]
+            row[ot + 1] = (tower_state[K.TW_P + 2] * tower_state[K.TW_Q + 2]
+                           + tower_state[K.TW_P + 3] * tower_state[K.TW_Q + 3])
         # ---- commit: blades, controller, drivetrain
         if cv[C_BLADES] != 0.0:
-            for i_ in range(bu.shape[0]):
+            for i_ in range(blades.u.shape[0]):
                 for b in range(B):
-                    bu[i_, b] = uva[0, i_, b]
-                    bvv[i_, b] = uva[1, i_, b]
-                    ba[i_, b] = uva[2, i_, b]
+                    blades.u[i_, b] = blades.uva[0, i_, b]
+                    blades.v[i_, b] = blades.uva[1, i_, b]
+                    blades.a[i_, b] = blades.uva[2, i_, b]
             ls[L_B_TIME] += dt
-            nf = bu.shape[0]
+            nf = blades.u.shape[0]
             for b in range(B):
-                tips[0, b] = bu[nf - 5, b]
-                tips[1, b] = bu[nf - 3, b]
-                tips[2, b] = bu[nf - 1, b] * (180.0 / math.pi)
-                root[0, b] = react[1, b]
-                root[1, b] = -react[3, b]
+                chunk.tips[0, b] = blades.u[nf - 5, b]
+                chunk.tips[1, b] = blades.u[nf - 3, b]
+                chunk.tips[2, b] = blades.u[nf - 1, b] * (180.0 / math.pi)
+                chunk.root_moments[0, b] = blades.reactions[1, b]
+                chunk.root_moments[1, b] = -blades.reactions[3, b]
                 for j in range(n):
-                    dfm[0, b, j] = bout[b, 0, 0, j]
-                    dfm[1, b, j] = bout[b, 0, 2, j]
-                    dfm[2, b, j] = bout[b, 0, 4, j]
-                    dfm[3, b, j] = bout[b, 1, 0, j]
-                    dfm[4, b, j] = bout[b, 1, 2, j]
-                    dfm[5, b, j] = bout[b, 1, 4, j]
+                    chunk.deform[0, b, j] = blades.out[b, 0, 0, j]
+                    chunk.deform[1, b, j] = blades.out[b, 0, 2, j]
+                    chunk.deform[2, b, j] = blades.out[b, 0, 4, j]
+                    chunk.deform[3, b, j] = blades.out[b, 1, 0, j]
+                    chunk.deform[4, b, j] = blades.out[b, 1, 2, j]
+                    chunk.deform[5, b, j] = blades.out[b, 1, 4, j]
         if cv[C_CONTROL] != 0.0:
             ls[L_C_TORQUE], ls[L_C_PITCH], ls[L_C_VS], ls[L_C_PC], ls[L_C_INT], ls[L_C_FILT] = \
                 q_c, p_c, vs_c, pc_c, i_c, f_c
@@ -498,7 +550,7 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value,
         ls[L_AZ] = az1
         # 9. platform
         status = 0
-        s0, s1, s2 = rv[K.RV_SHAFT, 0], rv[K.RV_SHAFT, 1], rv[K.RV_SHAFT, 2]
+        s0, s1, s2 = vectors[K.RV_SHAFT, 0], vectors[K.RV_SHAFT, 1], vectors[K.RV_SHAFT, 2]
         if tors:   # H = J_r Omega_r + J_g N Omega_g (Simulation._finish_step, the same sums)
             jr, jgn = cv[C_JR], cv[C_JGN]
             hs = jr * wr_n + jgn * wg
@@ -507,61 +559,67 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value,
             si = cv[C_SPIN]
             hs, ks = si * omega, si * (omega1 - omega) / dt
         for j in range(6):
-            twr_v[j] = vel6[j]
+            tower.velocity_n[j] = chunk.velocity[j]
         if flex:   # the modes' generalised forces, and their state at t_n for the tower loads; the RNA turns
-            # at the platform's rate plus the tower top's (its gyroscopic moment: twy[8:11])
-            FT_rna_angular_velocity(tw, pose6, vel6[3:6], twy[8:11])
-            FT_generalised_forces(tw, pose6, rv[K.RV_TOWER_TOP], pts[0], force, int(cv[C_N_RN]), hs, ks,
-                                  rv[K.RV_SHAFT], twy[8:11], aero6[6:10])
+            # at the platform's rate plus the tower top's (its gyroscopic moment: tower.work[8:11])
+            FT_rna_angular_velocity(tower_state, chunk.pose, chunk.velocity[3:6], tower.work[8:11])
+            FT_generalised_forces(tower_state, chunk.pose, vectors[K.RV_TOWER_TOP],
+                                  rotor.points[0], rotor.forces, int(cv[C_N_RN]), hs, ks,
+                                  vectors[K.RV_SHAFT], tower.work[8:11], chunk.platform_loads[6:10])
             for j in range(8):
-                twy[j] = tw[K.TW_Q + j]
+                tower.work[j] = tower_state[K.TW_Q + j]
         if cv[C_PLATFORM] != 0.0:
             h0, h1, h2 = hs * s0, hs * s1, hs * s2
-            w0, w1, w2 = vel6[3], vel6[4], vel6[5]
+            w0, w1, w2 = chunk.velocity[3], chunk.velocity[4], chunk.velocity[5]
             if flex:
-                w0, w1, w2 = twy[8], twy[9], twy[10]
+                w0, w1, w2 = tower.work[8], tower.work[9], tower.work[10]
             lf = K.IO_LOAD_F
-            aero6[0] = io[lf]
-            aero6[1] = io[lf + 1]
-            aero6[2] = io[lf + 2]
-            aero6[3] = io[lf + 3] - (ks * s0 + (w1 * h2 - w2 * h1))
-            aero6[4] = io[lf + 4] - (ks * s1 + (w2 * h0 - w0 * h2))
-            aero6[5] = io[lf + 5] - (ks * s2 + (w0 * h1 - w1 * h0))
-            PK_platform_step(blob, iv, st, aero6, t, dt)
-            status = int(st[16])
+            chunk.platform_loads[0] = rotor.integral_out[lf]
+            chunk.platform_loads[1] = rotor.integral_out[lf + 1]
+            chunk.platform_loads[2] = rotor.integral_out[lf + 2]
+            chunk.platform_loads[3] = rotor.integral_out[lf + 3] - (ks * s0 + (w1 * h2 - w2 * h1))
+            chunk.platform_loads[4] = rotor.integral_out[lf + 4] - (ks * s1 + (w2 * h0 - w0 * h2))
+            chunk.platform_loads[5] = rotor.integral_out[lf + 5] - (ks * s2 + (w0 * h1 - w1 * h0))
+            PK_platform_step(platform.packed, platform.index, platform.state, chunk.platform_loads, t, dt)
+            status = int(platform.state[16])
             ls[L_STATUS] = status
             if status == 0 or status == 3 or status == 4:
                 for j in range(6):
-                    vel6[j] = st[23 + j]
+                    chunk.velocity[j] = platform.state[23 + j]
                 ls[L_ETA_T] = t + dt
-                ls[L_ETA_V] = st[35]
+                ls[L_ETA_V] = platform.state[35]
                 ls[L_ETA_OK] = 1.0
             if status == 0:
                 o2 = 36 + 2 * m_lines
                 for j in range(m_lines):
-                    tens[j] = st[o2 + j]
+                    platform.row_tail[j] = platform.state[o2 + j]
         elif flex:
             # the tower on a fixed base (fowt.coupling.flexible_tower.FixedBaseTower.advance); a non-finite state
             # stops the next step's kinematics, and the per-step path names it
-            FT_fixed_tower_step(twc, tw, aero6[6:10], dt)
+            FT_fixed_tower_step(tower.modal_block, tower_state, chunk.platform_loads[6:10], dt)
         if cv[C_TWR] != 0.0 and flex:
-            TL_tower_loads_flexible(twr_tp, twc, tw, pose6, twr_v, vel6, dt, pts[0], force, int(cv[C_N_RN]), hs,
-                                    ks, rv[K.RV_SHAFT], twy, tw[K.TW_Q:K.TW_Q + 8], row[width - 12:width])
+            TL_tower_loads_flexible(tower.load_params, tower.modal_block, tower_state, chunk.pose,
+                                    tower.velocity_n, chunk.velocity, dt, rotor.points[0], rotor.forces,
+                                    int(cv[C_N_RN]), hs, ks, vectors[K.RV_SHAFT], tower.work,
+                                    tower_state[K.TW_Q:K.TW_Q + 8], row[width - 12:width])
         elif cv[C_TWR] != 0.0:
             # the tower loads at t_n (fowt.coupling.tower_loads, as Simulation._finish_step) with the platform
-            # velocity at t_n and t_n+1 (vel6 holds it after a step; unchanged after a failed one or without one)
-            TL_tower_loads(twr_tp, pose6, twr_v, vel6, dt, pts[0], force, int(cv[C_N_RN]), hs, ks, rv[K.RV_SHAFT],
+            # velocity at t_n and t_n+1 (chunk.velocity holds it after a step; unchanged after a failed one or
+            # without one)
+            TL_tower_loads(tower.load_params, chunk.pose, tower.velocity_n, chunk.velocity, dt, rotor.points[0],
+                           rotor.forces, int(cv[C_N_RN]), hs, ks, vectors[K.RV_SHAFT],
                            row[width - 12:width])
         # 10. flow: the induction lag, the clock
         if cv[C_BEM] != 0.0:
-            if db_par[0] != 0.0:      # Oye's dynamic inflow (fowt.alm.dynamic_inflow)
-                DI_step(a, ap, a_t, ap_t, db_state, db_par, r_sec, w_sec, dt)
+            if inflow.dbemt_params[0] != 0.0:      # Oye's dynamic inflow (fowt.alm.dynamic_inflow)
+                DI_step(inflow.a, inflow.ap, inflow.a_target, inflow.ap_target, inflow.dbemt_state,
+                        inflow.dbemt_params, inflow.radius, inflow.section_weights, dt)
             elif cv[C_LAG] != 0.0:
-                K.induction_lag(a, ap, a_t, ap_t, cv[C_LAG_K])
+                K.induction_lag(inflow.a, inflow.ap, inflow.a_target, inflow.ap_target, cv[C_LAG_K])
             else:
-                for j in range(a.shape[0]):
-                    a[j] = a_t[j]
-                    ap[j] = ap_t[j]
+                for j in range(inflow.a.shape[0]):
+                    inflow.a[j] = inflow.a_target[j]
+                    inflow.ap[j] = inflow.ap_target[j]
         ls[L_FLOW_TIME] += dt
         if status != 0:
             return k + 1, PLATFORM_STATUS
@@ -605,4 +663,5 @@ if _jit.KERNELS and K.AVAILABLE and SK_blades_step is not None:
 else:  # pragma: no cover
     AVAILABLE = False
 
-__all__ = ["AVAILABLE", "aero_step", "OK", "BAD_KINEMATICS", "BAD_FLOW", "BAD_FORCES"]
+__all__ = ["AVAILABLE", "ChunkBuffers", "aero_step", "advance_steps", "OK", "BAD_KINEMATICS", "BAD_FLOW",
+           "BAD_FORCES"]

@@ -167,6 +167,12 @@ class ActuatorRotor:
                 "edge_rate": resp.edge_rate, "torsion_rate": resp.torsion_rate}
 
     # -- kinematics -------------------------------------------------------------------------------------------
+    @property
+    def fusable(self) -> bool:
+        """Capability: the fused compiled step (fowt.coupling.fused) runs this rotor (its compiled kinematics
+        and forces; a subclass that changes :meth:`kinematics` or :meth:`loads` sets it False)."""
+        return self._fast is not None
+
     def kinematics(self, pose, vel, azimuth, rotor_speed, pitch, deform):
         """Point kinematics (:meth:`fowt.alm.line.ActuatorLine.kinematics`). On the compiled path the arrays of
         the result are views of the slot's workspace, overwritten by the next call (the monitor point is a
@@ -231,12 +237,12 @@ class ActuatorRotor:
         """wind_speed: the rotor-relative free-stream speed (m/s) of Shen's tip-speed ratio (needed with
         tip_loss="shen"; the loop passes :meth:`fowt.coupling.loop.Simulation.reference_speed`).
 
-        On the compiled path (unless ``line.forces`` was replaced on the instance, e.g. by a correction stage)
-        one kernel computes the forces, section loads, pitch-axis moments and integrals; the arrays of the
-        result are views of the slot's workspace (root moments are copies), valid until the next call."""
+        On the compiled path one kernel computes the forces, section loads, pitch-axis moments and integrals;
+        the arrays of the result are views of the slot's workspace (root moments are copies), valid until the next
+        call."""
         kin = rk.alm
         f = self._fast
-        if f is not None and kin is f.kin and "forces" not in vars(self.line):
+        if f is not None and kin is f.kin:
             f.loads(u, rho=self.rho, wind_speed=wind_speed)
             return self._loads_from_io()
         nb, n = self.n_blades, self.n_points
@@ -317,9 +323,21 @@ class BaselineControl:
         #: rotor and generator on the torsional shaft (two rotational DoFs and the twist)
         self.torsional = drivetrain == "torsional"
 
+    #: capability: the fused compiled step (fowt.coupling.fused) runs this controller (its compiled update,
+    #: :func:`fowt.control._kernel.baseline_update`, and the drivetrain step); a subclass that changes
+    #: :meth:`command` or :meth:`drivetrain` sets it False
+    fusable = True
+
     def command(self, t, dt, gen_speed, pitch):
         cmd = self.controller.step(t, dt, gen_speed, blade_pitch=pitch)
         return float(cmd.generator_torque), float(cmd.pitch)
+
+    def fused_arrays(self, drivetrain_step, drivetrain_work):
+        """The controller's arrays for the fused coupled step (its kernel constants; the drivetrain's step
+        matrix and scratch are the fused step's)."""
+        from fowt.control._kernel import ControlArrays
+
+        return ControlArrays(self.controller._kernel_constants, drivetrain_step, drivetrain_work)
 
     def drivetrain(self, dt, aero_torque, gen_torque):
         self.drive.step(dt, aero_torque, gen_torque)
@@ -339,6 +357,8 @@ class DisconControl(BaselineControl):
     every coupling step (communication interval dt) with the generator speed, the measured pitch and the
     hub-height wind of the case; with the torsional drivetrain the rotor speed (avrSWAP record 21) is the
     rotor's own, as ServoDyn passes it, not the generator speed over the gearbox ratio."""
+
+    fusable = False   # the controller is the DISCON library's, called from Python every step
 
     def __init__(self, case: Case, turbine):
         from pathlib import Path
@@ -390,6 +410,13 @@ class ElasticBlades:
         self.rotor = rotor
         self._kin = None
         self._stepper = self.model.stepper(self.radius)   # radius validated once, one kernel call per step
+
+    @property
+    def fusable(self) -> bool:
+        """Capability: the fused compiled step (fowt.coupling.fused) advances these blades -- one Newmark step
+        per coupling step on the compiled backend, the response at the actuator points (a subclass that
+        changes :meth:`advance` sets it False)."""
+        return self.substeps == 1 and self.model.backend == "numba" and self._stepper.output_radius is None
 
     def advance(self, dt, loads: RotorLoads, rotor_speed, pitch, gravity=None):
         h = dt / self.substeps

@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import math
 import warnings
+from collections import namedtuple
 from dataclasses import dataclass
 
 import numpy as np
@@ -71,6 +72,21 @@ class RotorObservation:
     torsion: np.ndarray | None = None
     blade_points: np.ndarray | None = None
     kinematics: object | None = None
+
+
+#: the engineering inflow's arrays as one record for the fused coupled step (:func:`fowt.coupling._step_kernel.
+#: advance_steps`; built by :meth:`EngineeringFlow.fused_arrays`): the wind vector (W_*) and turbulent box, the
+#: tower shadow switch and the tower's stations and diameters, the tip radius and rotation sign, the BEM annuli
+#: (radius, induction a and a', tip factor, the targets of the induction lag, weights r dr and their sum), the
+#: BEM re-solve's sections, polar table, scan workspaces and cache (fowt.alm.compiled.bem_induction), Oye's
+#: dynamic-inflow state and parameters (fowt.alm.dynamic_inflow) and the per-element BEM's (fowt.alm.element_bem;
+#: element_params[0] = 0: off)
+InflowArrays = namedtuple("InflowArrays", (
+    "wind", "box", "shadow", "tower_z", "tower_d", "tip_radius", "rotation_sign", "radius", "a", "ap",
+    "tip_factor", "a_target", "ap_target", "section_weights", "weight_sum", "bem_section_const", "bem_twist",
+    "bem_airfoil", "bem_radius", "bem_grid", "bem_bucket", "bem_bconst", "bem_polars", "bem_scan",
+    "bem_best_scan", "bem_out", "bem_twist_work", "bem_vy_work", "bem_cache", "dbemt_state", "dbemt_params",
+    "element_params", "element_diag", "element_twist", "element_lambda"))
 
 
 class EngineeringFlow:
@@ -190,6 +206,41 @@ class EngineeringFlow:
                 self._bem_out = np.zeros((5, self._r.size))
                 g_ = turbine.geometry
                 self._bem_cache = fast.bem_scan_cache(self._bem_sc, g_.n_blades, g_.tip_radius, g_.hub_radius)
+
+    @property
+    def fusable(self) -> bool:
+        """Capability: the fused compiled step (fowt.coupling.fused) can run this flow -- the compiled kernels
+        with the flow's own wind (a subclass that redefines :meth:`free_wind` samples it in Python)."""
+        return bool(self._fast) and self._own_wind
+
+    def fused_arrays(self) -> InflowArrays:
+        """This flow's arrays for the fused coupled step (views of its own state and workspaces; the BEM
+        re-solve's are built on the first call)."""
+        bem = getattr(self, "_fused_bem", None)
+        if bem is None:
+            fast = self._kernels
+            if self._bem:
+                sec = self._sections
+                tb = fast.PolarTable.of(self._table)
+                bem = (self._bem_sc, np.ascontiguousarray(sec.twist, dtype=float),
+                       np.ascontiguousarray(sec.airfoil, dtype=np.int64), np.ascontiguousarray(sec.radius, dtype=float),
+                       tb.grid, tb.bucket, tb.bconst, tb.polars, fast._SCAN, fast._BEST_SCAN, self._bem_out,
+                       np.zeros(len(sec)), np.zeros(len(sec)), self._bem_cache)
+            else:
+                z = np.zeros(1)    # (placeholders of the kernel's types: no re-solve without the BEM induction)
+                bem = (np.zeros((11, 1)), z, np.zeros(1, dtype=np.int64), z, z, np.zeros(1, dtype=np.int32),
+                       np.zeros(2), np.zeros((1, 1, 3)), z, z, np.zeros((5, 1)), z, z, np.zeros((0, 0, 3)))
+            self._fused_bem = bem
+        if self._element_ws is not None:
+            _, par, diag, tw, lam = self._element_ws[:5]
+            element = (par, diag, tw, lam)
+        else:
+            from fowt.alm import element_bem
+
+            element = element_bem.off()
+        return InflowArrays(self._wind_vec, self._box_arr, self._shadow_i, self._tower_z, self._tower_d, self._tip_f,
+                            float(self.rotation_sign), self._r, self.a, self.ap, self._F, self._a_target,
+                            self._ap_target, self._w_sec, self._w_sum, *bem, self._db, self._dbp, *element)
 
     # -- the free wind ---------------------------------------------------------------------------------------
     def free_wind(self, points: np.ndarray) -> np.ndarray:

@@ -7,10 +7,14 @@ row, blades, drivetrain -- rigid or torsional --, platform, induction lag, guard
 
 :class:`FusedStep` holds the packed arguments of :func:`fowt.coupling._step_kernel.aero_step` (views of the
 rotor's and the flow's own workspaces and state arrays, so ``state()``, checkpoints and restarts are those of
-the per-step path) and runs one step of :meth:`fowt.coupling.loop.Simulation.step_into` with it. It applies
-when the flow is the compiled :class:`fowt.coupling.engineering.EngineeringFlow` with its own power-law wind,
-the rotor is the compiled :class:`fowt.coupling.components.ActuatorRotor` and its forces are not replaced; a
-step at which the BEM induction is re-solved (every ``wind.induction_update`` s) or at which the kernel reports
+the per-step path) and runs one step of :meth:`fowt.coupling.loop.Simulation.step_into` with it.
+
+Fusability is each slot's own capability: ``slot.fusable`` (the compiled rotor, the engineering flow with its own
+wind, the built-in controllers, the elastic blades on the compiled backend with one sub-step, the floating
+platform's compiled step) and ``slot.fused_arrays()``, the record of arrays the slot's kernels work in (see
+:func:`fowt.coupling._step_kernel.advance_steps`). A slot without the capability (another flow model, the DISCON
+controller, a user's slot) keeps the run on the per-step path; so does ``build_simulation(case, fused=False)``,
+which tests that replace a slot's method (fault injection) use. A step at which the BEM induction is re-solved (every ``wind.induction_update`` s) or at which the kernel reports
 a bad input runs on the per-step path instead (which re-solves, or names the bad input). Results are the same
 bit for bit as the per-step path (same kernels, same arguments, same order: ``tests/coupling/
 test_coupling_fused.py``).
@@ -22,13 +26,11 @@ import math
 
 import numpy as np
 
-
-_FLOW_METHODS = ("sample", "observe", "advance", "reference_wind", "spread", "free_wind")
-_ROTOR_METHODS = ("kinematics", "loads", "observation", "hub_velocity", "gravity_in_blade_frames",
-                  "balancing_generator_torque")
-_CONTROL_METHODS = ("command", "drivetrain")
-_BLADES_METHODS = ("advance",)
-_PLATFORM_METHODS = ("advance", "pose", "velocity", "wave_elevation", "tensions")
+from fowt.coupling import _step_kernel as SK
+from fowt.control._kernel import ControlArrays
+from fowt.coupling.platform_slot import platform_arrays_off
+from fowt.coupling.tower_loads import TowerArrays
+from fowt.struct.blades import BladeArrays, blade_arrays_off
 
 
 class FusedStep:
@@ -36,28 +38,16 @@ class FusedStep:
 
     @classmethod
     def build(cls, sim) -> "FusedStep | None":
-        """The fused step of ``sim``, or None when one of its slots does not support it."""
-        try:
-            from fowt.coupling import _step_kernel as SK
-        except ImportError:  # pragma: no cover
-            return None
-        from fowt.coupling.components import ActuatorRotor
-        from fowt.coupling.engineering import EngineeringFlow
-
+        """The fused step of ``sim``, or None when one of its slots lacks the capability (``slot.fusable``; the
+        rotor and the flow must have it, the controller, blades and platform when present) or the kernels are
+        off (``FOWT_KERNELS=0``)."""
         if not SK.AVAILABLE:
             return None
-        rotor, flow = sim.rotor, sim.flow
-        if type(rotor) is not ActuatorRotor or rotor._fast is None:
+        if not (getattr(sim.rotor, "fusable", False) and getattr(sim.flow, "fusable", False)):
             return None
-        if type(flow) is not EngineeringFlow or not flow._fast or not flow._own_wind:
-            return None
-        from fowt.coupling.components import BaselineControl
-        from fowt.coupling.platform_slot import FloatingPlatform
-
-        if sim.control is not None and type(sim.control) is not BaselineControl:
-            return None
-        if sim.platform is not None and (type(sim.platform) is not FloatingPlatform or not sim.platform.fusable):
-            return None
+        for slot in (sim.control, sim.blades, sim.platform):
+            if slot is not None and not getattr(slot, "fusable", False):
+                return None
         return cls(sim, SK)
 
     def __init__(self, sim, SK):
@@ -74,21 +64,12 @@ class FusedStep:
         self.K = K
         t = f.table
         self.wind_dir = np.ascontiguousarray(rotor.wind_direction, dtype=float)
-        self._head = (f.kc, f.sc, f.drag_s, f.n_nacelle)
-        self._flow_args = None
-        self._force_args = (f.airfoil, f.drag, f.fo, t.grid, t.bucket, t.bconst, t.polars, f.force, f.so, f.io)
-        # elastic blades through the fused call: one Newmark step per coupling step on the numba backend
-        from fowt.coupling.components import ElasticBlades
-
+        # elastic blades through the fused call: one Newmark step per coupling step (ElasticBlades.fusable)
         bl = sim.blades
-        self.blades = bl is not None and type(bl) is ElasticBlades and bl.substeps == 1 and \
-            bl.model.backend == "numba" and bl._stepper.output_radius is None
-        self.supported = bl is None or self.blades
-        B = f.n_blades
-        z1, z2 = np.zeros(1), np.zeros((1, 1))
-        self._no_blades = (False, z1, np.zeros(1, dtype=np.int64), np.zeros(9, dtype=np.int64), z2, z2, z2, z1, z1,
-                           np.zeros((1, 2, 5, 1)), np.zeros((3, 1, 1)), np.zeros((1, 1)))
-        self._B = B
+        self.blades = bl is not None
+        self._no_blades = blade_arrays_off()
+        self._no_platform = platform_arrays_off()
+        self._B = f.n_blades
         self.sim_blades = bl
         self.sim_blades_stepper = bl._stepper if self.blades else None
         self._pending = None
@@ -97,19 +78,10 @@ class FusedStep:
 
     def applies(self, sim, solve: bool = False) -> bool:
         """False for a step the per-step path must run: the first, a BEM re-solve (unless ``solve``: the
-        chunk kernel re-solves itself), a replaced force model."""
+        chunk kernel re-solves itself)."""
         fl = self.flow
-        if not self.supported or fl._obs is None or fl._obs is not self.rotor._obs or \
-                "forces" in vars(self.rotor.line):
+        if fl._obs is None or fl._obs is not self.rotor._obs:
             return False
-        # a method replaced on an instance (a test's fault injection, a correction stage): per-step path
-        for obj, names in ((fl, _FLOW_METHODS), (self.rotor, _ROTOR_METHODS), (sim.control, _CONTROL_METHODS),
-                           (sim.blades, _BLADES_METHODS), (sim.platform, _PLATFORM_METHODS)):
-            if obj is not None:
-                d = vars(obj)
-                for name in names:
-                    if name in d:
-                        return False
         if fl.induction != "none" and (not fl._initialised or fl.time == 0.0
                                        or (not solve and fl.time >= fl._next_solve - 1e-9)):
             return False
@@ -148,11 +120,9 @@ class FusedStep:
         f.fo[self.K.FO_RHO] = rotor.rho
         f.ua[3][self.SK.UA_CTL_T] = t
         status, u_ref = self.SK.aero_step(
-            f.kc, f.sc, f.drag_s, f.n_nacelle, pose, vel, float(sim.azimuth), omega, f.pitch, f.pitch_rate,
-            d["flap"], d["edge"], d["torsion"], d["flap_rate"], d["edge_rate"], d["torsion_rate"],
-            f.pts, f.bv, f.bs, f.rv, self.pbuf, self.ubuf, fl._wind_vec, fl._box_arr, float(fl.time), fl._shadow_i,
-            fl._tower_z, fl._tower_d, fl._bem and fl._initialised, fl._tip_f, float(fl.rotation_sign), fl._r, fl.a, fl.ap, fl._F,
-            fl._w_sec, fl._w_sum, self.wind_dir, *self._force_args, *bargs, *f.ua, f.tw)
+            f.fused_arrays(), fl.fused_arrays(), self.blades, bargs, pose, vel, float(sim.azimuth), omega,
+            d["flap"], d["edge"], d["torsion"], d["flap_rate"], d["edge_rate"], d["torsion_rate"], self.pbuf,
+            self.ubuf, float(fl.time), fl._bem and fl._initialised, self.wind_dir)
         if status != 0:
             return self._undo(sim, snap, gen_torque_n, pitch_n)
         object.__setattr__(f.kin, "rotor_speed", omega)
@@ -195,7 +165,8 @@ class FusedStep:
         out = np.empty((nb, 2, 5, st.outp.n))
         react = np.empty((5, nb))
         self._pending = (dt, omega, pit, out, uva, react)
-        return (True, st._fb, st._ib, st._dims, m.u, m.v, m.a, s, pit, out, uva, react)
+        return BladeArrays(st._fb, st._ib, st._dims, m.u, m.v, m.a, s, pit, out, uva, react, m._kband,
+                           m._keff_coef)
 
     def _blade_response(self):
         """The tail of :meth:`fowt.struct.blades.BladeStepper.advance` and :meth:`ElasticBlades.advance` for
@@ -215,12 +186,8 @@ class FusedStep:
         if not self.applies(sim, solve=True) or self.rotor._fast._pitch_rate_set:
             return False
         ctrl = sim.control
-        if ctrl is not None:
-            from fowt.control.baseline import BaselineController
-
-            if type(ctrl.controller) is not BaselineController or not ctrl.controller.initialized or \
-                    ctrl.drive.locked:
-                return False
+        if ctrl is not None and (not ctrl.controller.initialized or ctrl.drive.locked):
+            return False
         if self.blades:
             st = self.sim_blades_stepper
             m = st.model
@@ -255,44 +222,23 @@ class FusedStep:
         cv[SK.C_LAG_K] = sim.dt / (tau + sim.dt) if tau > 0.0 else 0.0
         # the BEM induction re-solve (EngineeringFlow._solve_bem, compiled path)
         if fl._bem:
-            from fowt.alm import compiled as ac
-
             g = fl.turbine.geometry
             cv[SK.C_IND_UPDATE] = fl.wind.induction_update
             cv[SK.C_COS_YAW], cv[SK.C_COS_TILT], cv[SK.C_COS_PRECONE] = np.cos(0.0), np.cos(g.shaft_tilt), \
                 np.cos(g.precone)
             cv[SK.C_BEM_R], cv[SK.C_BEM_RH], cv[SK.C_BEM_NB] = g.tip_radius, g.hub_radius, g.n_blades
             cv[SK.C_BEM_TIP_MODE], cv[SK.C_BEM_HUB] = 1.0, 1.0
-            sec = fl._sections
-            tb = ac.PolarTable.of(fl._table)
-            self._bem_args = (fl._bem_sc, np.ascontiguousarray(sec.twist, dtype=float),
-                              np.ascontiguousarray(sec.airfoil, dtype=np.int64),
-                              np.ascontiguousarray(sec.radius, dtype=float), tb.grid, tb.bucket, tb.bconst,
-                              tb.polars, ac._SCAN, ac._BEST_SCAN, fl._bem_out, np.zeros(len(sec)),
-                              np.zeros(len(sec)), fl._bem_cache)
-        else:
-            z = np.zeros(1)
-            t = f.table
-            self._bem_args = (np.zeros((11, 1)), z, np.zeros(1, dtype=np.int64), z, t.grid, t.bucket, t.bconst,
-                              t.polars, z, z, np.zeros((5, 1)), z, z, np.zeros((0, 0, 3)))
         self.dfm = np.zeros((6, B, n))
         self.tips = np.zeros((3, B))
         self.root = np.zeros((2, B))
         self.pose6 = np.zeros(6)
         self.vel6 = np.zeros(6)
-        pl = sim.platform
-        # the flexible tower: its generalised forces follow the platform's load (aero6[6:10])
+        # the flexible tower: its generalised forces follow the platform's load (platform_loads[6:10])
         flex = sim.flexible_tower
         cv[SK.C_FLEX] = float(flex)
         self.aero6 = np.zeros(10 if flex else 6)
         self.twc = np.ascontiguousarray(sim._tower_owner.tower.block) if flex else np.zeros(1)
         self.twy = np.zeros(11)
-        z1 = np.zeros(1)
-        if pl is not None:
-            pk, blob, iv, st, comp, ws = pl._packed
-            self._plat = (blob, iv, st, np.zeros(pl.row_tail_width), comp, ws)
-        else:
-            self._plat = (z1, np.zeros(5, dtype=np.int64), np.zeros(40), np.zeros(0), np.zeros((1, 1)), z1)
         if self.blades:
             m = self.sim_blades.model
             self.bu, self.bvv, self.ba = (np.zeros(m.u.shape) for _ in range(3))
@@ -300,17 +246,6 @@ class FusedStep:
             self.bout = np.empty((B, 2, 5, self.sim_blades_stepper.outp.n))
             self.react = np.empty((5, B))
             self.pit = np.zeros(B)
-        else:
-            z2 = np.zeros((1, 1))
-            self.bu = self.bvv = self.ba = z2
-            self.uva, self.bout, self.react, self.pit = np.zeros((3, 1, 1)), np.zeros((1, 2, 5, 1)), z2, z1
-        if fl._element_ws is not None:
-            _, par, diag, tw, lam = fl._element_ws[:5]
-            self._element_args = (par, diag, tw, lam)
-        else:
-            from fowt.alm import element_bem as EB
-
-            self._element_args = EB.off()
         self._no_k = np.zeros(32)
         # the torsional drivetrain: its exact held-torque step matrix [Phi | Gamma] and the shaft constants
         self.drv_x = np.zeros((2, 4))
@@ -330,7 +265,9 @@ class FusedStep:
         cv[SK.C_N_RN] = float(sim.n_rotor_nacelle)
         self.twr_tp = np.ascontiguousarray(sim.tower_parameters, dtype=float)
         self.twr_v = np.zeros(6)
-        self._no_kband = (np.zeros((6, 1, 1)), np.zeros(2))
+        self._tower = TowerArrays(self.twr_tp, self.twr_v, self.twc, self.twy)
+        self._chunk = SK.ChunkBuffers(self.pbuf, self.ubuf, self.wind_dir, self.dfm, self.tips, self.root, self.pose6,
+                                      self.vel6, self.aero6)
         self._chunk_ready = True
 
     def advance(self, sim, rows: np.ndarray) -> tuple[int, int]:
@@ -367,9 +304,9 @@ class FusedStep:
                     d.rotor_speed, d.azimuth, d.time, d.aero_torque, d.generator_torque)
                 cv[SK.C_D_INERTIA] = p.inertia
             cv[SK.C_D_GB], cv[SK.C_D_EFF] = p.gearbox_ratio, p.gearbox_efficiency
-            kconst = c._kernel_constants
+            control = ctrl.fused_arrays(self.drv_pg, self.drv_x)
         else:
-            kconst = self._no_k
+            control = ControlArrays(self._no_k, self.drv_pg, self.drv_x)
         dfm = self.dfm
         dd = sim.deform
         for i, name in enumerate(("flap", "edge", "torsion", "flap_rate", "edge_rate", "torsion_rate")):
@@ -390,39 +327,32 @@ class FusedStep:
             sc_ = st_._scal
             sc_[1], sc_[2] = fact[1], fact[2]
             st_._dims[8] = 1
-            fb, ib, dims, scal = st_._fb, st_._ib, st_._dims, sc_
-            kband, kcoef = m._kband, m._keff_coef
+            blades = BladeArrays(st_._fb, st_._ib, st_._dims, self.bu, self.bvv, self.ba, sc_, self.pit, self.bout,
+                                 self.uva, self.react, m._kband, m._keff_coef)
         else:
-            fb, ib, dims, scal = self._no_blades[1], self._no_blades[2], self._no_blades[3], self._no_blades[7]
-            kband, kcoef = self._no_kband
+            blades = self._no_blades
         ls[SK.L_N_FACT] = 0.0
         pl = sim.platform
-        blob, iv, st, tens, comp, ws = self._plat
         cv[SK.C_PLATFORM] = float(pl is not None)
         if pl is not None:
             pl._seat_compiled()
+            platform = pl.fused_arrays()
+            st = platform.state
             cv[SK.C_WAVES] = float(pl.waves is not None)
             self.vel6[:] = pl.velocity()
-            tens[:] = pl.row_tail()
+            platform.row_tail[:] = pl.row_tail()
             c_ = pl._eta_cache
             ls[SK.L_ETA_OK] = 0.0 if c_ is None else 1.0
             if c_ is not None:
                 ls[SK.L_ETA_T], ls[SK.L_ETA_V] = c_
         else:
+            platform = self._no_platform
             self.vel6[:] = 0.0
             self.pose6[:] = 0.0
         L = sim.row_layout()
-        t_ = f.table
-        k, why = SK.advance_steps(
-            rows.shape[0], sim.step_index, ls, cv, rows, L.bound_index, L.bound_value,
-            f.kc, f.sc, f.drag_s, f.n_nacelle, f.pitch, f.pitch_rate, dfm, f.pts, f.bv, f.bs, f.rv, self.pbuf,
-            self.ubuf, fl._wind_vec, fl._box_arr, fl._shadow_i, fl._tower_z, fl._tower_d, fl._tip_f, float(fl.rotation_sign),
-            fl._r, fl.a, fl.ap, fl._F, fl._a_target, fl._ap_target, fl._w_sec, fl._w_sum, self.wind_dir,
-            f.airfoil, f.drag, f.fo, t_.grid, t_.bucket, t_.bconst, t_.polars, f.force, f.so, f.io,
-            kconst, fb, ib, dims, self.bu, self.bvv, self.ba, scal, self.pit, self.bout, self.uva, self.react,
-            kband, kcoef, tips, self.root, blob, iv, st, self.pose6, self.vel6, tens, comp, ws, self.aero6, *self._bem_args,
-            *f.ua, fl._db, fl._dbp, *self._element_args, self.drv_pg, self.drv_x,
-            self.twr_tp, self.twr_v, f.tw, self.twc, self.twy)
+        k, why = SK.advance_steps(rows.shape[0], sim.step_index, ls, cv, rows, L.bound_index, L.bound_value,
+                                  self._chunk, f.fused_arrays(), fl.fused_arrays(), blades, platform, control,
+                                  self._tower)
         if self.blades and ls[SK.L_N_FACT]:
             self._take_factorisation(int(ls[SK.L_N_FACT]))
         if k == 0:

@@ -704,8 +704,8 @@ def run_simulation(sim: Simulation, output: str | Path, *, checkpoint: str | Pat
     compiles = compile_count()
     try:
         last_bar = sim.step_index
-        # the fused chunks unless timing, or the step replaced on the instance (fault injection in tests)
-        fz = sim._fused if sim.timing is None and "step_into" not in vars(sim) else None
+        # the fused chunks unless timing (the per-slot timers run on the per-step path) or fused=False
+        fz = sim._fused if sim.timing is None else None
         block = np.empty((_CHUNK, width)) if fz is not None else None
         if fz is not None:
             from fowt.coupling import _step_kernel as _sk

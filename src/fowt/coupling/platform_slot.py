@@ -32,12 +32,26 @@ tested against this module's numpy path to round-off); "numpy" is that numpy pat
 
 from __future__ import annotations
 
+from collections import namedtuple
 from pathlib import Path
 
 import numpy as np
 
 from fowt.cases.case import Case
 from fowt.hydro._kernel import wave_elevation as _wave_elevation
+
+
+#: the platform's arrays as one record for the fused coupled step (fowt.coupling._step_kernel): the compiled
+#: platform step's packed constants and index and its state vector (fowt.coupling._platform_kernel), the row
+#: tail it writes (mooring tensions ...), the sea's components and workspace (fowt.hydro._kernel)
+PlatformArrays = namedtuple("PlatformArrays", ("packed", "index", "state", "row_tail", "wave_components",
+                                               "wave_work"))
+
+
+def platform_arrays_off() -> PlatformArrays:
+    """The record of a coupled step without a floating platform (placeholders of the kernel's types)."""
+    z1 = np.zeros(1)
+    return PlatformArrays(z1, np.zeros(5, dtype=np.int64), np.zeros(40), np.zeros(0), np.zeros((1, 1)), z1)
 
 
 class FloatingPlatform:
@@ -126,6 +140,7 @@ class FloatingPlatform:
         #: quasi-static lines and MoorDyn through its C API (pk.moordyn_step) do; MoorDyn through its Python
         #: package (the numpy backend, or no C library found) does not, and the run takes the per-step path
         self.fusable = self.dynamic is None or self._packed is not None
+        self._fused_tail = None
 
     def _pack(self):
         """(blob, iv, state buffer) of the compiled step, or None when it does not apply (``FOWT_KERNELS=0``,
@@ -198,6 +213,14 @@ class FloatingPlatform:
         if self.dynamic is None:
             return self.n_lines
         return 2 * self.n_lines + (3 * self.n_lines * self.n_nodes if self._output_nodes else 0)
+
+    def fused_arrays(self) -> PlatformArrays:
+        """This platform's arrays for the fused coupled step (views of the compiled step's own state; the row
+        tail's buffer is the fused step's)."""
+        _, blob, iv, st, comp, ws = self._packed
+        if self._fused_tail is None:
+            self._fused_tail = np.zeros(self.row_tail_width)
+        return PlatformArrays(blob, iv, st, self._fused_tail, comp, ws)
 
     def row_tail(self) -> np.ndarray:
         """The output row's tail (:attr:`row_tail_width` values) at the current pose."""

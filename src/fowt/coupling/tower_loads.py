@@ -25,6 +25,7 @@ serves the per-step path and the fused chunk (:mod:`fowt.coupling._step_kernel`)
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numpy as np
 
@@ -37,6 +38,11 @@ from fowt.coupling.flexible_tower import TB_B, TB_S
 #: (3), inertia (3 x 3, row-major), body axes
 TP_G, TP_ZB, TP_ZT, TP_ALL, TP_RNA = 0, 1, 2, 3, 16
 TP_SIZE = 29
+#: the tower's arrays as one record for the fused coupled step (fowt.coupling._step_kernel): the load
+#: parameters (TP_SIZE; :func:`tower_load_parameters`), the platform velocity at t_n (6, scratch), the flexible
+#: tower's constants block (fowt.coupling.flexible_tower; (1,) for the rigid tower) and its scratch (11: the modal
+#: state at t_n, the rotor-nacelle assembly's angular velocity)
+TowerArrays = namedtuple("TowerArrays", ("load_params", "velocity_n", "modal_block", "work"))
 #: the channels, in the order of the 12 values :func:`tower_loads` writes
 CHANNELS = tuple(f"tower_base_{c}" for c in ("fx_N", "fy_N", "fz_N", "mx_Nm", "my_Nm", "mz_Nm")) + tuple(
     f"tower_top_{c}" for c in ("fx_N", "fy_N", "fz_N", "mx_Nm", "my_Nm", "mz_Nm"))

@@ -30,6 +30,7 @@ damping does not spin up).
 
 from __future__ import annotations
 
+from collections import namedtuple
 from dataclasses import dataclass
 
 import math
@@ -585,6 +586,22 @@ class RotorBlades:
             self._factorise(float(f[0]), float(f[1]), float(f[2]))
         else:
             self._fact = None
+
+
+#: the elastic blades' arrays as one record for a fused coupled step (fowt.coupling._step_kernel): the stepper's
+#: packed matrices, index and dims (:meth:`BladeStepper` packing, fowt.struct._kernels.blades_step), the Newmark
+#: state u, v, a (n_dof, B), the scalars (rotor speed, factorised speed and pitch), the blades' pitch (B), the
+#: step's outputs (out (B, 2, 5, n): displacements and rates at the points; uva (3, n_dof, B): the new state;
+#: reactions (5, B)) and the banded stiffness terms of the in-place refactorisation
+BladeArrays = namedtuple("BladeArrays", ("packed", "index", "dims", "u", "v", "a", "scalars", "pitch", "out", "uva",
+                                         "reactions", "k_band", "k_coef"))
+
+
+def blade_arrays_off() -> BladeArrays:
+    """The record of a coupled step without elastic blades (placeholders of the kernel's types)."""
+    z1, z2 = np.zeros(1), np.zeros((1, 1))
+    return BladeArrays(z1, np.zeros(1, dtype=np.int64), np.zeros(9, dtype=np.int64), z2, z2, z2, z1, z1,
+                       np.zeros((1, 2, 5, 1)), np.zeros((3, 1, 1)), z2, np.zeros((6, 1, 1)), np.zeros(2))
 
 
 class BladeStepper:

@@ -58,10 +58,10 @@ def test_generator_power_near_rated(run):
 
 def test_divergence_guard_stops_unphysical_torsion():
     """Tip torsion of 20 deg (what the flutter reached) is a divergence with an explanation; 5 deg is not."""
-    from fowt.coupling.loop import Simulation
+    from fowt.coupling.loop import check_row
     from fowt.errors import DivergenceError
 
     row = {"time_s": 6.5, "tip_torsion_deg": np.array([0.5, -20.0, 3.0])}
     with pytest.raises(DivergenceError, match="tip_torsion_deg.*flutter"):
-        Simulation.check_row(row)
-    Simulation.check_row({"time_s": 6.5, "tip_torsion_deg": np.array([0.5, -5.0, 3.0])})
+        check_row(row)
+    check_row({"time_s": 6.5, "tip_torsion_deg": np.array([0.5, -5.0, 3.0])})

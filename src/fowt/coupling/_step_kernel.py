@@ -126,18 +126,19 @@ def normal_wind(wind, f0, f1, f2, rv):
     return ((f0 - hv[0]) * e[0] + (f1 - hv[1]) * e[1]) + (f2 - hv[2]) * e[2]
 
 
-def aero_step(rotor, inflow, elastic, blades, pose, vel, azimuth, omega, flap, edge, torsion, flap_rate, edge_rate,
-              torsion_rate, sample_xyz, sample_uvw, t, induction, wind_direction):
+def aero_step(rotor, inflow, elastic, blades, pose, vel, azimuth, omega, deform, sample_xyz, sample_uvw, t, induction,
+              wind_direction):
     """Steps 2-5 and 7 of the coupled step (module docstring) in the records of :func:`advance_steps`
     (``rotor``: :class:`fowt.alm.compiled.RotorArrays`, ``inflow``: :class:`fowt.coupling.engineering.InflowArrays`,
-    ``blades``: :class:`fowt.struct.blades.BladeArrays`, advanced when ``elastic``). sample_xyz / sample_uvw
+    ``blades``: :class:`fowt.struct.blades.BladeArrays`, advanced when ``elastic``). deform: the blades'
+    flap, edge, torsion (B, n) and their rates (a tuple of six arrays). sample_xyz / sample_uvw
     (N + 1, 3): sample points and velocities (the last row the monitor point); the rotor's force options
     (FO_WIND, FO_RHO) and its dynamic-stall time as the loop sets them; induction: whether the BEM induction
     applies. Returns (status, u_ref)."""
     rc = K.rotor_kinematics(rotor.kinematics_const, rotor.section_const, rotor.drag_stations, rotor.n_nacelle, pose,
-                            vel, azimuth, omega, 0.0, 0.0, rotor.pitch, rotor.pitch_rate, flap, edge, torsion,
-                            flap_rate, edge_rate, torsion_rate, rotor.points, rotor.blade_axes, rotor.blade_state,
-                            rotor.rotor_vectors, rotor.tower_kinematics)
+                            vel, azimuth, omega, 0.0, 0.0, rotor.pitch, rotor.pitch_rate, deform[0], deform[1],
+                            deform[2], deform[3], deform[4], deform[5], rotor.points, rotor.blade_axes,
+                            rotor.blade_state, rotor.rotor_vectors, rotor.tower_kinematics)
     if rc != 0:
         return BAD_KINEMATICS, 0.0
     N = rotor.points.shape[1]

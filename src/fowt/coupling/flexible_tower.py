@@ -315,6 +315,35 @@ def fixed_tower_step(tc, tw, Q, dt):
     return ok
 
 
+def static_modal_state(tw, block, pose, top, pos, force, n_rn, hs, shaft, g: float) -> np.ndarray:
+    """The modal state (4,) of the tower's static deflection under the loads at start-up: K q = Q + S g_b, the
+    modes' stiffness (with gravity's P-delta) against their generalised forces (:func:`generalised_forces` of
+    the actuator points' ``force`` at ``pos``, the first ``n_rn`` the rotor and nacelle's, spin angular momentum
+    ``hs`` along ``shaft``) and the weight's component across the tilted tower (gravity in body axes: -g R^T e_z).
+    tw: the tower's kinematics vector, block: its constants (TB_*)."""
+    Q = np.zeros(4)
+    pose = np.asarray(pose, dtype=float)
+    generalised_forces(tw, pose, top, pos, force, n_rn, hs, 0.0, shaft, np.zeros(3), Q)
+    r, pt = float(pose[3]), float(pose[4])
+    gx, gy = g * math.sin(pt), -g * math.cos(pt) * math.sin(r)
+    S = block[TB_S:TB_S + 4]
+    Q = Q + S * np.array([gx, gx, gy, gy])
+    return np.linalg.solve(block[TB_KQ:TB_KQ + 16].reshape(4, 4), Q)
+
+
+def deflection_weight_moment(block, modal_state, pose, g: float) -> np.ndarray:
+    """The 6-vector (earth axes, about the reference point) of the weight's moment of the tower's deflection at
+    ``pose``: D x (0, 0, -g), D = R (sum S_fa q_fa, sum S_ss q_ss, 0) the first-moment shift (the term the
+    compiled platform step adds in body axes)."""
+    from fowt.geometry import rotation_matrix
+
+    S, q = block[TB_S:TB_S + 4], np.asarray(modal_state)[:4]
+    d = rotation_matrix(*np.asarray(pose, dtype=float)[3:]) @ np.array([S[:2] @ q[:2], S[2:] @ q[2:], 0.0])
+    out = np.zeros(6)
+    out[3:] = np.cross(d, [0.0, 0.0, -g])
+    return out
+
+
 class FixedBaseTower:
     """The flexible tower of a turbine on a fixed base (``platform: fixed``, ``structure.tower: flexible``): the
     four modes alone (:func:`fixed_tower_step`), their state in the kinematics vector the rotor reads in place,
@@ -368,5 +397,5 @@ generalised_forces = kernel(generalised_forces)
 rna_angular_velocity = kernel(rna_angular_velocity)
 fixed_tower_step = kernel(fixed_tower_step)
 
-__all__ = ["FixedBaseTower", "N_MODES", "TowerCoupling", "fixed_tower_step", "rna_angular_velocity", "TowerPlaneModel", "generalised_forces", "mode_coefficients",
+__all__ = ["FixedBaseTower", "N_MODES", "TowerCoupling", "deflection_weight_moment", "fixed_tower_step", "static_modal_state", "rna_angular_velocity", "TowerPlaneModel", "generalised_forces", "mode_coefficients",
            "tower_plane_model"]

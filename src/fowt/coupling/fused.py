@@ -32,9 +32,13 @@ from fowt.coupling.platform_slot import platform_arrays_off
 from fowt.coupling.tower_loads import TowerArrays
 from fowt.struct.blades import BladeArrays, blade_arrays_off
 
+#: the blade response's arrays in the loop's ``deform`` dict, in the order of the chunk's ``deform`` rows
+_DEFORM = ("flap", "edge", "torsion", "flap_rate", "edge_rate", "torsion_rate")
+
 
 class FusedStep:
-    """Packed arguments of the fused aero step of one :class:`fowt.coupling.loop.Simulation`."""
+    """The fused aero step (steps 2-5 and 7 in one compiled call) of one :class:`fowt.coupling.loop.Simulation`,
+    on the components' records."""
 
     @classmethod
     def build(cls, sim) -> "FusedStep | None":
@@ -121,8 +125,8 @@ class FusedStep:
         f.ua[3][self.SK.UA_CTL_T] = t
         status, u_ref = self.SK.aero_step(
             f.fused_arrays(), fl.fused_arrays(), self.blades, bargs, pose, vel, float(sim.azimuth), omega,
-            d["flap"], d["edge"], d["torsion"], d["flap_rate"], d["edge_rate"], d["torsion_rate"], self.pbuf,
-            self.ubuf, float(fl.time), fl._bem and fl._initialised, self.wind_dir)
+            tuple(d[name] for name in _DEFORM), self.pbuf, self.ubuf, float(fl.time), fl._bem and fl._initialised,
+            self.wind_dir)
         if status != 0:
             return self._undo(sim, snap, gen_torque_n, pitch_n)
         object.__setattr__(f.kin, "rotor_speed", omega)
@@ -180,7 +184,12 @@ class FusedStep:
         bl.root_ip = r.root_moment_ip
         return r
 
-    # ------------------------------------------------------------------ chunks of steps in one compiled call
+
+class FusedChunks(FusedStep):
+    """The fused step of a :class:`fowt.coupling.loop.Simulation` and chunks of whole coupling steps in one
+    compiled call (:func:`fowt.coupling._step_kernel.advance_steps`): the buffers between the components, the
+    sync of each component's Python state before and after a chunk."""
+
     def chunk_ready(self, sim) -> bool:
         """Whether :meth:`advance` can run the next steps (else the per-step path runs the next one)."""
         if not self.applies(sim, solve=True) or self.rotor._fast._pitch_rate_set:
@@ -278,77 +287,15 @@ class FusedStep:
         if not getattr(self, "_chunk_ready", False):
             self._setup_chunk(sim)
         ls, cv, f, fl = self.ls, self.cv, self.f, self.flow
-        rotor = self.rotor
-        B = f.n_blades
         # -- Python state -> kernel buffers
         ls[SK.L_AZ], ls[SK.L_OMEGA], ls[SK.L_PITCH], ls[SK.L_GEN_TORQUE] = (
             sim.azimuth, sim.rotor_speed, sim.pitch, sim.gen_torque)
         ls[SK.L_FLOW_TIME], ls[SK.L_NEXT_SOLVE] = fl.time, fl._next_solve
-        bem = fl._bem and fl._initialised
-        cv[SK.C_BEM] = float(bem)
+        cv[SK.C_BEM] = float(fl._bem and fl._initialised)
         cv[SK.C_BEM_ON] = float(fl.induction != "none")
-        ctrl = sim.control
-        cv[SK.C_CONTROL] = float(ctrl is not None)
-        if ctrl is not None:
-            c, d = ctrl.controller, ctrl.drive
-            ls[SK.L_C_TIME], ls[SK.L_C_FILT], ls[SK.L_C_INT], ls[SK.L_C_TORQUE], ls[SK.L_C_PITCH] = (
-                c.time, c.filtered_speed, c.integrator, c.last_torque, c.last_pitch)
-            ls[SK.L_C_VS], ls[SK.L_C_PC] = c.last_time_vs, c.last_time_pc
-            p = d.params
-            if sim.torsional:
-                ls[SK.L_D_AZ], ls[SK.L_D_TWIST], ls[SK.L_D_OMEGA], ls[SK.L_D_WG] = d.x.tolist()
-                ls[SK.L_D_TIME], ls[SK.L_D_AERO], ls[SK.L_D_GEN] = d.time, d.aero_torque, d.generator_torque
-                self.drv_pg = d.step_matrix(sim.dt)     # (cached for the step size)
-            else:
-                ls[SK.L_D_OMEGA], ls[SK.L_D_AZ], ls[SK.L_D_TIME], ls[SK.L_D_AERO], ls[SK.L_D_GEN] = (
-                    d.rotor_speed, d.azimuth, d.time, d.aero_torque, d.generator_torque)
-                cv[SK.C_D_INERTIA] = p.inertia
-            cv[SK.C_D_GB], cv[SK.C_D_EFF] = p.gearbox_ratio, p.gearbox_efficiency
-            control = ctrl.fused_arrays(self.drv_pg, self.drv_x)
-        else:
-            control = ControlArrays(self._no_k, self.drv_pg, self.drv_x)
-        dfm = self.dfm
-        dd = sim.deform
-        for i, name in enumerate(("flap", "edge", "torsion", "flap_rate", "edge_rate", "torsion_rate")):
-            dfm[i] = dd[name]
-        tips = self.tips
-        tips[0], tips[1], tips[2] = sim.tips["tip_flap"], sim.tips["tip_edge"], sim.tips["tip_torsion_deg"]
-        cv[SK.C_BLADES] = float(self.blades)
-        if self.blades:
-            bl = self.sim_blades
-            st_ = self.sim_blades_stepper
-            m = bl.model
-            fact = m._fact
-            self.root[0], self.root[1] = bl.root_oop, bl.root_ip
-            self.bu[:], self.bvv[:], self.ba[:] = m.u, m.v, m.a
-            ls[SK.L_B_TIME] = m.time
-            cv[SK.C_P_TOL], cv[SK.C_W_TOL] = m.pitch_tolerance, m.rotor_speed_tolerance
-            cv[SK.C_F_DT], cv[SK.C_F_OMEGA], cv[SK.C_F_PITCH] = fact
-            sc_ = st_._scal
-            sc_[1], sc_[2] = fact[1], fact[2]
-            st_._dims[8] = 1
-            blades = BladeArrays(st_._fb, st_._ib, st_._dims, self.bu, self.bvv, self.ba, sc_, self.pit, self.bout,
-                                 self.uva, self.react, m._kband, m._keff_coef)
-        else:
-            blades = self._no_blades
-        ls[SK.L_N_FACT] = 0.0
-        pl = sim.platform
-        cv[SK.C_PLATFORM] = float(pl is not None)
-        if pl is not None:
-            pl._seat_compiled()
-            platform = pl.fused_arrays()
-            st = platform.state
-            cv[SK.C_WAVES] = float(pl.waves is not None)
-            self.vel6[:] = pl.velocity()
-            platform.row_tail[:] = pl.row_tail()
-            c_ = pl._eta_cache
-            ls[SK.L_ETA_OK] = 0.0 if c_ is None else 1.0
-            if c_ is not None:
-                ls[SK.L_ETA_T], ls[SK.L_ETA_V] = c_
-        else:
-            platform = self._no_platform
-            self.vel6[:] = 0.0
-            self.pose6[:] = 0.0
+        control = self._control_in(sim)
+        blades = self._blades_in(sim)
+        platform = self._platform_in(sim)
         L = sim.row_layout()
         k, why = SK.advance_steps(rows.shape[0], sim.step_index, ls, cv, rows, L.bound_index, L.bound_value,
                                   self._chunk, f.fused_arrays(), fl.fused_arrays(), blades, platform, control,
@@ -368,40 +315,126 @@ class FusedStep:
             float(ls[SK.L_AZ]), float(ls[SK.L_OMEGA]), float(ls[SK.L_PITCH]), float(ls[SK.L_GEN_TORQUE]))
         fl.time = float(ls[SK.L_FLOW_TIME])
         fl._next_solve = float(ls[SK.L_NEXT_SOLVE])
-        if ctrl is not None:
-            c, d = ctrl.controller, ctrl.drive
-            (c.time, c.filtered_speed, c.integrator, c.last_torque, c.last_pitch, c.last_time_vs,
-             c.last_time_pc) = (float(ls[i]) for i in (SK.L_C_TIME, SK.L_C_FILT, SK.L_C_INT, SK.L_C_TORQUE,
-                                                       SK.L_C_PITCH, SK.L_C_VS, SK.L_C_PC))
-            if sim.torsional:
-                d.x = np.array([ls[SK.L_D_AZ], ls[SK.L_D_TWIST], ls[SK.L_D_OMEGA], ls[SK.L_D_WG]])
-                d.time, d.aero_torque, d.generator_torque = (
-                    float(ls[i]) for i in (SK.L_D_TIME, SK.L_D_AERO, SK.L_D_GEN))
-            else:
-                d.rotor_speed, d.azimuth, d.time, d.aero_torque, d.generator_torque = (
-                    float(ls[i]) for i in (SK.L_D_OMEGA, SK.L_D_AZ, SK.L_D_TIME, SK.L_D_AERO, SK.L_D_GEN))
-        if self.blades:
-            bl = self.sim_blades
-            m = bl.model
-            m.u, m.v, m.a = self.bu.copy(), self.bvv.copy(), self.ba.copy()
-            m.time = float(ls[SK.L_B_TIME])
-            m.rotor_speed = float(ls[SK.L_OMEGA_N])
-            m.pitch = np.full(B, sim.pitch)
-            bl.root_oop, bl.root_ip = self.root[0].copy(), self.root[1].copy()
-            sim.deform = {name: dfm[i].copy() for i, name in enumerate(
-                ("flap", "edge", "torsion", "flap_rate", "edge_rate", "torsion_rate"))}
-            sim.tips = {"tip_flap": tips[0].copy(), "tip_edge": tips[1].copy(), "tip_torsion_deg": tips[2].copy()}
+        self._control_out(sim)
+        self._blades_out(sim)
         object.__setattr__(f.kin, "rotor_speed", float(ls[SK.L_OMEGA_N]))
-        rotor._rk.monitor = f.monitor.copy()
+        self.rotor._rk.monitor = f.monitor.copy()
         sim._last_vec = rows[k - 1]
         self._t_last = t_last
+        pl = sim.platform
         if pl is not None:
             pk = pl._packed[0]
-            if int(st[pk.S_STATUS]) == pk.OK:
+            if int(platform.state[pk.S_STATUS]) == pk.OK:
                 pl._after_compiled_step(t_last, dt)
         if why == SK.STOP_REFACTOR:
             self._refactorise(sim)
         return k, why
+
+    def _control_in(self, sim):
+        """The controller's and drivetrain's state into the loop state; their record."""
+        SK, ls, cv = self.SK, self.ls, self.cv
+        ctrl = sim.control
+        cv[SK.C_CONTROL] = float(ctrl is not None)
+        if ctrl is None:
+            return ControlArrays(self._no_k, self.drv_pg, self.drv_x)
+        c, d = ctrl.controller, ctrl.drive
+        ls[SK.L_C_TIME], ls[SK.L_C_FILT], ls[SK.L_C_INT], ls[SK.L_C_TORQUE], ls[SK.L_C_PITCH] = (
+            c.time, c.filtered_speed, c.integrator, c.last_torque, c.last_pitch)
+        ls[SK.L_C_VS], ls[SK.L_C_PC] = c.last_time_vs, c.last_time_pc
+        p = d.params
+        if sim.torsional:
+            ls[SK.L_D_AZ], ls[SK.L_D_TWIST], ls[SK.L_D_OMEGA], ls[SK.L_D_WG] = d.x.tolist()
+            ls[SK.L_D_TIME], ls[SK.L_D_AERO], ls[SK.L_D_GEN] = d.time, d.aero_torque, d.generator_torque
+            self.drv_pg = d.step_matrix(sim.dt)     # (cached for the step size)
+        else:
+            ls[SK.L_D_OMEGA], ls[SK.L_D_AZ], ls[SK.L_D_TIME], ls[SK.L_D_AERO], ls[SK.L_D_GEN] = (
+                d.rotor_speed, d.azimuth, d.time, d.aero_torque, d.generator_torque)
+            cv[SK.C_D_INERTIA] = p.inertia
+        cv[SK.C_D_GB], cv[SK.C_D_EFF] = p.gearbox_ratio, p.gearbox_efficiency
+        return ctrl.fused_arrays(self.drv_pg, self.drv_x)
+
+    def _control_out(self, sim) -> None:
+        """The loop state after a chunk back into the controller and drivetrain."""
+        SK, ls = self.SK, self.ls
+        ctrl = sim.control
+        if ctrl is None:
+            return
+        c, d = ctrl.controller, ctrl.drive
+        (c.time, c.filtered_speed, c.integrator, c.last_torque, c.last_pitch, c.last_time_vs,
+         c.last_time_pc) = (float(ls[i]) for i in (SK.L_C_TIME, SK.L_C_FILT, SK.L_C_INT, SK.L_C_TORQUE,
+                                                   SK.L_C_PITCH, SK.L_C_VS, SK.L_C_PC))
+        if sim.torsional:
+            d.x = np.array([ls[SK.L_D_AZ], ls[SK.L_D_TWIST], ls[SK.L_D_OMEGA], ls[SK.L_D_WG]])
+            d.time, d.aero_torque, d.generator_torque = (
+                float(ls[i]) for i in (SK.L_D_TIME, SK.L_D_AERO, SK.L_D_GEN))
+        else:
+            d.rotor_speed, d.azimuth, d.time, d.aero_torque, d.generator_torque = (
+                float(ls[i]) for i in (SK.L_D_OMEGA, SK.L_D_AZ, SK.L_D_TIME, SK.L_D_AERO, SK.L_D_GEN))
+
+    def _blades_in(self, sim):
+        """The blade response the kinematics take and the blades' Newmark state into the chunk's buffers; the
+        blades' record (placeholders without elastic blades)."""
+        SK, ls, cv = self.SK, self.ls, self.cv
+        dfm = self.dfm
+        dd = sim.deform
+        for i, name in enumerate(_DEFORM):
+            dfm[i] = dd[name]
+        tips = self.tips
+        tips[0], tips[1], tips[2] = sim.tips["tip_flap"], sim.tips["tip_edge"], sim.tips["tip_torsion_deg"]
+        cv[SK.C_BLADES] = float(self.blades)
+        ls[SK.L_N_FACT] = 0.0
+        if not self.blades:
+            return self._no_blades
+        bl = self.sim_blades
+        st_ = self.sim_blades_stepper
+        m = bl.model
+        fact = m._fact
+        self.root[0], self.root[1] = bl.root_oop, bl.root_ip
+        self.bu[:], self.bvv[:], self.ba[:] = m.u, m.v, m.a
+        ls[SK.L_B_TIME] = m.time
+        cv[SK.C_P_TOL], cv[SK.C_W_TOL] = m.pitch_tolerance, m.rotor_speed_tolerance
+        cv[SK.C_F_DT], cv[SK.C_F_OMEGA], cv[SK.C_F_PITCH] = fact
+        sc_ = st_._scal
+        sc_[1], sc_[2] = fact[1], fact[2]
+        st_._dims[8] = 1
+        return BladeArrays(st_._fb, st_._ib, st_._dims, self.bu, self.bvv, self.ba, sc_, self.pit, self.bout,
+                           self.uva, self.react, m._kband, m._keff_coef)
+
+    def _blades_out(self, sim) -> None:
+        """The chunk's blade state and response back into the blades and the loop."""
+        if not self.blades:
+            return
+        ls, SK = self.ls, self.SK
+        bl = self.sim_blades
+        m = bl.model
+        m.u, m.v, m.a = self.bu.copy(), self.bvv.copy(), self.ba.copy()
+        m.time = float(ls[SK.L_B_TIME])
+        m.rotor_speed = float(ls[SK.L_OMEGA_N])
+        m.pitch = np.full(self._B, sim.pitch)
+        bl.root_oop, bl.root_ip = self.root[0].copy(), self.root[1].copy()
+        sim.deform = {name: self.dfm[i].copy() for i, name in enumerate(_DEFORM)}
+        tips = self.tips
+        sim.tips = {"tip_flap": tips[0].copy(), "tip_edge": tips[1].copy(), "tip_torsion_deg": tips[2].copy()}
+
+    def _platform_in(self, sim):
+        """The platform's velocity, row tail and wave-elevation cache into the chunk; its record."""
+        SK, ls, cv = self.SK, self.ls, self.cv
+        pl = sim.platform
+        cv[SK.C_PLATFORM] = float(pl is not None)
+        if pl is None:
+            self.vel6[:] = 0.0
+            self.pose6[:] = 0.0
+            return self._no_platform
+        pl._seat_compiled()
+        platform = pl.fused_arrays()
+        cv[SK.C_WAVES] = float(pl.waves is not None)
+        self.vel6[:] = pl.velocity()
+        platform.row_tail[:] = pl.row_tail()
+        c_ = pl._eta_cache
+        ls[SK.L_ETA_OK] = 0.0 if c_ is None else 1.0
+        if c_ is not None:
+            ls[SK.L_ETA_T], ls[SK.L_ETA_V] = c_
+        return platform
 
     def _take_factorisation(self, n_fact: int) -> None:
         """After a chunk that refactorised the blades in place (the factor in the packed blob): the model takes
@@ -438,4 +471,4 @@ class FusedStep:
         sim.platform._after_compiled_step(self._t_last, sim.dt)
 
 
-__all__ = ["FusedStep"]
+__all__ = ["FusedChunks", "FusedStep"]

@@ -51,6 +51,8 @@ from fowt.coupling.tower_loads import tower_loads_numpy as _tower_loads_numpy
 from fowt.coupling.tower_loads import tower_loads_flexible as _tower_loads_flexible
 from fowt.coupling.flexible_tower import generalised_forces as _generalised_forces
 from fowt.coupling.flexible_tower import rna_angular_velocity as _rna_angular_velocity
+from fowt.coupling.flexible_tower import deflection_weight_moment as _deflection_weight_moment
+from fowt.coupling.flexible_tower import static_modal_state as _static_modal_state
 from fowt.alm._kernel import TW_P as _TW_P
 from fowt.alm._kernel import TW_Q as _TW_Q
 from fowt.errors import DivergenceError, FowtError, InputError
@@ -155,9 +157,9 @@ class Simulation:
         self.fused = bool(fused)
         self._fused = None
         if self.fused:
-            from fowt.coupling.fused import FusedStep
+            from fowt.coupling.fused import FusedChunks
 
-            self._fused = FusedStep.build(self)
+            self._fused = FusedChunks.build(self)
 
     # -- state ------------------------------------------------------------------------------------------------
     @property
@@ -216,11 +218,18 @@ class Simulation:
             if self.platform is not None and case.platform.start_at_equilibrium:
                 ext = loads.platform_load
                 if self.flexible_tower:   # the weight's moment of the tower's (static) deflection
-                    ext = ext + self._tower_weight_moment(pose)
+                    p = self.platform
+                    ext = ext + _deflection_weight_moment(p.tower.block, p.modal_state, pose, float(p.body.g))
                 pose = self.platform.equilibrium(ext, pose)
                 self.platform.set_pose(pose)
             if self.flexible_tower and case.structure.start_static:
-                self._static_tower(kin, loads, pose)
+                from fowt.coupling.components import GRAVITY
+
+                own = self._tower_owner
+                g = float(self.platform.body.g) if self.platform is not None else GRAVITY
+                own.set_modal_state(_static_modal_state(
+                    own.tower_vector, own.tower.block, pose, kin.alm.tower_top, kin.force_points, loads.forces,
+                    self.n_rotor_nacelle, self.rotor.spin_inertia * self.rotor_speed, loads.shaft, g))
         st = case.structure
         if self.flexible_tower and (st.tower_top_fa != 0.0 or st.tower_top_ss != 0.0):
             # the initial tower-top displacement (ElastoDyn TTDspFA / TTDspSS) in the first modes, on top of the start
@@ -239,41 +248,6 @@ class Simulation:
             # the blade-root moments of the start (the t = 0 output row): the initial state's root equilibrium
             # under the initial loads and the blades' weight (a step sets them from the beam response after)
             self.blades.set_root_loads(loads, gravity=self.rotor.gravity_in_blade_frames(kin))
-
-    def _static_tower(self, kin, loads, pose) -> None:
-        """The flexible tower at its static deflection under the loads of ``kin`` (start-up): K q = Q + S g_b,
-        the modes' stiffness (with gravity's P-delta) against their generalised forces and the weight's
-        component across the tilted tower (fowt.coupling.flexible_tower)."""
-        from fowt.coupling.flexible_tower import TB_KQ, TB_S
-
-        p = self._tower_owner
-        tw, block = p.tower_vector, p.tower.block
-        Q = np.zeros(4)
-        hs = self.rotor.spin_inertia * self.rotor_speed
-        _generalised_forces(tw, np.asarray(pose, dtype=float), kin.alm.tower_top, kin.force_points, loads.forces,
-                            self.n_rotor_nacelle, hs, 0.0, loads.shaft, np.zeros(3), Q)
-        r, pt = float(pose[3]), float(pose[4])
-        from fowt.coupling.components import GRAVITY
-
-        g = float(self.platform.body.g) if self.platform is not None else GRAVITY
-        gx, gy = g * math.sin(pt), -g * math.cos(pt) * math.sin(r)   # gravity in body axes: -g R^T e_z
-        S = block[TB_S:TB_S + 4]
-        Q = Q + S * np.array([gx, gx, gy, gy])
-        p.set_modal_state(np.linalg.solve(block[TB_KQ:TB_KQ + 16].reshape(4, 4), Q))
-
-    def _tower_weight_moment(self, pose) -> np.ndarray:
-        """The 6-vector (earth axes, about the reference point) of the weight's moment of the flexible tower's
-        deflection at ``pose``: D x (0, 0, -g), D = R (sum S_fa q_fa, sum S_ss q_ss, 0) the first-moment shift
-        (the term the compiled step adds in body axes; fowt.coupling.flexible_tower)."""
-        from fowt.coupling.flexible_tower import TB_S
-        from fowt.geometry import rotation_matrix
-
-        p = self.platform
-        S, q = p.tower.block[TB_S:TB_S + 4], p.modal_state[:4]
-        d = rotation_matrix(*np.asarray(pose, dtype=float)[3:]) @ np.array([S[:2] @ q[:2], S[2:] @ q[2:], 0.0])
-        out = np.zeros(6)
-        out[3:] = np.cross(d, [0.0, 0.0, -float(p.body.g)])
-        return out
 
     # -- one step ---------------------------------------------------------------------------------------------
     def _tic(self):
@@ -511,48 +485,47 @@ class Simulation:
 
     # -- guard ------------------------------------------------------------------------------------------------
     def check_vector(self, vec: np.ndarray) -> None:
-        """:meth:`check_row` on a row vector: one vectorised test; the channel is named from the dict form."""
+        """:func:`check_row` on a row vector: one vectorised test; the channel is named from the dict form."""
         L = self._layout if self._layout is not None else self.row_layout()
         if _row_ok is not None:
             if _row_ok(vec, L.bound_index, L.bound_value):
                 return
         elif np.isfinite(vec).all() and not (np.abs(vec[L.bound_index]) > L.bound_value).any():
             return
-        self.check_row(self.row_dict(vec))
+        check_row(self.row_dict(vec))
 
-    @staticmethod
-    def check_row(row: dict[str, Any]) -> None:
-        """Raise DivergenceError naming the first non-finite or blown-up channel."""
-        ok = True
-        for name, val in row.items():
-            if isinstance(val, float):
-                if not math.isfinite(val):
-                    ok = False
-                    break
-            elif not np.isfinite(val).all():
+def check_row(row: dict[str, Any]) -> None:
+    """Raise DivergenceError naming the first non-finite or blown-up channel."""
+    ok = True
+    for name, val in row.items():
+        if isinstance(val, float):
+            if not math.isfinite(val):
                 ok = False
                 break
-        if ok:
-            for name, bound in BLOWUP_BOUNDS.items():
-                val = row.get(name)
-                if val is None:
-                    continue
-                big = abs(val) > bound if isinstance(val, float) else (np.size(val) and np.abs(val).max() > bound)
-                if big:
-                    ok = False
-                    break
-        if ok:
-            return
-        for name, val in row.items():
-            x = np.asarray(val, dtype=float)
-            if not np.isfinite(x).all():
-                raise DivergenceError(f"channel '{name}' is not finite ({x.ravel()[~np.isfinite(x.ravel())][0]}) "
-                                      f"at t = {row['time_s']:.4f} s")
-            bound = BLOWUP_BOUNDS.get(name)
-            if bound is not None and x.size and np.abs(x).max() > bound:
-                hint = BLOWUP_HINTS.get(name)
-                raise DivergenceError(f"channel '{name}' blew up (|value| = {np.abs(x).max():.4g} > {bound:g}) "
-                                      f"at t = {row['time_s']:.4f} s" + (f": {hint}" if hint else ""))
+        elif not np.isfinite(val).all():
+            ok = False
+            break
+    if ok:
+        for name, bound in BLOWUP_BOUNDS.items():
+            val = row.get(name)
+            if val is None:
+                continue
+            big = abs(val) > bound if isinstance(val, float) else (np.size(val) and np.abs(val).max() > bound)
+            if big:
+                ok = False
+                break
+    if ok:
+        return
+    for name, val in row.items():
+        x = np.asarray(val, dtype=float)
+        if not np.isfinite(x).all():
+            raise DivergenceError(f"channel '{name}' is not finite ({x.ravel()[~np.isfinite(x.ravel())][0]}) "
+                                  f"at t = {row['time_s']:.4f} s")
+        bound = BLOWUP_BOUNDS.get(name)
+        if bound is not None and x.size and np.abs(x).max() > bound:
+            hint = BLOWUP_HINTS.get(name)
+            raise DivergenceError(f"channel '{name}' blew up (|value| = {np.abs(x).max():.4g} > {bound:g}) "
+                                  f"at t = {row['time_s']:.4f} s" + (f": {hint}" if hint else ""))
 
 
 class RowLayout:
@@ -624,6 +597,68 @@ def _channels(sim: Simulation):
                              lss_torque=sim.torsional, tower_loads=True, flexible_tower=sim.flexible_tower)
 
 
+def _resume(sim: Simulation, checkpoint: Path, duration: float, n_end: int) -> int:
+    """Load the state of ``checkpoint`` into ``sim`` (refused for another case or step, or a checkpoint at or
+    after the end); returns the number of output rows it recorded."""
+    case = sim.case
+    states, attrs = read_checkpoint(checkpoint)
+    if attrs.get("case_name") != case.name or float(attrs.get("dt", -1)) != sim.dt:
+        raise InputError("checkpoint", str(checkpoint), f"a checkpoint of case '{case.name}' with dt = {sim.dt}")
+    sim.load_state(states)
+    if sim.step_index >= n_end:
+        raise InputError("duration", duration, f"> {sim.time:g} s, the time of the checkpoint")
+    return int(attrs["output_rows"])
+
+
+def _initialise(sim: Simulation) -> None:
+    """The start-up of a new run (:meth:`Simulation.initialise`), timed when the simulation is."""
+    t_setup, c_setup = _time.perf_counter(), _time.thread_time()
+    sim.initialise()
+    if sim.timing is not None:
+        sim.timing.setup["initialise"] = _time.perf_counter() - t_setup
+        sim.timing.setup_cpu["initialise"] = _time.thread_time() - c_setup
+
+
+def _next_steps(sim: Simulation, fz, block, vec, spare, writer, every: int):
+    """The next steps of a run: a chunk of up to len(block) steps in one compiled call where the fused path can
+    run it (``fz``, :class:`fowt.coupling.fused.FusedChunks`), else one step on the per-step path; each recorded
+    row (every ``every``-th step) to ``writer``. Returns the two row buffers (vec, spare), spare holding the last
+    row (the simulation's ``_last_vec``)."""
+    from fowt.coupling import _step_kernel as _sk
+
+    n = sim.step_index
+    k = 0
+    if fz is not None:
+        for _ in range(2):    # after a blade refactorisation for the next step the chunk resumes once
+            if not fz.chunk_ready(sim):
+                break
+            k, why = fz.advance(sim, block)
+            if not (k == 0 and why == _sk.STOP_REFACTOR):
+                break
+    if k == 0:
+        # the per-step path for this step (the single-step fused call of step_into is not needed here: the
+        # chunk kernel resumes next step; saves compiling it on a first run)
+        (sim._step_into if fz is not None else sim.step_into)(vec)
+        sim.check_vector(vec)
+        if n % every == 0:
+            writer.append_vector(vec)
+        vec, spare = spare, vec          # two row buffers: the one just filled is the last row
+        sim._last_vec = spare
+        return vec, spare
+    if k > 1:   # the rows of steps n .. n + k - 2 that are recorded (every ``every``-th step)
+        writer.append_rows(block[(-n) % every:k - 1:every])
+    last = block[k - 1]
+    if why == _sk.PLATFORM_STATUS:
+        fz.finish_platform(sim)       # raises like the per-step path, or solves the mooring
+    if why != _sk.DONE:
+        sim.check_vector(last)
+    if (n + k - 1) % every == 0:
+        writer.append_vector(last)
+    spare[:] = last
+    sim._last_vec = spare
+    return vec, spare
+
+
 def run_simulation(sim: Simulation, output: str | Path, *, checkpoint: str | Path | None = None,
                    duration: float | None = None, restart: bool = False, progress: bool = True,
                    guard_every: int = 400) -> Path:
@@ -639,21 +674,7 @@ def run_simulation(sim: Simulation, output: str | Path, *, checkpoint: str | Pat
     if n_end < 1:
         raise InputError("duration", duration, f">= one step dt = {sim.dt:g} s")
     every = case.output.every
-    restart_rows = None
-    if restart:
-        states, attrs = read_checkpoint(checkpoint)
-        if attrs.get("case_name") != case.name or float(attrs.get("dt", -1)) != sim.dt:
-            raise InputError("checkpoint", str(checkpoint), f"a checkpoint of case '{case.name}' with dt = {sim.dt}")
-        sim.load_state(states)
-        restart_rows = int(attrs["output_rows"])
-        if sim.step_index >= n_end:
-            raise InputError("duration", duration, f"> {sim.time:g} s, the time of the checkpoint")
-    else:
-        t_setup, c_setup = _time.perf_counter(), _time.thread_time()
-        sim.initialise()
-        if sim.timing is not None:
-            sim.timing.setup["initialise"] = _time.perf_counter() - t_setup
-            sim.timing.setup_cpu["initialise"] = _time.thread_time() - c_setup
+    restart_rows = _resume(sim, checkpoint, duration, n_end) if restart else _initialise(sim)
     t_setup, c_setup = _time.perf_counter(), _time.thread_time()
     # up to 16384 buffered rows (~12 MB for OC3): each HDF5 flush costs ~20-30 ms of per-dataset work almost
     # whatever its size (measured: 17 ms at 1024 rows, 29 ms at 16384), i.e. ~40 us per row at the writer's
@@ -707,45 +728,14 @@ def run_simulation(sim: Simulation, output: str | Path, *, checkpoint: str | Pat
         # the fused chunks unless timing (the per-slot timers run on the per-step path) or fused=False
         fz = sim._fused if sim.timing is None else None
         block = np.empty((_CHUNK, width)) if fz is not None else None
-        if fz is not None:
-            from fowt.coupling import _step_kernel as _sk
-        refactored = False
         while sim.step_index < n_end:
             n = sim.step_index
-            k = 0
-            if fz is not None and fz.chunk_ready(sim):
-                # a chunk of steps in one compiled call, ending at the next guard, checkpoint or progress point
-                limit = min(n_end - n, _CHUNK)
-                for period in (guard_every, ck_steps):
-                    if period:
-                        limit = min(limit, period - n % period)
-                k, why = fz.advance(sim, block[:limit])
-                if k == 0 and why == _sk.STOP_REFACTOR and not refactored:
-                    refactored = True             # the blades refactorised for the next step: resume the chunk
-                    continue
-            refactored = False
-            if k == 0:
-                # the per-step path for this step (the single-step fused call of step_into is not needed here:
-                # the chunk kernel resumes next step; saves compiling it on a first run)
-                (sim._step_into if fz is not None else sim.step_into)(vec)
-                sim.check_vector(vec)
-                if n % every == 0:
-                    writer.append_vector(vec)
-                vec, spare = spare, vec          # two row buffers: the one just filled is the last row
-                sim._last_vec = spare
-                k = 1
-            else:
-                if k > 1:   # the rows of steps n .. n + k - 2 that are recorded (every ``every``-th step)
-                    writer.append_rows(block[(-n) % every:k - 1:every])
-                last = block[k - 1]
-                if why == _sk.PLATFORM_STATUS:
-                    fz.finish_platform(sim)       # raises like the per-step path, or solves the mooring
-                if why != _sk.DONE:
-                    sim.check_vector(last)
-                if (n + k - 1) % every == 0:
-                    writer.append_vector(last)
-                spare[:] = last
-                sim._last_vec = spare
+            # a chunk ends at the next guard, checkpoint or progress point
+            limit = min(n_end - n, _CHUNK)
+            for period in (guard_every, ck_steps):
+                if period:
+                    limit = min(limit, period - n % period)
+            vec, spare = _next_steps(sim, fz, block[:limit] if fz is not None else None, vec, spare, writer, every)
             n = sim.step_index - 1
             if (n + 1) % guard_every == 0:
                 good = (sim.state(), writer.rows_total)

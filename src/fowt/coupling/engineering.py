@@ -179,33 +179,7 @@ class EngineeringFlow:
 
             self._fast = fast.AVAILABLE
         if self._fast:
-            from fowt.alm import compiled as fast
-            from fowt.alm.airfoils import airfoil_table
-            from fowt.alm.blade import blade_sections
-
-            self._kernels = fast
-            self._own_wind = type(self).free_wind is EngineeringFlow.free_wind
-            self._wind_vec = np.zeros(fast.K.W_SIZE)
-            self._wind_vec[:6] = [wind.speed, wind.reference_height, wind.shear_exponent, *self.direction]
-            if self.box is not None:
-                self._wind_vec[fast.K.W_TURB] = 1.0
-                self._wind_vec[fast.K.W_U:fast.K.W_DT + 1] = self.box.params()
-                self._box_arr = self.box.u
-            else:
-                self._box_arr = np.zeros((1, 1, 1, 3))
-            self._w_sec = self._r * self._dr
-            self._w_sum = float(self._w_sec.sum())
-            self._no_points = np.zeros((0, 3))
-            self._shadow_i = int(self.shadow)
-            self._tip_f = float(self.tip_radius)
-            self._bem = self.induction == "bem"
-            if self.induction == "bem":
-                self._sections = blade_sections(turbine, self.n_points)
-                self._table = airfoil_table(turbine)
-                self._bem_sc = fast.section_constants(self._sections, turbine.blade_aero)
-                self._bem_out = np.zeros((5, self._r.size))
-                g_ = turbine.geometry
-                self._bem_cache = fast.bem_scan_cache(self._bem_sc, g_.n_blades, g_.tip_radius, g_.hub_radius)
+            _setup_compiled(self, wind, turbine)
 
     @property
     def fusable(self) -> bool:
@@ -218,19 +192,7 @@ class EngineeringFlow:
         re-solve's are built on the first call)."""
         bem = getattr(self, "_fused_bem", None)
         if bem is None:
-            fast = self._kernels
-            if self._bem:
-                sec = self._sections
-                tb = fast.PolarTable.of(self._table)
-                bem = (self._bem_sc, np.ascontiguousarray(sec.twist, dtype=float),
-                       np.ascontiguousarray(sec.airfoil, dtype=np.int64), np.ascontiguousarray(sec.radius, dtype=float),
-                       tb.grid, tb.bucket, tb.bconst, tb.polars, fast._SCAN, fast._BEST_SCAN, self._bem_out,
-                       np.zeros(len(sec)), np.zeros(len(sec)), self._bem_cache)
-            else:
-                z = np.zeros(1)    # (placeholders of the kernel's types: no re-solve without the BEM induction)
-                bem = (np.zeros((11, 1)), z, np.zeros(1, dtype=np.int64), z, z, np.zeros(1, dtype=np.int32),
-                       np.zeros(2), np.zeros((1, 1, 3)), z, z, np.zeros((5, 1)), z, z, np.zeros((0, 0, 3)))
-            self._fused_bem = bem
+            bem = self._fused_bem = _bem_resolve_arrays(self)
         if self._element_ws is not None:
             _, par, diag, tw, lam = self._element_ws[:5]
             element = (par, diag, tw, lam)
@@ -363,9 +325,9 @@ class EngineeringFlow:
         if obs is None:
             return u
         if self.shadow:
-            u = u + self._tower_shadow(p, u, obs)
+            u = u + tower_shadow_potential(self, p, u, obs)
         if self.induction == "bem" and self._initialised:
-            u = u + self._induced(p, obs)
+            u = u + bem_induced_velocity(self, p, obs)
         return u
 
     def _check_box(self, points) -> None:
@@ -452,59 +414,8 @@ class EngineeringFlow:
             self._no_points if bp is None else bp)
         return u
 
-    def _induced(self, p: np.ndarray, obs: RotorObservation) -> np.ndarray:
-        d = p - obs.hub
-        x = d @ obs.shaft                                   # axial distance, downwind positive
-        radial = d - x[:, None] * obs.shaft
-        r = np.linalg.norm(radial, axis=1)
-        inside = r <= self.tip_radius
-        un = self._normal_wind(obs)
-        omega = obs.rotor_speed
-        # the actuator blade points (the leading rows, as the loop samples them) get the BEM velocity triangle
-        # exactly; every other point the disc-averaged induction with the vortex-cylinder axial decay
-        blade = np.zeros(p.shape[0], dtype=bool)
-        bp = obs.blade_points
-        if bp is not None and p.shape[0] >= bp.shape[0] and np.array_equal(p[:bp.shape[0]], bp):
-            blade[:bp.shape[0]] = True
-        ap = np.interp(r, self._r, self.ap, left=self.ap[0], right=self.ap[-1])
-        a_local = np.interp(r, self._r, self.a, left=self.a[0], right=self.a[-1])
-        w = self._r * self._dr
-        a_disc = float((self.a * self._F) @ w / w.sum())     # annulus average a F
-        g = np.where(blade, 1.0, 1.0 + x / np.sqrt(x * x + self.tip_radius ** 2))
-        a = np.where(blade, a_local, a_disc)
-        ap = np.where(blade | (x > 0), ap, 0.0)             # swirl only on the blades and in the wake
-        # the rotor's angular velocity is +omega along the downwind shaft axis: e_theta = e_shaft x e_r
-        e_r = radial / np.maximum(r, 1e-12)[:, None]
-        e_theta = cross(obs.shaft, e_r) * self.rotation_sign
-        ind = (-(a * un * g)[:, None] * obs.shaft) - ((ap * omega * r * g)[:, None] * e_theta)
-        return np.where(inside[:, None], ind, 0.0)
-
     #: +1 when the rotor's angular velocity points along +e_shaft (set by the loop from the actuator line)
     rotation_sign: float = 1.0
-
-    def _tower_shadow(self, p: np.ndarray, u: np.ndarray, obs: RotorObservation) -> np.ndarray:
-        axis = obs.tower_top - obs.tower_base
-        length = float(np.linalg.norm(axis))
-        e_z = axis / length
-        d = p - obs.tower_base
-        h = d @ e_z
-        rel = d - h[:, None] * e_z
-        # section frame: x along the local wind component normal to the tower axis
-        un = u - (u @ e_z)[:, None] * e_z
-        speed = np.linalg.norm(un, axis=1)
-        e_x = np.where(speed[:, None] > 1e-9, un / np.maximum(speed, 1e-12)[:, None], 0.0)
-        e_y = cross(e_z, e_x)
-        x = np.einsum("ij,ij->i", rel, e_x)
-        y = np.einsum("ij,ij->i", rel, e_y)
-        radius = 0.5 * np.interp(h, self._tower_z * (length / self._tower_z[-1]), self._tower_d)
-        rho2 = x * x + y * y
-        ok = (h >= 0.0) & (h <= length) & (rho2 > radius ** 2)
-        rho2 = np.where(ok, rho2, 1.0)
-        k = radius ** 2 / rho2 ** 2
-        du = -speed * k * (x * x - y * y)
-        dv = -speed * k * 2.0 * x * y
-        out = du[:, None] * e_x + dv[:, None] * e_y
-        return np.where(ok[:, None], out, 0.0)
 
     def spread(self, points: np.ndarray, forces: np.ndarray, eps: np.ndarray) -> None:
         """No flow field to receive the forces: the BEM induction stands for their effect."""
@@ -572,3 +483,114 @@ class EngineeringFlow:
         obs = obs or self._obs
         hub = obs.hub if obs is not None else np.array([0.0, 0.0, self.wind.reference_height])
         return hub - MONITOR_UPSTREAM * self.direction
+
+
+def bem_induced_velocity(flow: "EngineeringFlow", p: np.ndarray, obs: RotorObservation) -> np.ndarray:
+    """The BEM induction's velocity (N, 3) at the points ``p`` of the rotor ``obs`` (numpy path of
+    :func:`fowt.alm._kernel.engineering_sample`): the blade points (the leading rows) the BEM velocity triangle
+    of their annulus, every other point inside the tip radius the disc-averaged axial induction a F with the
+    vortex-cylinder axial decay 1 + x / sqrt(x^2 + R^2) (module docstring), swirl only on the blades and in the
+    wake."""
+    d = p - obs.hub
+    x = d @ obs.shaft                                   # axial distance, downwind positive
+    radial = d - x[:, None] * obs.shaft
+    r = np.linalg.norm(radial, axis=1)
+    inside = r <= flow.tip_radius
+    un = flow._normal_wind(obs)
+    omega = obs.rotor_speed
+    # the actuator blade points (the leading rows, as the loop samples them) get the BEM velocity triangle
+    # exactly; every other point the disc-averaged induction with the vortex-cylinder axial decay
+    blade = np.zeros(p.shape[0], dtype=bool)
+    bp = obs.blade_points
+    if bp is not None and p.shape[0] >= bp.shape[0] and np.array_equal(p[:bp.shape[0]], bp):
+        blade[:bp.shape[0]] = True
+    ap = np.interp(r, flow._r, flow.ap, left=flow.ap[0], right=flow.ap[-1])
+    a_local = np.interp(r, flow._r, flow.a, left=flow.a[0], right=flow.a[-1])
+    w = flow._r * flow._dr
+    a_disc = float((flow.a * flow._F) @ w / w.sum())     # annulus average a F
+    g = np.where(blade, 1.0, 1.0 + x / np.sqrt(x * x + flow.tip_radius ** 2))
+    a = np.where(blade, a_local, a_disc)
+    ap = np.where(blade | (x > 0), ap, 0.0)             # swirl only on the blades and in the wake
+    # the rotor's angular velocity is +omega along the downwind shaft axis: e_theta = e_shaft x e_r
+    e_r = radial / np.maximum(r, 1e-12)[:, None]
+    e_theta = cross(obs.shaft, e_r) * flow.rotation_sign
+    ind = (-(a * un * g)[:, None] * obs.shaft) - ((ap * omega * r * g)[:, None] * e_theta)
+    return np.where(inside[:, None], ind, 0.0)
+
+
+def tower_shadow_potential(flow: "EngineeringFlow", p: np.ndarray, u: np.ndarray,
+                           obs: RotorObservation) -> np.ndarray:
+    """The tower's potential-flow disturbance (N, 3) of the wind ``u`` at the points ``p``: a doublet of the local
+    tower radius in the plane normal to the tower axis, -U R^2 (x^2 - y^2) / rho^4, -U R^2 2 x y / rho^4 (Bak et al.
+    2001 / AeroDyn TwrPotent, module docstring), zero inside the tower and beyond its ends (numpy path of the
+    compiled sample)."""
+    axis = obs.tower_top - obs.tower_base
+    length = float(np.linalg.norm(axis))
+    e_z = axis / length
+    d = p - obs.tower_base
+    h = d @ e_z
+    rel = d - h[:, None] * e_z
+    # section frame: x along the local wind component normal to the tower axis
+    un = u - (u @ e_z)[:, None] * e_z
+    speed = np.linalg.norm(un, axis=1)
+    e_x = np.where(speed[:, None] > 1e-9, un / np.maximum(speed, 1e-12)[:, None], 0.0)
+    e_y = cross(e_z, e_x)
+    x = np.einsum("ij,ij->i", rel, e_x)
+    y = np.einsum("ij,ij->i", rel, e_y)
+    radius = 0.5 * np.interp(h, flow._tower_z * (length / flow._tower_z[-1]), flow._tower_d)
+    rho2 = x * x + y * y
+    ok = (h >= 0.0) & (h <= length) & (rho2 > radius ** 2)
+    rho2 = np.where(ok, rho2, 1.0)
+    k = radius ** 2 / rho2 ** 2
+    du = -speed * k * (x * x - y * y)
+    dv = -speed * k * 2.0 * x * y
+    out = du[:, None] * e_x + dv[:, None] * e_y
+    return np.where(ok[:, None], out, 0.0)
+
+
+def _bem_resolve_arrays(flow: "EngineeringFlow") -> tuple:
+    """The BEM re-solve's arrays of :class:`InflowArrays` (sections, polar table, scan workspaces and cache of
+    :func:`fowt.alm.compiled.bem_induction`); placeholders of the kernel's types without the BEM induction."""
+    fast = flow._kernels
+    if not flow._bem:
+        z = np.zeros(1)
+        return (np.zeros((11, 1)), z, np.zeros(1, dtype=np.int64), z, z, np.zeros(1, dtype=np.int32), np.zeros(2),
+                np.zeros((1, 1, 3)), z, z, np.zeros((5, 1)), z, z, np.zeros((0, 0, 3)))
+    sec = flow._sections
+    tb = fast.PolarTable.of(flow._table)
+    return (flow._bem_sc, np.ascontiguousarray(sec.twist, dtype=float),
+            np.ascontiguousarray(sec.airfoil, dtype=np.int64), np.ascontiguousarray(sec.radius, dtype=float), tb.grid,
+            tb.bucket, tb.bconst, tb.polars, fast._SCAN, fast._BEST_SCAN, flow._bem_out, np.zeros(len(sec)),
+            np.zeros(len(sec)), flow._bem_cache)
+
+
+def _setup_compiled(flow: "EngineeringFlow", wind: WindSpec, turbine: Turbine) -> None:
+    """The compiled path's arrays of ``flow``: the wind vector (W_*) and box, the tower shadow switch, the BEM
+    annuli's weights and the BEM re-solve's sections, polar table and scan cache."""
+    from fowt.alm import compiled as fast
+    from fowt.alm.airfoils import airfoil_table
+    from fowt.alm.blade import blade_sections
+
+    flow._kernels = fast
+    flow._own_wind = type(flow).free_wind is EngineeringFlow.free_wind
+    flow._wind_vec = np.zeros(fast.K.W_SIZE)
+    flow._wind_vec[:6] = [wind.speed, wind.reference_height, wind.shear_exponent, *flow.direction]
+    if flow.box is not None:
+        flow._wind_vec[fast.K.W_TURB] = 1.0
+        flow._wind_vec[fast.K.W_U:fast.K.W_DT + 1] = flow.box.params()
+        flow._box_arr = flow.box.u
+    else:
+        flow._box_arr = np.zeros((1, 1, 1, 3))
+    flow._w_sec = flow._r * flow._dr
+    flow._w_sum = float(flow._w_sec.sum())
+    flow._no_points = np.zeros((0, 3))
+    flow._shadow_i = int(flow.shadow)
+    flow._tip_f = float(flow.tip_radius)
+    flow._bem = flow.induction == "bem"
+    if flow.induction == "bem":
+        flow._sections = blade_sections(turbine, flow.n_points)
+        flow._table = airfoil_table(turbine)
+        flow._bem_sc = fast.section_constants(flow._sections, turbine.blade_aero)
+        flow._bem_out = np.zeros((5, flow._r.size))
+        g_ = turbine.geometry
+        flow._bem_cache = fast.bem_scan_cache(flow._bem_sc, g_.n_blades, g_.tip_radius, g_.hub_radius)

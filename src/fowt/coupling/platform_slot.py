@@ -123,7 +123,7 @@ class FloatingPlatform:
             from fowt.errors import InputError
 
             raise InputError("backend", backend, "'auto', 'numba' or 'numpy'")
-        self._packed = self._pack() if backend != "numpy" else None
+        self._packed = pack_platform_step(self) if backend != "numpy" else None
         if self.tower is not None and self._packed is None:
             from fowt.errors import InputError
 
@@ -141,70 +141,6 @@ class FloatingPlatform:
         #: package (the numpy backend, or no C library found) does not, and the run takes the per-step path
         self.fusable = self.dynamic is None or self._packed is not None
         self._fused_tail = None
-
-    def _pack(self):
-        """(blob, iv, state buffer) of the compiled step, or None when it does not apply (``FOWT_KERNELS=0``,
-        other wave objects: :meth:`fowt.hydro.morison.MorisonHull.compiled_arrays` is None)."""
-        from fowt.coupling import _platform_kernel as pk
-
-        hyd = self.morison.compiled_arrays()
-        if hyd is None:
-            return None
-        d = self.definition
-        b = self.body
-        mats = np.stack([b.mass_matrix + b.added_mass_body, self.hs.restoring,
-                         np.asarray(d.additional_stiffness, float), np.asarray(d.additional_damping, float)])
-        F0 = np.array([0.0, 0.0, self.hs.buoyancy, self.hs.buoyancy * self.hs.centre_of_buoyancy[1],
-                       -self.hs.buoyancy * self.hs.centre_of_buoyancy[0], 0.0])
-        vecs = np.stack([F0, np.asarray(d.additional_force, float)])
-        mo = self.mooring
-        if mo is not None and mo._compiled() and self.dynamic is None:
-            p = mo.props
-            moor = (mo.fairleads_body, mo.anchors, p.L, p.w, p.EA, p.cb, int(mo.n_segments), float(mo.tol),
-                    float(mo.max_strain))
-        else:
-            z = np.zeros(0)
-            moor = (np.zeros((0, 3)), np.zeros((0, 3)), z, z, z, z, 1, 1e-9, 1.0)
-        md = None
-        K = self.row_tail_width
-        if self.dynamic is not None:
-            from fowt.mooring.dynamic import c_functions
-
-            if c_functions() is None:   # MoorDyn's C library not found: MoorDyn from Python, numpy platform step
-                return None
-            n = self.n_lines
-            # outputs where the fused kernel reads the row tail (st[S_LINES + 2 K:], K = the row-tail width),
-            # then the scratch of pk.moordyn_step
-            md = (self.definition.mooring.fairleads, self.n_nodes if self._output_nodes else 0,
-                  pk.S_LINES + 2 * K, pk.S_LINES + 3 * K)
-        pot = None if self.potential is None else self.potential.packed()
-        nr = 0 if self.potential is None else self.potential.z.size
-        o_rad = pk.S_LINES + 3 * K + (12 * self.n_lines + 5 if md is not None else 0)   # after the mooring's
-        o_tw = o_rad + nr        # the flexible tower's kinematics vector (its modal state) after the radiation's
-        tw = None if self.tower is None else self.tower.tw_vector()
-        blob, iv = pk.pack(*hyd, mats, vecs, b.mass, b.g, b.cm, b.inertia_o, *moor, self.substeps, pot=pot,
-                           moordyn=md, rad_offset=o_rad, tower=None if tw is None else (self.tower.block, o_tw))
-        m = moor[2].size
-        st = np.zeros(o_tw + (0 if tw is None else tw.size))
-        o = pk.S_LINES
-        self._views = {"x": st[pk.S_X:pk.S_X + 12], "spin": st[pk.S_SPIN:pk.S_SPIN + 3], "mf": st[pk.S_MF:pk.S_MF + 6],
-                       "vel": st[pk.S_VEL:pk.S_VEL + 6], "H": st[o:o + m], "V": st[o + m:o + 2 * m],
-                       "tension": st[o + 2 * m:o + 3 * m], "rad": st[o_rad:o_rad + nr]}
-        if md is not None:
-            n, out, scr = self.n_lines, md[2], md[3]
-            self._views.update(tension=st[out:out + n], anchor=st[out + n:out + 2 * n], tail=st[out:out + K],
-                               nodes=st[out + 2 * n:out + K], x0=st[scr:scr + 3 * n],
-                               force=st[scr + 9 * n:scr + 12 * n])
-        if tw is not None:
-            from fowt.alm._kernel import TW_Q
-
-            st[o_tw:] = tw
-            self._views["tw"] = st[o_tw:]
-            self._views["modal"] = st[o_tw + TW_Q:o_tw + TW_Q + 8]
-        if self.potential is not None:       # the radiation state lives in the compiled step's state vector
-            self._views["rad"][:] = self.potential.z
-            self.potential.z = self._views["rad"]
-        return pk, blob, iv, st, hyd[0], hyd[1]
 
     @property
     def row_tail_width(self) -> int:
@@ -434,7 +370,7 @@ class FloatingPlatform:
             self.potential.z = v["rad"]
         st[pk.S_TIME] = b.time
         if self.dynamic is not None and not self._md_seated:
-            self._seat_moordyn()
+            seat_moordyn(self)
         if m:
             mo = self.mooring
             if mo._guess is None:
@@ -443,23 +379,6 @@ class FloatingPlatform:
             if g[0] is not v["H"] or g[1] is not v["V"]:
                 v["H"][:], v["V"][:] = g
                 mo._guess = (v["H"], v["V"])
-
-    def _seat_moordyn(self) -> None:
-        """Put the MoorDyn system's addresses and current state (fairleads, forces, outputs) into the compiled
-        step's iv and scratch (after it was created, re-created or restored)."""
-        pk, blob, iv, st, _, _ = self._packed
-        from fowt.mooring.dynamic import c_functions
-
-        d = self.dynamic
-        v = self._views
-        system, lines = d.pointers()
-        iv[pk.I_MD_STEP], iv[pk.I_MD_POS], iv[pk.I_MD_TEN] = c_functions()
-        iv[pk.I_MD_SYS] = system
-        iv[pk.I_MD_LINES:pk.I_MD_LINES + self.n_lines] = lines
-        v["x0"][:] = d._x
-        v["force"][:] = d.fairlead_force.ravel()
-        v["tail"][:] = self.row_tail()
-        self._md_seated = True
 
     def _after_compiled_step(self, t: float, dt: float) -> None:
         """The slot's part after a compiled step: raise on a failed step, take the time, velocity, wave
@@ -582,3 +501,88 @@ def static_equilibrium(residual, q0: np.ndarray, steps: np.ndarray, converged, m
             J[:, j] = (residual(q + dq) - residual(q - dq)) / (2 * steps[j])
         q = q - np.linalg.solve(J, f)
     return q, f, False
+
+
+def pack_platform_step(platform: "FloatingPlatform"):
+    """(kernel module, blob, iv, state vector, sea components, sea workspace) of the platform's compiled step
+    (fowt.coupling._platform_kernel; it sets the platform's views of the state vector), or None when it does not
+    apply (``FOWT_KERNELS=0``, other wave objects: :meth:`fowt.hydro.morison.MorisonHull.compiled_arrays` is
+    None)."""
+    from fowt.coupling import _platform_kernel as pk
+
+    hyd = platform.morison.compiled_arrays()
+    if hyd is None:
+        return None
+    d = platform.definition
+    b = platform.body
+    mats = np.stack([b.mass_matrix + b.added_mass_body, platform.hs.restoring,
+                     np.asarray(d.additional_stiffness, float), np.asarray(d.additional_damping, float)])
+    F0 = np.array([0.0, 0.0, platform.hs.buoyancy, platform.hs.buoyancy * platform.hs.centre_of_buoyancy[1],
+                   -platform.hs.buoyancy * platform.hs.centre_of_buoyancy[0], 0.0])
+    vecs = np.stack([F0, np.asarray(d.additional_force, float)])
+    mo = platform.mooring
+    if mo is not None and mo._compiled() and platform.dynamic is None:
+        p = mo.props
+        moor = (mo.fairleads_body, mo.anchors, p.L, p.w, p.EA, p.cb, int(mo.n_segments), float(mo.tol),
+                float(mo.max_strain))
+    else:
+        z = np.zeros(0)
+        moor = (np.zeros((0, 3)), np.zeros((0, 3)), z, z, z, z, 1, 1e-9, 1.0)
+    md = None
+    K = platform.row_tail_width
+    if platform.dynamic is not None:
+        from fowt.mooring.dynamic import c_functions
+
+        if c_functions() is None:   # MoorDyn's C library not found: MoorDyn from Python, numpy platform step
+            return None
+        n = platform.n_lines
+        # outputs where the fused kernel reads the row tail (st[S_LINES + 2 K:], K = the row-tail width),
+        # then the scratch of pk.moordyn_step
+        md = (platform.definition.mooring.fairleads, platform.n_nodes if platform._output_nodes else 0,
+              pk.S_LINES + 2 * K, pk.S_LINES + 3 * K)
+    pot = None if platform.potential is None else platform.potential.packed()
+    nr = 0 if platform.potential is None else platform.potential.z.size
+    o_rad = pk.S_LINES + 3 * K + (12 * platform.n_lines + 5 if md is not None else 0)   # after the mooring's
+    o_tw = o_rad + nr        # the flexible tower's kinematics vector (its modal state) after the radiation's
+    tw = None if platform.tower is None else platform.tower.tw_vector()
+    blob, iv = pk.pack(*hyd, mats, vecs, b.mass, b.g, b.cm, b.inertia_o, *moor, platform.substeps, pot=pot,
+                       moordyn=md, rad_offset=o_rad, tower=None if tw is None else (platform.tower.block, o_tw))
+    m = moor[2].size
+    st = np.zeros(o_tw + (0 if tw is None else tw.size))
+    o = pk.S_LINES
+    platform._views = {"x": st[pk.S_X:pk.S_X + 12], "spin": st[pk.S_SPIN:pk.S_SPIN + 3], "mf": st[pk.S_MF:pk.S_MF + 6],
+                   "vel": st[pk.S_VEL:pk.S_VEL + 6], "H": st[o:o + m], "V": st[o + m:o + 2 * m],
+                   "tension": st[o + 2 * m:o + 3 * m], "rad": st[o_rad:o_rad + nr]}
+    if md is not None:
+        n, out, scr = platform.n_lines, md[2], md[3]
+        platform._views.update(tension=st[out:out + n], anchor=st[out + n:out + 2 * n], tail=st[out:out + K],
+                           nodes=st[out + 2 * n:out + K], x0=st[scr:scr + 3 * n],
+                           force=st[scr + 9 * n:scr + 12 * n])
+    if tw is not None:
+        from fowt.alm._kernel import TW_Q
+
+        st[o_tw:] = tw
+        platform._views["tw"] = st[o_tw:]
+        platform._views["modal"] = st[o_tw + TW_Q:o_tw + TW_Q + 8]
+    if platform.potential is not None:       # the radiation state lives in the compiled step's state vector
+        platform._views["rad"][:] = platform.potential.z
+        platform.potential.z = platform._views["rad"]
+    return pk, blob, iv, st, hyd[0], hyd[1]
+
+
+def seat_moordyn(platform: "FloatingPlatform") -> None:
+    """Put the platform's MoorDyn system's addresses and current state (fairleads, forces, outputs) into the compiled
+    step's iv and scratch (after it was created, re-created or restored)."""
+    pk, blob, iv, st, _, _ = platform._packed
+    from fowt.mooring.dynamic import c_functions
+
+    d = platform.dynamic
+    v = platform._views
+    system, lines = d.pointers()
+    iv[pk.I_MD_STEP], iv[pk.I_MD_POS], iv[pk.I_MD_TEN] = c_functions()
+    iv[pk.I_MD_SYS] = system
+    iv[pk.I_MD_LINES:pk.I_MD_LINES + platform.n_lines] = lines
+    v["x0"][:] = d._x
+    v["force"][:] = d.fairlead_force.ravel()
+    v["tail"][:] = platform.row_tail()
+    platform._md_seated = True

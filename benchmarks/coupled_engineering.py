@@ -420,9 +420,9 @@ def fused_kernel_costs(case, t_record: float = 20.0, reps: int = 2000) -> dict:
     if "a" not in rec:
         return {"note": "no full chunk recorded"}
     a = rec["a"]
-    # advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value, chunk, rotor, inflow, blades, platform,
-    #               control, tower)
-    ls, cv = a[2], a[3]
+    # advance_steps(n_max, step0, loop_state, chunk_const, rows, bound_index, bound_value, chunk, rotor, inflow,
+    #               blades, platform, control, tower)
+    ls, cv = a[2][0], a[3][0]     # the loop state and the chunk's constants (records)
     chunk, R, I, Bl, P, _C, T = (_arrays_copy([x])[0] for x in a[7:14])
 
     @numba.njit
@@ -486,7 +486,7 @@ def fused_kernel_costs(case, t_record: float = 20.0, reps: int = 2000) -> dict:
             best = min(best, (time.process_time() - c0) / n)
         return 1e6 * best
 
-    om, az = ls[SK.L_OMEGA], ls[SK.L_AZ]
+    om, az = ls["rotor_speed"], ls["azimuth"]
     pose6, vel6 = P.state[:6].copy(), chunk.velocity.copy()
     out = {}
     out["rotor_kinematics"] = cpu_us(loop_kin, R, pose6, vel6, az, om, chunk.deform)
@@ -501,12 +501,13 @@ def fused_kernel_costs(case, t_record: float = 20.0, reps: int = 2000) -> dict:
                            so[K.SO_EDGE].reshape((B, n)).copy(), so[K.SO_TORSION].reshape((B, n)).copy(),
                            R.rotor_vectors[r0 + 4 * B:r0 + 5 * B].copy())
     out["platform"] = cpu_us(loop_platform, P, P.state.copy(), chunk.platform_loads, float(a[1]) * case.dt, case.dt)
-    if cv[SK.C_TWR] != 0.0:
-        out["tower_loads"] = cpu_us(loop_tower, T, pose6, vel6, vel6.copy(), case.dt, R, int(cv[SK.C_N_RN]),
+    if cv["tower_loads_on"] != 0.0:
+        out["tower_loads"] = cpu_us(loop_tower, T, pose6, vel6, vel6.copy(), case.dt, R, int(cv["n_rotor_nacelle"]),
                                     np.zeros(12))
     V = 11.4
-    bem = cpu_us(loop_bem, I, I.bem_twist + ls[SK.L_PITCH], V, np.maximum(om * I.bem_radius, 1e-9),
-                 int(cv[SK.C_BEM_NB]), cv[SK.C_BEM_R], cv[SK.C_BEM_RH], om * cv[SK.C_BEM_R] / V, n=200)
+    bem = cpu_us(loop_bem, I, I.bem_twist + ls["pitch"], V, np.maximum(om * I.bem_radius, 1e-9),
+                 int(cv["bem_n_blades"]), cv["bem_tip_radius"], cv["bem_hub_radius"], om * cv["bem_tip_radius"] / V,
+                 n=200)
     out["bem_resolve_per_solve"] = bem
     out["bem_resolve"] = bem * case.dt / case.wind.induction_update
     best = math.inf

@@ -26,6 +26,8 @@ from __future__ import annotations
 import math
 from collections import namedtuple
 
+import numpy as np
+
 from fowt import _jit
 from fowt._jit import kernel
 from fowt.alm import _kernel as K
@@ -190,20 +192,30 @@ def aero_step(rotor, inflow, elastic, blades, pose, vel, azimuth, omega, deform,
     return OK, u_ref
 
 
-# loop state ``ls`` (floats, synced with the Python objects at chunk ends)
-L_AZ, L_OMEGA, L_PITCH, L_GEN_TORQUE, L_FLOW_TIME, L_NEXT_SOLVE = 0, 1, 2, 3, 4, 5
-L_C_TIME, L_C_FILT, L_C_INT, L_C_TORQUE, L_C_PITCH, L_C_VS, L_C_PC = 6, 7, 8, 9, 10, 11, 12
-L_D_OMEGA, L_D_AZ, L_D_TIME, L_D_AERO, L_D_GEN = 13, 14, 15, 16, 17
-L_B_TIME, L_ETA_T, L_ETA_V, L_ETA_OK, L_STATUS, L_OMEGA_N, L_REFACTOR_PITCH, L_N_FACT = 18, 19, 20, 21, 22, 23, 24, 25
-# the torsional drivetrain's shaft twist and generator speed (LSS side); L_D_OMEGA / L_D_AZ are its rotor states
-L_D_TWIST, L_D_WG = 26, 27
-L_SIZE = 28
-# constants ``cv``
-(C_DT, C_GB, C_GB_EFF, C_GEN_EFF, C_SPIN, C_RHO, C_AREA, C_TIP, C_LAG_K, C_LAG, C_D_INERTIA, C_D_GB, C_D_EFF,
- C_P_TOL, C_W_TOL, C_F_DT, C_F_OMEGA, C_F_PITCH, C_CONTROL, C_BLADES, C_PLATFORM, C_WAVES, C_BEM, C_RPM,
- C_DEG, C_BEM_ON, C_IND_UPDATE, C_COS_YAW, C_COS_TILT, C_COS_PRECONE, C_BEM_R, C_BEM_RH, C_BEM_TIP_MODE,
- C_BEM_HUB, C_BEM_NB, C_TORS, C_JR, C_JGN, C_K_SHAFT, C_C_SHAFT, C_TWR, C_N_RN, C_FLEX) = range(43)
-C_SIZE = 43
+#: the loop state of a chunk (:func:`advance_steps`; floats, synced with the Python objects at chunk ends by
+#: fowt.coupling.fused.FusedChunks): the rotor azimuth, speed and blade pitch, the generator torque, the flow's
+#: clock and next BEM re-solve, the baseline controller's state (ctrl_*), the drivetrain's (drive_*: the rotor's
+#: speed and azimuth, clock, last torques; torsional: the shaft twist and the generator speed on the LSS side),
+#: the blades' clock, the wave elevation cached for the next row, the last platform status, the rotor speed at
+#: t_n, the pitch a refused refactorisation was due at and the number of in-chunk refactorisations
+LOOP_STATE = np.dtype([(name, np.float64) for name in (
+    "azimuth", "rotor_speed", "pitch", "gen_torque", "flow_time", "next_solve", "ctrl_time", "ctrl_filtered_speed",
+    "ctrl_integrator", "ctrl_last_torque", "ctrl_last_pitch", "ctrl_last_time_vs", "ctrl_last_time_pc",
+    "drive_rotor_speed", "drive_azimuth", "drive_time", "drive_aero_torque", "drive_gen_torque", "blade_time",
+    "eta_time", "eta_value", "eta_known", "platform_status", "rotor_speed_n", "refactor_pitch",
+    "n_factorisations", "drive_twist", "drive_gen_speed")])
+#: the chunk's constants (:func:`advance_steps`; set by fowt.coupling.fused.FusedChunks): the step, the rotor's
+#: gearbox, efficiencies, spin inertia, air density, area and tip radius, the induction lag, the drivetrain's,
+#: the blades' refactorisation tolerances and factorised point, which components are on, unit factors, the BEM
+#: re-solve's geometry, the torsional shaft, the tower loads and the flexible tower
+CHUNK_CONST = np.dtype([(name, np.float64) for name in (
+    "dt", "gearbox_ratio", "gearbox_efficiency", "generator_efficiency", "spin_inertia", "rho", "rotor_area",
+    "tip_radius", "lag_gain", "lag_on", "drive_inertia", "drive_gearbox_ratio", "drive_gearbox_efficiency",
+    "pitch_tolerance", "speed_tolerance", "factorised_dt", "factorised_speed", "factorised_pitch", "control_on",
+    "blades_on", "platform_on", "waves_on", "bem_active", "rpm", "deg", "induction_on", "induction_update",
+    "cos_yaw", "cos_tilt", "cos_precone", "bem_tip_radius", "bem_hub_radius", "bem_tip_mode", "bem_hub_loss",
+    "bem_n_blades", "torsional", "rotor_inertia", "generator_inertia_lss", "shaft_stiffness", "shaft_damping",
+    "tower_loads_on", "n_rotor_nacelle", "flexible_tower")])
 #: why :func:`advance_steps` stopped
 DONE, STOP_BEFORE, BAD_ROW, PLATFORM_STATUS, STOP_REFACTOR = 0, 1, 2, 3, 4
 
@@ -216,8 +228,8 @@ ChunkBuffers = namedtuple("ChunkBuffers", ("sample_xyz", "sample_uvw", "wind_dir
                                            "root_moments", "pose", "velocity", "platform_loads"))
 
 
-def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value, chunk, rotor, inflow, blades, platform,
-                  control, tower):
+def advance_steps(n_max, step0, loop_state, chunk_const, rows, bound_index, bound_value, chunk, rotor, inflow, blades,
+                  platform, control, tower):
     """Up to n_max coupling steps of the engineering model from step index step0, in the order of
     :meth:`fowt.coupling.loop.Simulation.step_into`, each output row into rows[k].
 
@@ -227,24 +239,26 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value, chunk, r
     (:class:`fowt.coupling.platform_slot.PlatformArrays`), ``control`` (:class:`fowt.control._kernel.ControlArrays`),
     ``tower`` (:class:`fowt.coupling.tower_loads.TowerArrays`); ``chunk`` (:class:`ChunkBuffers`) holds the loop's
     buffers between them (sample points and velocities, the blade response, the platform pose, velocity and loads).
-    ls: the loop state (L_*), cv: the chunk's constants (C_*), synced with the Python objects at chunk ends;
-    bound_index / bound_value: the guard's bounds on the row.
+    loop_state (1,) :data:`LOOP_STATE` and chunk_const (1,) :data:`CHUNK_CONST`: the loop state and the chunk's
+    constants; bound_index / bound_value: the guard's bounds on the row.
 
     Stops before a step the per-step path must run (the first step, any bad input, a blade refactorisation the
     compiled factorisation refuses), after a row the guard rejects and after a platform step with a status other
     than OK. A blade refactorisation due at (Omega, new pitch) runs here
     (:func:`fowt.struct._kernels.refactorise_packed`, the call RotorBlades makes on the per-step path) and is
-    counted in ls[L_N_FACT]; the new factorised point is cv[C_F_OMEGA], cv[C_F_PITCH].
-    The torsional drivetrain (cv[C_TORS]): control.drivetrain_step its [Phi | Gamma] step matrix, drivetrain_work
-    (2, 4) scratch. The tower-base and tower-top loads (cv[C_TWR]; the row's last 12 values): tower.load_params
-    their parameters (:func:`fowt.coupling.tower_loads.tower_load_parameters`), cv[C_N_RN] the blade and nacelle
-    points, tower.velocity_n (6) scratch (the platform velocity at t_n).
-    The flexible tower (cv[C_FLEX]; fowt.coupling.flexible_tower): tower_state its kinematics vector (a
-    view of the platform state: the modal states), tower.modal_block its constants block, tower.work (11) scratch
-    (the modal state at t_n, the rotor-nacelle assembly's angular velocity); its tower-top displacement goes into
-    the row before the tower loads, its generalised forces into chunk.platform_loads[6:10].
+    counted in state.n_factorisations; the new factorised point is const.factorised_speed / factorised_pitch.
+    The torsional drivetrain (const.torsional): control.drivetrain_step its [Phi | Gamma] step matrix,
+    drivetrain_work (2, 4) scratch. The tower-base and tower-top loads (const.tower_loads_on; the row's last 12
+    values): tower.load_params their parameters (:func:`fowt.coupling.tower_loads.tower_load_parameters`),
+    const.n_rotor_nacelle the blade and nacelle points, tower.velocity_n (6) scratch (the platform velocity at t_n).
+    The flexible tower (const.flexible_tower; fowt.coupling.flexible_tower): rotor.tower_kinematics its kinematics
+    vector (a view of the platform state: the modal states), tower.modal_block its constants block, tower.work (11)
+    scratch (the modal state at t_n, the rotor-nacelle assembly's angular velocity); its tower-top displacement
+    goes into the row before the tower loads, its generalised forces into chunk.platform_loads[6:10].
     Returns (steps done, why)."""
-    dt = cv[C_DT]
+    state = loop_state[0]
+    const = chunk_const[0]
+    dt = const.dt
     B = rotor.pitch.shape[0]
     n = rotor.section_const.shape[1]
     N = rotor.points.shape[1]
@@ -258,64 +272,66 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value, chunk, r
         t = (step0 + k) * dt
         # re-solve of the BEM induction due (EngineeringFlow.observe); at t = 0 the per-step path does it
         solve = False
-        if cv[C_BEM_ON] != 0.0:
-            ft = ls[L_FLOW_TIME]
-            if ft == 0.0 or cv[C_BEM] == 0.0:
+        if const.induction_on != 0.0:
+            ft = state.flow_time
+            if ft == 0.0 or const.bem_active == 0.0:
                 return k, STOP_BEFORE
-            solve = ft >= ls[L_NEXT_SOLVE] - 1e-9
-        omega = ls[L_OMEGA]
-        pitch_n = ls[L_PITCH]
+            solve = ft >= state.next_solve - 1e-9
+        omega = state.rotor_speed
+        pitch_n = state.pitch
         # 4. controllers (into locals; committed with the step); they measure the generator speed
-        tors = cv[C_TORS] != 0.0
-        wg = ls[L_D_WG] if tors else omega
-        gen_speed = wg * cv[C_GB]
-        if cv[C_CONTROL] != 0.0:
+        tors = const.torsional != 0.0
+        wg = state.drive_gen_speed if tors else omega
+        gen_speed = wg * const.gearbox_ratio
+        if const.control_on != 0.0:
             if not math.isfinite(gen_speed):
                 return k, STOP_BEFORE
-            dt_filter = t - ls[L_C_TIME]
+            dt_filter = t - state.ctrl_time
             if dt_filter < 0:
                 return k, STOP_BEFORE
             q_c, p_c, vs_c, pc_c, i_c, f_c = CK_baseline_update(
-                t, dt_filter, gen_speed, ls[L_C_FILT], pitch_n, ls[L_C_TORQUE], ls[L_C_PITCH], ls[L_C_VS],
-                ls[L_C_PC], ls[L_C_INT], control.constants)
+                t, dt_filter, gen_speed, state.ctrl_filtered_speed, pitch_n, state.ctrl_last_torque,
+                state.ctrl_last_pitch, state.ctrl_last_time_vs, state.ctrl_last_time_pc, state.ctrl_integrator,
+                control.constants)
             gen_torque = q_c
             pitch_new = p_c
         else:
-            gen_torque = ls[L_GEN_TORQUE]
+            gen_torque = state.gen_torque
             pitch_new = pitch_n
         # blade refactorisation due at (Omega, new pitch): the per-step path does it
-        if cv[C_BLADES] != 0.0:
-            fo_w = cv[C_F_OMEGA]
-            if not math.isfinite(pitch_new) or cv[C_F_DT] != dt:
+        if const.blades_on != 0.0:
+            fo_w = const.factorised_speed
+            if not math.isfinite(pitch_new) or const.factorised_dt != dt:
                 return k, STOP_BEFORE
             w2f = fo_w * fo_w
-            if abs(pitch_new - cv[C_F_PITCH]) > cv[C_P_TOL] or abs(
-                    omega * omega - w2f) > cv[C_W_TOL] * max(w2f, 1e-12):
+            if abs(pitch_new - const.factorised_pitch) > const.pitch_tolerance or abs(
+                    omega * omega - w2f) > const.speed_tolerance * max(w2f, 1e-12):
                 if not (math.isfinite(omega) and SK_refactorise(blades.packed, blades.dims, blades.k_band,
                                                                 blades.k_coef, omega, pitch_new)):
-                    ls[L_REFACTOR_PITCH] = pitch_new   # the caller's refactorisation names the bad point
+                    state.refactor_pitch = pitch_new   # the caller's refactorisation names the bad point
                     return k, STOP_REFACTOR
-                cv[C_F_OMEGA] = omega
-                cv[C_F_PITCH] = pitch_new
+                const.factorised_speed = omega
+                const.factorised_pitch = pitch_new
                 blades.scalars[1] = omega
                 blades.scalars[2] = pitch_new
-                ls[L_N_FACT] += 1.0
+                state.n_factorisations += 1.0
         # 1. platform pose and velocity at t_n
-        if cv[C_PLATFORM] != 0.0:
+        if const.platform_on != 0.0:
             for j in range(6):
                 chunk.pose[j] = platform.state[j]
         # 2.-5. kinematics, inflow, reference speed, forces (the pitch at t_n)
         for j in range(B):
             rotor.pitch[j] = pitch_n
         rc = K.rotor_kinematics(rotor.kinematics_const, rotor.section_const, rotor.drag_stations, rotor.n_nacelle,
-                                chunk.pose, chunk.velocity, ls[L_AZ], omega, 0.0, 0.0, rotor.pitch, rotor.pitch_rate,
+                                chunk.pose, chunk.velocity, state.azimuth, omega, 0.0, 0.0, rotor.pitch,
+                                rotor.pitch_rate,
                                 chunk.deform[0], chunk.deform[1], chunk.deform[2], chunk.deform[3], chunk.deform[4],
                                 chunk.deform[5], rotor.points, rotor.blade_axes, rotor.blade_state,
                                 vectors, tower_state)
         if rc != 0:
             return k, STOP_BEFORE
         nb = rotor.blade_state.shape[1]
-        ft = ls[L_FLOW_TIME]
+        ft = state.flow_time
         # the free reference wind once per step (a turbulent box: its disc average over the blade points, from
         # the box's free wind at every sample point, which then goes into the sample as given)
         sample_points(rotor.points, vectors, chunk.sample_xyz)
@@ -337,33 +353,33 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value, chunk, r
                     inflow.a_target[j] = 0.0
                     inflow.ap_target[j] = 0.0
             else:
-                V = un / cv[C_COS_TILT]
+                V = un / const.cos_tilt
                 pc = min(max(pitch_n, -1.5), 1.5)
                 for j in range(inflow.bem_twist_work.shape[0]):
                     off = rotor.blade_state[3, j]
                     if not math.isfinite(off):
                         return k, STOP_BEFORE
                     inflow.bem_twist_work[j] = (inflow.bem_twist[j] + off) + pc
-                vx = V * cv[C_COS_YAW] * cv[C_COS_TILT] * cv[C_COS_PRECONE]
+                vx = V * const.cos_yaw * const.cos_tilt * const.cos_precone
                 lo = 1e-9 * max(vx, 1.0)
                 for j in range(inflow.bem_vy_work.shape[0]):
                     inflow.bem_vy_work[j] = max(omega * inflow.bem_radius[j], lo)
-                tsr = omega * cv[C_BEM_R] / V
+                tsr = omega * const.bem_tip_radius / V
                 K.bem_induction(inflow.bem_section_const, inflow.bem_twist_work, inflow.bem_airfoil, vx,
-                                inflow.bem_vy_work, int(cv[C_BEM_NB]), cv[C_BEM_R], cv[C_BEM_RH],
-                                int(cv[C_BEM_TIP_MODE]), cv[C_BEM_HUB] != 0.0, tsr, inflow.bem_grid,
+                                inflow.bem_vy_work, int(const.bem_n_blades), const.bem_tip_radius, const.bem_hub_radius,
+                                int(const.bem_tip_mode), const.bem_hub_loss != 0.0, tsr, inflow.bem_grid,
                                 inflow.bem_bucket, inflow.bem_bconst, inflow.bem_polars, inflow.bem_scan,
                                 inflow.bem_best_scan, 1e-10, 100, inflow.bem_out, inflow.bem_cache)
                 for j in range(inflow.a_target.shape[0]):
                     inflow.a_target[j] = inflow.bem_out[0, j]
                     inflow.ap_target[j] = inflow.bem_out[1, j]
                     inflow.tip_factor[j] = inflow.bem_out[2, j]
-            if cv[C_LAG] == 0.0:
+            if const.lag_on == 0.0:
                 for j in range(inflow.a.shape[0]):
                     inflow.a[j] = inflow.a_target[j]
                     inflow.ap[j] = inflow.ap_target[j]
-            ls[L_NEXT_SOLVE] = ls[L_FLOW_TIME] + cv[C_IND_UPDATE]
-        if inflow.element_params[0] != 0.0 and cv[C_BEM] != 0.0:
+            state.next_solve = state.flow_time + const.induction_update
+        if inflow.element_params[0] != 0.0 and const.bem_active != 0.0:
             # per-element BEM induction at the blade points (fowt.alm.element_bem), as EngineeringFlow samples
             EB_element_sample(chunk.sample_xyz, uvw, inflow.wind, inflow.box, ft, inflow.shadow,
                               vectors[K.RV_TOWER_BASE], vectors[K.RV_TOWER_TOP],
@@ -380,7 +396,7 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value, chunk, r
             K.engineering_sample(chunk.sample_xyz, uvw, 1 if turb else 0, inflow.wind, inflow.box, ft,
                                  inflow.shadow, vectors[K.RV_TOWER_BASE],
                                  vectors[K.RV_TOWER_TOP], inflow.tower_z, inflow.tower_d,
-                                 cv[C_BEM] != 0.0, vectors[K.RV_APEX], vectors[K.RV_SHAFT],
+                                 const.bem_active != 0.0, vectors[K.RV_APEX], vectors[K.RV_SHAFT],
                                  vectors[K.RV_HUB_VEL],
                                  normal_wind(inflow.wind, f0, f1, f2, vectors), omega, inflow.tip_radius,
                                  inflow.rotation_sign, inflow.radius, inflow.a, inflow.ap, inflow.tip_factor,
@@ -392,7 +408,7 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value, chunk, r
         if not (math.isfinite(u_ref) and u_ref > 0.0):
             return k, STOP_BEFORE
         rotor.force_options[K.FO_WIND] = u_ref
-        rotor.force_options[K.FO_RHO] = cv[C_RHO]
+        rotor.force_options[K.FO_RHO] = const.rho
         rotor.stall_control[UA_CTL_T] = t
         rc = K.rotor_forces(rotor.section_const, rotor.airfoil, rotor.drag, rotor.force_options, rotor.polar_grid,
                             rotor.polar_bucket, rotor.polar_bconst, rotor.polars, rotor.n_nacelle, omega,
@@ -402,10 +418,10 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value, chunk, r
         if rc >= 0:
             return k, STOP_BEFORE
         torque = rotor.integral_out[K.IO_TORQUE]
-        if cv[C_CONTROL] == 0.0:   # prescribed speed: the generator balances the aerodynamic torque
-            gen_torque = cv[C_GB_EFF] * torque / cv[C_GB]
+        if const.control_on == 0.0:   # prescribed speed: the generator balances the aerodynamic torque
+            gen_torque = const.gearbox_efficiency * torque / const.gearbox_ratio
         # 7. blades into temporaries
-        if cv[C_BLADES] != 0.0:
+        if const.blades_on != 0.0:
             for j in range(B):
                 blades.pitch[j] = pitch_new
             blades.scalars[0] = omega
@@ -420,57 +436,58 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value, chunk, r
         # 8. drivetrain
         wg1 = wg
         tw1 = 0.0
-        wr_n = ls[L_D_OMEGA]
-        if cv[C_CONTROL] != 0.0 and tors:
+        wr_n = state.drive_rotor_speed
+        if const.control_on != 0.0 and tors:
             # rotor and generator on the torsional shaft (fowt.control.drivetrain.torsional_step)
             xi = control.drivetrain_work[0]
-            xi[0] = ls[L_D_AZ]
-            xi[1] = ls[L_D_TWIST]
-            xi[2] = ls[L_D_OMEGA]
-            xi[3] = ls[L_D_WG]
+            xi[0] = state.drive_azimuth
+            xi[1] = state.drive_twist
+            xi[2] = state.drive_rotor_speed
+            xi[3] = state.drive_gen_speed
             if not CK_torsional_step(control.drivetrain_step, xi, torque, gen_torque, control.drivetrain_work[1]):
                 return k, STOP_BEFORE
             az1 = control.drivetrain_work[1, 0]
             tw1 = control.drivetrain_work[1, 1]
             omega1 = control.drivetrain_work[1, 2]
             wg1 = control.drivetrain_work[1, 3]
-        elif cv[C_CONTROL] != 0.0:
-            omega1 = omega + dt * (torque - cv[C_D_GB] * gen_torque / cv[C_D_EFF]) / cv[C_D_INERTIA]
+        elif const.control_on != 0.0:
+            omega1 = omega + dt * (torque - const.drive_gearbox_ratio * gen_torque
+                                   / const.drive_gearbox_efficiency) / const.drive_inertia
             if not math.isfinite(omega1):
                 return k, STOP_BEFORE
-            az1 = (ls[L_D_AZ] + 0.5 * dt * (omega + omega1)) % (2.0 * math.pi)
+            az1 = (state.drive_azimuth + 0.5 * dt * (omega + omega1)) % (2.0 * math.pi)
         else:
             omega1 = omega
-            az1 = (ls[L_AZ] + omega * dt) % (2.0 * math.pi)
+            az1 = (state.azimuth + omega * dt) % (2.0 * math.pi)
         # ---- the output row at t_n (commands of step 4, blade response at t_n)
         row = rows[k]
-        q = 0.5 * cv[C_RHO] * cv[C_AREA] * (u_ref * u_ref)
+        q = 0.5 * const.rho * const.rotor_area * (u_ref * u_ref)
         power = rotor.integral_out[K.IO_POWER]
         thrust = rotor.integral_out[K.IO_THRUST]
-        RPM, DEG = cv[C_RPM], cv[C_DEG]
+        RPM, DEG = const.rpm, const.deg
         row[0] = t
         row[1] = uvw[N, 0]
         row[2] = uvw[N, 1]
         row[3] = uvw[N, 2]
         row[4] = u_ref
         row[5] = omega * RPM
-        row[6] = wg * cv[C_GB] * RPM
-        row[7] = ls[L_AZ] * DEG
+        row[6] = wg * const.gearbox_ratio * RPM
+        row[7] = state.azimuth * DEG
         row[8] = pitch_new * DEG
         row[9] = torque
         row[10] = gen_torque
         row[11] = power
-        row[12] = cv[C_GEN_EFF] * gen_torque * wg * cv[C_GB]
+        row[12] = const.generator_efficiency * gen_torque * wg * const.gearbox_ratio
         row[13] = thrust
         row[14] = power / (q * u_ref)
         row[15] = thrust / q
-        row[16] = omega * cv[C_TIP] / u_ref
+        row[16] = omega * const.tip_radius / u_ref
         o = 17
         for j in range(n):
             row[o + j] = rotor.section_out[K.SO_ALPHA, j] * DEG
         o += n
         for b in range(B):
-            if cv[C_BLADES] != 0.0:
+            if const.blades_on != 0.0:
                 row[o + b] = chunk.root_moments[0, b]
                 row[o + B + b] = chunk.root_moments[1, b]
             else:
@@ -491,9 +508,9 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value, chunk, r
             row[o + j] *= DEG
             row[o + 6 + j] *= DEG
         o += 12
-        if cv[C_PLATFORM] != 0.0 and cv[C_WAVES] != 0.0:
-            if ls[L_ETA_OK] != 0.0 and ls[L_ETA_T] == t:
-                row[o] = ls[L_ETA_V]
+        if const.platform_on != 0.0 and const.waves_on != 0.0:
+            if state.eta_known != 0.0 and state.eta_time == t:
+                row[o] = state.eta_value
             else:
                 row[o] = HK_wave_elevation(platform.wave_components, platform.wave_work, platform.state[0],
                                            platform.state[1], t)
@@ -503,21 +520,22 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value, chunk, r
             for j in range(m_lines):
                 row[o + 1 + j] = platform.row_tail[j]
         if tors:   # the low-speed-shaft torque at t_n, last in the row
-            row[o + 1 + m_lines] = cv[C_K_SHAFT] * ls[L_D_TWIST] + cv[C_C_SHAFT] * (ls[L_D_OMEGA] - ls[L_D_WG])
-        flex = cv[C_FLEX] != 0.0
+            row[o + 1 + m_lines] = const.shaft_stiffness * state.drive_twist + const.shaft_damping * (
+                state.drive_rotor_speed - state.drive_gen_speed)
+        flex = const.flexible_tower != 0.0
         if flex:   # the tower-top displacement at t_n (before the tower loads)
             ot = width - 14
             row[ot] = tower_state[K.TW_P] * tower_state[K.TW_Q] + tower_state[K.TW_P + 1] * tower_state[K.TW_Q + 1]
             row[ot + 1] = (tower_state[K.TW_P + 2] * tower_state[K.TW_Q + 2]
                            + tower_state[K.TW_P + 3] * tower_state[K.TW_Q + 3])
         # ---- commit: blades, controller, drivetrain
-        if cv[C_BLADES] != 0.0:
+        if const.blades_on != 0.0:
             for i_ in range(blades.u.shape[0]):
                 for b in range(B):
                     blades.u[i_, b] = blades.uva[0, i_, b]
                     blades.v[i_, b] = blades.uva[1, i_, b]
                     blades.a[i_, b] = blades.uva[2, i_, b]
-            ls[L_B_TIME] += dt
+            state.blade_time += dt
             nf = blades.u.shape[0]
             for b in range(B):
                 chunk.tips[0, b] = blades.u[nf - 5, b]
@@ -532,32 +550,36 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value, chunk, r
                     chunk.deform[3, b, j] = blades.out[b, 1, 0, j]
                     chunk.deform[4, b, j] = blades.out[b, 1, 2, j]
                     chunk.deform[5, b, j] = blades.out[b, 1, 4, j]
-        if cv[C_CONTROL] != 0.0:
-            ls[L_C_TORQUE], ls[L_C_PITCH], ls[L_C_VS], ls[L_C_PC], ls[L_C_INT], ls[L_C_FILT] = \
-                q_c, p_c, vs_c, pc_c, i_c, f_c
-            ls[L_C_TIME] = t
-            ls[L_D_OMEGA] = omega1
-            ls[L_D_AZ] = az1
+        if const.control_on != 0.0:
+            state.ctrl_last_torque = q_c
+            state.ctrl_last_pitch = p_c
+            state.ctrl_last_time_vs = vs_c
+            state.ctrl_last_time_pc = pc_c
+            state.ctrl_integrator = i_c
+            state.ctrl_filtered_speed = f_c
+            state.ctrl_time = t
+            state.drive_rotor_speed = omega1
+            state.drive_azimuth = az1
             if tors:
-                ls[L_D_TWIST] = tw1
-                ls[L_D_WG] = wg1
-            ls[L_D_TIME] += dt
-            ls[L_D_AERO] = torque
-            ls[L_D_GEN] = gen_torque
-        ls[L_GEN_TORQUE] = gen_torque
-        ls[L_OMEGA_N] = omega
-        ls[L_PITCH] = pitch_new
-        ls[L_OMEGA] = omega1
-        ls[L_AZ] = az1
+                state.drive_twist = tw1
+                state.drive_gen_speed = wg1
+            state.drive_time += dt
+            state.drive_aero_torque = torque
+            state.drive_gen_torque = gen_torque
+        state.gen_torque = gen_torque
+        state.rotor_speed_n = omega
+        state.pitch = pitch_new
+        state.rotor_speed = omega1
+        state.azimuth = az1
         # 9. platform
         status = 0
         s0, s1, s2 = vectors[K.RV_SHAFT, 0], vectors[K.RV_SHAFT, 1], vectors[K.RV_SHAFT, 2]
         if tors:   # H = J_r Omega_r + J_g N Omega_g (Simulation._finish_step, the same sums)
-            jr, jgn = cv[C_JR], cv[C_JGN]
+            jr, jgn = const.rotor_inertia, const.generator_inertia_lss
             hs = jr * wr_n + jgn * wg
             ks = (jr * (omega1 - wr_n) + jgn * (wg1 - wg)) / dt
         else:
-            si = cv[C_SPIN]
+            si = const.spin_inertia
             hs, ks = si * omega, si * (omega1 - omega) / dt
         for j in range(6):
             tower.velocity_n[j] = chunk.velocity[j]
@@ -565,11 +587,11 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value, chunk, r
             # at the platform's rate plus the tower top's (its gyroscopic moment: tower.work[8:11])
             FT_rna_angular_velocity(tower_state, chunk.pose, chunk.velocity[3:6], tower.work[8:11])
             FT_generalised_forces(tower_state, chunk.pose, vectors[K.RV_TOWER_TOP],
-                                  rotor.points[0], rotor.forces, int(cv[C_N_RN]), hs, ks,
+                                  rotor.points[0], rotor.forces, int(const.n_rotor_nacelle), hs, ks,
                                   vectors[K.RV_SHAFT], tower.work[8:11], chunk.platform_loads[6:10])
             for j in range(8):
                 tower.work[j] = tower_state[K.TW_Q + j]
-        if cv[C_PLATFORM] != 0.0:
+        if const.platform_on != 0.0:
             h0, h1, h2 = hs * s0, hs * s1, hs * s2
             w0, w1, w2 = chunk.velocity[3], chunk.velocity[4], chunk.velocity[5]
             if flex:
@@ -583,13 +605,13 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value, chunk, r
             chunk.platform_loads[5] = rotor.integral_out[lf + 5] - (ks * s2 + (w0 * h1 - w1 * h0))
             PK_platform_step(platform.packed, platform.index, platform.state, chunk.platform_loads, t, dt)
             status = int(platform.state[16])
-            ls[L_STATUS] = status
+            state.platform_status = status
             if status == 0 or status == 3 or status == 4:
                 for j in range(6):
                     chunk.velocity[j] = platform.state[23 + j]
-                ls[L_ETA_T] = t + dt
-                ls[L_ETA_V] = platform.state[35]
-                ls[L_ETA_OK] = 1.0
+                state.eta_time = t + dt
+                state.eta_value = platform.state[35]
+                state.eta_known = 1.0
             if status == 0:
                 o2 = 36 + 2 * m_lines
                 for j in range(m_lines):
@@ -598,30 +620,30 @@ def advance_steps(n_max, step0, ls, cv, rows, bound_index, bound_value, chunk, r
             # the tower on a fixed base (fowt.coupling.flexible_tower.FixedBaseTower.advance); a non-finite state
             # stops the next step's kinematics, and the per-step path names it
             FT_fixed_tower_step(tower.modal_block, tower_state, chunk.platform_loads[6:10], dt)
-        if cv[C_TWR] != 0.0 and flex:
+        if const.tower_loads_on != 0.0 and flex:
             TL_tower_loads_flexible(tower.load_params, tower.modal_block, tower_state, chunk.pose,
                                     tower.velocity_n, chunk.velocity, dt, rotor.points[0], rotor.forces,
-                                    int(cv[C_N_RN]), hs, ks, vectors[K.RV_SHAFT], tower.work,
+                                    int(const.n_rotor_nacelle), hs, ks, vectors[K.RV_SHAFT], tower.work,
                                     tower_state[K.TW_Q:K.TW_Q + 8], row[width - 12:width])
-        elif cv[C_TWR] != 0.0:
+        elif const.tower_loads_on != 0.0:
             # the tower loads at t_n (fowt.coupling.tower_loads, as Simulation._finish_step) with the platform
             # velocity at t_n and t_n+1 (chunk.velocity holds it after a step; unchanged after a failed one or
             # without one)
             TL_tower_loads(tower.load_params, chunk.pose, tower.velocity_n, chunk.velocity, dt, rotor.points[0],
-                           rotor.forces, int(cv[C_N_RN]), hs, ks, vectors[K.RV_SHAFT],
+                           rotor.forces, int(const.n_rotor_nacelle), hs, ks, vectors[K.RV_SHAFT],
                            row[width - 12:width])
         # 10. flow: the induction lag, the clock
-        if cv[C_BEM] != 0.0:
+        if const.bem_active != 0.0:
             if inflow.dbemt_params[0] != 0.0:      # Oye's dynamic inflow (fowt.alm.dynamic_inflow)
                 DI_step(inflow.a, inflow.ap, inflow.a_target, inflow.ap_target, inflow.dbemt_state,
                         inflow.dbemt_params, inflow.radius, inflow.section_weights, dt)
-            elif cv[C_LAG] != 0.0:
-                K.induction_lag(inflow.a, inflow.ap, inflow.a_target, inflow.ap_target, cv[C_LAG_K])
+            elif const.lag_on != 0.0:
+                K.induction_lag(inflow.a, inflow.ap, inflow.a_target, inflow.ap_target, const.lag_gain)
             else:
                 for j in range(inflow.a.shape[0]):
                     inflow.a[j] = inflow.a_target[j]
                     inflow.ap[j] = inflow.ap_target[j]
-        ls[L_FLOW_TIME] += dt
+        state.flow_time += dt
         if status != 0:
             return k + 1, PLATFORM_STATUS
         if not PK_row_ok(row, bound_index, bound_value):

@@ -211,32 +211,35 @@ class FusedChunks(FusedStep):
         """Buffers of :func:`fowt.coupling._step_kernel.advance_steps` (built once)."""
         SK, f, fl = self.SK, self.f, self.flow
         B, n = f.n_blades, f.n_per_blade
-        self.ls = np.zeros(SK.L_SIZE)
-        cv = self.cv = np.zeros(SK.C_SIZE)
+        # the loop state and the chunk's constants: one record each (views of the arrays the kernel takes)
+        self._loop_state = np.zeros(1, dtype=SK.LOOP_STATE)
+        self._chunk_const = np.zeros(1, dtype=SK.CHUNK_CONST)
+        self.ls = self._loop_state[0]
+        cv = self.cv = self._chunk_const[0]
         rotor = self.rotor
-        cv[SK.C_DT] = sim.dt
-        cv[SK.C_GB] = rotor.gearbox_ratio
-        cv[SK.C_GB_EFF] = rotor.gearbox_efficiency
-        cv[SK.C_GEN_EFF] = rotor.generator_efficiency
-        cv[SK.C_SPIN] = rotor.spin_inertia
-        cv[SK.C_RHO] = rotor.rho
-        cv[SK.C_AREA] = rotor.area
-        cv[SK.C_TIP] = rotor.tip_radius
+        cv["dt"] = sim.dt
+        cv["gearbox_ratio"] = rotor.gearbox_ratio
+        cv["gearbox_efficiency"] = rotor.gearbox_efficiency
+        cv["generator_efficiency"] = rotor.generator_efficiency
+        cv["spin_inertia"] = rotor.spin_inertia
+        cv["rho"] = rotor.rho
+        cv["rotor_area"] = rotor.area
+        cv["tip_radius"] = rotor.tip_radius
         from fowt.coupling import loop as _loop
 
-        cv[SK.C_RPM], cv[SK.C_DEG] = _loop._RPM, _loop._DEG
+        cv["rpm"], cv["deg"] = _loop._RPM, _loop._DEG
         tau = fl.wind.induction_time_constant
-        # Oye's dynamic inflow replaces the single lag (the chunk's step 10 runs it when C_LAG is set)
-        cv[SK.C_LAG] = float(tau > 0.0 or fl.dynamic_inflow)
-        cv[SK.C_LAG_K] = sim.dt / (tau + sim.dt) if tau > 0.0 else 0.0
+        # Oye's dynamic inflow replaces the single lag (the chunk's step 10 runs it when lag_on is set)
+        cv["lag_on"] = float(tau > 0.0 or fl.dynamic_inflow)
+        cv["lag_gain"] = sim.dt / (tau + sim.dt) if tau > 0.0 else 0.0
         # the BEM induction re-solve (EngineeringFlow._solve_bem, compiled path)
         if fl._bem:
             g = fl.turbine.geometry
-            cv[SK.C_IND_UPDATE] = fl.wind.induction_update
-            cv[SK.C_COS_YAW], cv[SK.C_COS_TILT], cv[SK.C_COS_PRECONE] = np.cos(0.0), np.cos(g.shaft_tilt), \
+            cv["induction_update"] = fl.wind.induction_update
+            cv["cos_yaw"], cv["cos_tilt"], cv["cos_precone"] = np.cos(0.0), np.cos(g.shaft_tilt), \
                 np.cos(g.precone)
-            cv[SK.C_BEM_R], cv[SK.C_BEM_RH], cv[SK.C_BEM_NB] = g.tip_radius, g.hub_radius, g.n_blades
-            cv[SK.C_BEM_TIP_MODE], cv[SK.C_BEM_HUB] = 1.0, 1.0
+            cv["bem_tip_radius"], cv["bem_hub_radius"], cv["bem_n_blades"] = g.tip_radius, g.hub_radius, g.n_blades
+            cv["bem_tip_mode"], cv["bem_hub_loss"] = 1.0, 1.0
         self.dfm = np.zeros((6, B, n))
         self.tips = np.zeros((3, B))
         self.root = np.zeros((2, B))
@@ -244,7 +247,7 @@ class FusedChunks(FusedStep):
         self.vel6 = np.zeros(6)
         # the flexible tower: its generalised forces follow the platform's load (platform_loads[6:10])
         flex = sim.flexible_tower
-        cv[SK.C_FLEX] = float(flex)
+        cv["flexible_tower"] = float(flex)
         self.aero6 = np.zeros(10 if flex else 6)
         self.twc = np.ascontiguousarray(sim._tower_owner.tower.block) if flex else np.zeros(1)
         self.twy = np.zeros(11)
@@ -259,19 +262,19 @@ class FusedChunks(FusedStep):
         # the torsional drivetrain: its exact held-torque step matrix [Phi | Gamma] and the shaft constants
         self.drv_x = np.zeros((2, 4))
         self.drv_pg = np.zeros((4, 6))
-        cv[SK.C_TORS] = float(sim.torsional)
+        cv["torsional"] = float(sim.torsional)
         if sim.torsional:
             d = sim.control.drive
             self.drv_pg = d.step_matrix(sim.dt)
             p = d.params
-            cv[SK.C_JR], cv[SK.C_JGN] = rotor.rotor_inertia, rotor.generator_spin_inertia
-            cv[SK.C_K_SHAFT], cv[SK.C_C_SHAFT] = p.shaft_stiffness, p.shaft_damping
+            cv["rotor_inertia"], cv["generator_inertia_lss"] = rotor.rotor_inertia, rotor.generator_spin_inertia
+            cv["shaft_stiffness"], cv["shaft_damping"] = p.shaft_stiffness, p.shaft_damping
         # the tower-base and tower-top loads (the row's last 12 values; fowt.coupling.tower_loads)
         L = sim.row_layout()
-        cv[SK.C_TWR] = float(L.tower is not None)
+        cv["tower_loads_on"] = float(L.tower is not None)
         if L.tower is not None and L.tower != L.width - 12:
             raise AssertionError("the tower loads are not the last 12 values of the row")
-        cv[SK.C_N_RN] = float(sim.n_rotor_nacelle)
+        cv["n_rotor_nacelle"] = float(sim.n_rotor_nacelle)
         self.twr_tp = np.ascontiguousarray(sim.tower_parameters, dtype=float)
         self.twr_v = np.zeros(6)
         self._tower = TowerArrays(self.twr_tp, self.twr_v, self.twc, self.twy)
@@ -288,20 +291,20 @@ class FusedChunks(FusedStep):
             self._setup_chunk(sim)
         ls, cv, f, fl = self.ls, self.cv, self.f, self.flow
         # -- Python state -> kernel buffers
-        ls[SK.L_AZ], ls[SK.L_OMEGA], ls[SK.L_PITCH], ls[SK.L_GEN_TORQUE] = (
+        ls["azimuth"], ls["rotor_speed"], ls["pitch"], ls["gen_torque"] = (
             sim.azimuth, sim.rotor_speed, sim.pitch, sim.gen_torque)
-        ls[SK.L_FLOW_TIME], ls[SK.L_NEXT_SOLVE] = fl.time, fl._next_solve
-        cv[SK.C_BEM] = float(fl._bem and fl._initialised)
-        cv[SK.C_BEM_ON] = float(fl.induction != "none")
+        ls["flow_time"], ls["next_solve"] = fl.time, fl._next_solve
+        cv["bem_active"] = float(fl._bem and fl._initialised)
+        cv["induction_on"] = float(fl.induction != "none")
         control = self._control_in(sim)
         blades = self._blades_in(sim)
         platform = self._platform_in(sim)
         L = sim.row_layout()
-        k, why = SK.advance_steps(rows.shape[0], sim.step_index, ls, cv, rows, L.bound_index, L.bound_value,
-                                  self._chunk, f.fused_arrays(), fl.fused_arrays(), blades, platform, control,
-                                  self._tower)
-        if self.blades and ls[SK.L_N_FACT]:
-            self._take_factorisation(int(ls[SK.L_N_FACT]))
+        k, why = SK.advance_steps(rows.shape[0], sim.step_index, self._loop_state, self._chunk_const, rows,
+                                  L.bound_index, L.bound_value, self._chunk, f.fused_arrays(), fl.fused_arrays(),
+                                  blades, platform, control, self._tower)
+        if self.blades and ls["n_factorisations"]:
+            self._take_factorisation(int(ls["n_factorisations"]))
         if k == 0:
             if why == SK.STOP_REFACTOR:
                 self._refactorise(sim)
@@ -312,12 +315,12 @@ class FusedChunks(FusedStep):
         t_last = (sim.step_index + k - 1) * dt
         sim.step_index += k
         sim.azimuth, sim.rotor_speed, sim.pitch, sim.gen_torque = (
-            float(ls[SK.L_AZ]), float(ls[SK.L_OMEGA]), float(ls[SK.L_PITCH]), float(ls[SK.L_GEN_TORQUE]))
-        fl.time = float(ls[SK.L_FLOW_TIME])
-        fl._next_solve = float(ls[SK.L_NEXT_SOLVE])
+            float(ls["azimuth"]), float(ls["rotor_speed"]), float(ls["pitch"]), float(ls["gen_torque"]))
+        fl.time = float(ls["flow_time"])
+        fl._next_solve = float(ls["next_solve"])
         self._control_out(sim)
         self._blades_out(sim)
-        object.__setattr__(f.kin, "rotor_speed", float(ls[SK.L_OMEGA_N]))
+        object.__setattr__(f.kin, "rotor_speed", float(ls["rotor_speed_n"]))
         self.rotor._rk.monitor = f.monitor.copy()
         sim._last_vec = rows[k - 1]
         self._t_last = t_last
@@ -334,23 +337,23 @@ class FusedChunks(FusedStep):
         """The controller's and drivetrain's state into the loop state; their record."""
         SK, ls, cv = self.SK, self.ls, self.cv
         ctrl = sim.control
-        cv[SK.C_CONTROL] = float(ctrl is not None)
+        cv["control_on"] = float(ctrl is not None)
         if ctrl is None:
             return ControlArrays(self._no_k, self.drv_pg, self.drv_x)
         c, d = ctrl.controller, ctrl.drive
-        ls[SK.L_C_TIME], ls[SK.L_C_FILT], ls[SK.L_C_INT], ls[SK.L_C_TORQUE], ls[SK.L_C_PITCH] = (
+        ls["ctrl_time"], ls["ctrl_filtered_speed"], ls["ctrl_integrator"], ls["ctrl_last_torque"], ls["ctrl_last_pitch"] = (
             c.time, c.filtered_speed, c.integrator, c.last_torque, c.last_pitch)
-        ls[SK.L_C_VS], ls[SK.L_C_PC] = c.last_time_vs, c.last_time_pc
+        ls["ctrl_last_time_vs"], ls["ctrl_last_time_pc"] = c.last_time_vs, c.last_time_pc
         p = d.params
         if sim.torsional:
-            ls[SK.L_D_AZ], ls[SK.L_D_TWIST], ls[SK.L_D_OMEGA], ls[SK.L_D_WG] = d.x.tolist()
-            ls[SK.L_D_TIME], ls[SK.L_D_AERO], ls[SK.L_D_GEN] = d.time, d.aero_torque, d.generator_torque
+            ls["drive_azimuth"], ls["drive_twist"], ls["drive_rotor_speed"], ls["drive_gen_speed"] = d.x.tolist()
+            ls["drive_time"], ls["drive_aero_torque"], ls["drive_gen_torque"] = d.time, d.aero_torque, d.generator_torque
             self.drv_pg = d.step_matrix(sim.dt)     # (cached for the step size)
         else:
-            ls[SK.L_D_OMEGA], ls[SK.L_D_AZ], ls[SK.L_D_TIME], ls[SK.L_D_AERO], ls[SK.L_D_GEN] = (
+            ls["drive_rotor_speed"], ls["drive_azimuth"], ls["drive_time"], ls["drive_aero_torque"], ls["drive_gen_torque"] = (
                 d.rotor_speed, d.azimuth, d.time, d.aero_torque, d.generator_torque)
-            cv[SK.C_D_INERTIA] = p.inertia
-        cv[SK.C_D_GB], cv[SK.C_D_EFF] = p.gearbox_ratio, p.gearbox_efficiency
+            cv["drive_inertia"] = p.inertia
+        cv["drive_gearbox_ratio"], cv["drive_gearbox_efficiency"] = p.gearbox_ratio, p.gearbox_efficiency
         return ctrl.fused_arrays(self.drv_pg, self.drv_x)
 
     def _control_out(self, sim) -> None:
@@ -361,15 +364,15 @@ class FusedChunks(FusedStep):
             return
         c, d = ctrl.controller, ctrl.drive
         (c.time, c.filtered_speed, c.integrator, c.last_torque, c.last_pitch, c.last_time_vs,
-         c.last_time_pc) = (float(ls[i]) for i in (SK.L_C_TIME, SK.L_C_FILT, SK.L_C_INT, SK.L_C_TORQUE,
-                                                   SK.L_C_PITCH, SK.L_C_VS, SK.L_C_PC))
+         c.last_time_pc) = (float(ls[i]) for i in ("ctrl_time", "ctrl_filtered_speed", "ctrl_integrator", "ctrl_last_torque",
+                                                   "ctrl_last_pitch", "ctrl_last_time_vs", "ctrl_last_time_pc"))
         if sim.torsional:
-            d.x = np.array([ls[SK.L_D_AZ], ls[SK.L_D_TWIST], ls[SK.L_D_OMEGA], ls[SK.L_D_WG]])
+            d.x = np.array([ls["drive_azimuth"], ls["drive_twist"], ls["drive_rotor_speed"], ls["drive_gen_speed"]])
             d.time, d.aero_torque, d.generator_torque = (
-                float(ls[i]) for i in (SK.L_D_TIME, SK.L_D_AERO, SK.L_D_GEN))
+                float(ls[i]) for i in ("drive_time", "drive_aero_torque", "drive_gen_torque"))
         else:
             d.rotor_speed, d.azimuth, d.time, d.aero_torque, d.generator_torque = (
-                float(ls[i]) for i in (SK.L_D_OMEGA, SK.L_D_AZ, SK.L_D_TIME, SK.L_D_AERO, SK.L_D_GEN))
+                float(ls[i]) for i in ("drive_rotor_speed", "drive_azimuth", "drive_time", "drive_aero_torque", "drive_gen_torque"))
 
     def _blades_in(self, sim):
         """The blade response the kinematics take and the blades' Newmark state into the chunk's buffers; the
@@ -381,8 +384,8 @@ class FusedChunks(FusedStep):
             dfm[i] = dd[name]
         tips = self.tips
         tips[0], tips[1], tips[2] = sim.tips["tip_flap"], sim.tips["tip_edge"], sim.tips["tip_torsion_deg"]
-        cv[SK.C_BLADES] = float(self.blades)
-        ls[SK.L_N_FACT] = 0.0
+        cv["blades_on"] = float(self.blades)
+        ls["n_factorisations"] = 0.0
         if not self.blades:
             return self._no_blades
         bl = self.sim_blades
@@ -391,9 +394,9 @@ class FusedChunks(FusedStep):
         fact = m._fact
         self.root[0], self.root[1] = bl.root_oop, bl.root_ip
         self.bu[:], self.bvv[:], self.ba[:] = m.u, m.v, m.a
-        ls[SK.L_B_TIME] = m.time
-        cv[SK.C_P_TOL], cv[SK.C_W_TOL] = m.pitch_tolerance, m.rotor_speed_tolerance
-        cv[SK.C_F_DT], cv[SK.C_F_OMEGA], cv[SK.C_F_PITCH] = fact
+        ls["blade_time"] = m.time
+        cv["pitch_tolerance"], cv["speed_tolerance"] = m.pitch_tolerance, m.rotor_speed_tolerance
+        cv["factorised_dt"], cv["factorised_speed"], cv["factorised_pitch"] = fact
         sc_ = st_._scal
         sc_[1], sc_[2] = fact[1], fact[2]
         st_._dims[8] = 1
@@ -408,8 +411,8 @@ class FusedChunks(FusedStep):
         bl = self.sim_blades
         m = bl.model
         m.u, m.v, m.a = self.bu.copy(), self.bvv.copy(), self.ba.copy()
-        m.time = float(ls[SK.L_B_TIME])
-        m.rotor_speed = float(ls[SK.L_OMEGA_N])
+        m.time = float(ls["blade_time"])
+        m.rotor_speed = float(ls["rotor_speed_n"])
         m.pitch = np.full(self._B, sim.pitch)
         bl.root_oop, bl.root_ip = self.root[0].copy(), self.root[1].copy()
         sim.deform = {name: self.dfm[i].copy() for i, name in enumerate(_DEFORM)}
@@ -420,20 +423,20 @@ class FusedChunks(FusedStep):
         """The platform's velocity, row tail and wave-elevation cache into the chunk; its record."""
         SK, ls, cv = self.SK, self.ls, self.cv
         pl = sim.platform
-        cv[SK.C_PLATFORM] = float(pl is not None)
+        cv["platform_on"] = float(pl is not None)
         if pl is None:
             self.vel6[:] = 0.0
             self.pose6[:] = 0.0
             return self._no_platform
         pl._seat_compiled()
         platform = pl.fused_arrays()
-        cv[SK.C_WAVES] = float(pl.waves is not None)
+        cv["waves_on"] = float(pl.waves is not None)
         self.vel6[:] = pl.velocity()
         platform.row_tail[:] = pl.row_tail()
         c_ = pl._eta_cache
-        ls[SK.L_ETA_OK] = 0.0 if c_ is None else 1.0
+        ls["eta_known"] = 0.0 if c_ is None else 1.0
         if c_ is not None:
-            ls[SK.L_ETA_T], ls[SK.L_ETA_V] = c_
+            ls["eta_time"], ls["eta_value"] = c_
         return platform
 
     def _take_factorisation(self, n_fact: int) -> None:
@@ -446,7 +449,7 @@ class FusedChunks(FusedStep):
         d = st_._dims
         p1, n_ = int(d[6]) + 1, int(d[0])
         o = int(packed_factor_offset(d))
-        st_.model._adopt_factorisation(float(cv[SK.C_F_DT]), float(cv[SK.C_F_OMEGA]), float(cv[SK.C_F_PITCH]),
+        st_.model._adopt_factorisation(float(cv["factorised_dt"]), float(cv["factorised_speed"]), float(cv["factorised_pitch"]),
                                        st_._fb[o:o + p1 * n_].reshape((p1, n_)).copy(), n_fact)
         st_._packed_for = st_.model._fact
 
@@ -457,7 +460,7 @@ class FusedChunks(FusedStep):
         refactorisation then names it."""
         st_ = self.sim_blades_stepper
         m = st_.model
-        p = float(self.ls[self.SK.L_REFACTOR_PITCH])
+        p = float(self.ls["refactor_pitch"])
         if st_._pit is None or st_._pit_value != p:
             st_._pit, st_._pit_value = np.full(m.n_blades, p), p
         m._ensure_factorised(float(sim.dt), float(sim.rotor_speed), st_._pit)

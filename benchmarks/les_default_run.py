@@ -74,7 +74,7 @@ def main() -> None:
         run_args += ["--duration", str(args.duration)]
     if args.settings:
         sys.path.insert(0, src)
-        from fowt.coupling.builtin import default_les_case
+        from fowt.coupling.les import default_les_case
 
         case_dir = work / "case"
         default_les_case().write(case_dir)

@@ -34,7 +34,7 @@ def main() -> None:
     args = ap.parse_args()
 
     from fowt.cases.presets import nrel5mw
-    from fowt.coupling.builtin import uniform_inflow_rotor
+    from fowt.coupling.les.validation import uniform_inflow_rotor
 
     t = nrel5mw()
     out = {"case": "NREL 5-MW, 11.4 m/s uniform, 12.1 rpm, 0 deg, rigid, no tower/nacelle", "runs": []}

@@ -1,4 +1,4 @@
-"""Cost of the turbulent inflow of the built-in LES (issue 19): the box's inlet plane (fowt.coupling.builtin.
+"""Cost of the turbulent inflow of the built-in LES (issue 19): the box's inlet plane (fowt.coupling.les.
 box_inflow: three staggered face sets per flow step) against a whole flow step, side by side in one process, on
 the default LES grid of OC3 case 1 (cells_per_radius 8 unless given as the first argument). Prints JSON.
 
@@ -27,7 +27,7 @@ def main(cells_per_radius: float = 8.0, steps: int = 10) -> dict:
     from fowt.cases.oc3 import oc3_case
     from fowt.cases.presets import turbine as get_turbine
     from fowt.cases.turbulence import box_for_case
-    from fowt.coupling.builtin import LESSettings, build_les_flow
+    from fowt.coupling.les import LESSettings, build_les_flow
 
     with tempfile.TemporaryDirectory() as d:
         c = oc3_case(1, duration=60.0)
@@ -50,7 +50,7 @@ def main(cells_per_radius: float = 8.0, steps: int = 10) -> dict:
     g = flows["turbulent"].solver.grid
     out["grid"] = [g.nx, g.ny, g.nz]
     dt = 0.9 * g.dx / 20.0
-    import fowt.coupling.builtin as B
+    import fowt.coupling.les.inflow as B
 
     calls = [0]
     real_field = B.box_field

@@ -151,7 +151,7 @@ def test_les_grid_too_big_for_memory_is_refused_before_allocating(tmp_path, caps
 
 
 def test_les_memory_estimate():
-    from fowt.coupling.builtin import LES_BYTES_PER_CELL, LESSettings, check_les_memory
+    from fowt.coupling.les import LES_BYTES_PER_CELL, LESSettings, check_les_memory
     from fowt.errors import InputError
     from fowt.solver.grid import Grid
 
@@ -170,7 +170,7 @@ def test_les_memory_estimate_bounds_the_measured_peak():
 
     import numpy as np
 
-    from fowt.coupling.builtin import LESSettings, build_les_flow, check_les_memory
+    from fowt.coupling.les import LESSettings, build_les_flow, check_les_memory
 
     from fowt.cases.presets import turbine
 

@@ -98,7 +98,7 @@ def test_readme_commands_on_a_fresh_clone_and_venv(tmp_path):
 
     with h5py.File(out / "run.h5", "r") as f:
         t = np.asarray(f["time_s"])
-        from fowt.coupling.builtin import DEFAULT_LES_DURATION
+        from fowt.coupling.les import DEFAULT_LES_DURATION
 
         assert t[-1] == pytest.approx(DEFAULT_LES_DURATION, abs=0.5)   # the default case's 240 s
     summary = log.read_text().splitlines()[-1]

@@ -126,7 +126,7 @@ def test_cli_new_writes_the_sea_and_the_same_seed_is_the_same_sea_in_every_model
     from fowt.cases.case import load_case
     from fowt.cli import main
     from fowt.cases.foam import irregular_inlet_phases, spec_from_case
-    from fowt.coupling.builtin import LESSettings, SeaInlet
+    from fowt.coupling.les import LESSettings, SeaInlet
 
     out = tmp_path / "c"
     assert main(["new", "oc3", "--case", "1", "--waves", "jonswap", "--hs", "6", "--tp", "10", "--gamma", "3.3",

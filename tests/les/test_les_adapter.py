@@ -1,10 +1,10 @@
-"""The LES flow model of the coupled loop (fowt.coupling.builtin): momentum of the spread forces, sampling,
+"""The LES flow model of the coupled loop (fowt.coupling.les): momentum of the spread forces, sampling,
 sub-cycling, bit-exact state, and the case -> grid mapping."""
 
 import numpy as np
 import pytest
 
-from fowt.coupling.builtin import LESFlow, LESSettings, build_les_flow, flow_model_for_case
+from fowt.coupling.les import LESFlow, LESSettings, build_les_flow, flow_model_for_case
 from fowt.coupling.flowmodel import FlowModel
 from fowt.errors import InputError
 from fowt.solver.boundary import Boundaries, Periodic, Slip
@@ -248,7 +248,7 @@ def test_coupled_loop_on_the_les_restarts_bit_for_bit(tmp_path):
     assert sim.flow.fllc.du is not None and np.abs(sim.flow.fllc.du).max() > 0.1
     assert sim.rotor.line.tip_loss is None and not sim.rotor.line.hub_loss    # the one tip-loss rule
     # outputs: VTK field (time means since 0.2 s) readable by fowt.post, PNG summary, kernel report
-    from fowt.coupling.builtin import write_les_outputs
+    from fowt.coupling.les import write_les_outputs
     from fowt.post.fields import read_vtk_field
 
     out = write_les_outputs(sim, tmp_path / "a")

@@ -25,7 +25,7 @@ def _high_pass_std(x, dt, f_cut=2.0):
 
 def test_default_case_with_elastic_blades_has_no_flow_step_oscillation(tmp_path):
     from fowt.cases.case import load_case
-    from fowt.coupling.builtin import default_les_case
+    from fowt.coupling.les import default_les_case
     from fowt.coupling.components import build_simulation
     from fowt.coupling.loop import run_simulation
     from fowt.coupling.output import read_run

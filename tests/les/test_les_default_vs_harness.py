@@ -2,7 +2,7 @@
 blades, prescribed 12.1 rpm and 0 deg, no tower or nacelle: the harness's operating point) the coupled loop with
 the default case's settings -- dt 0.01 s, the multi-rate flow step, the line kernel, the filtered lifting-line
 correction and the tip-loss rule -- gives the rotor power and thrust of the validation harness
-(:func:`fowt.coupling.builtin.uniform_inflow_rotor`, ForcePipeline) at the same grid (R/8) and box within 1 %."""
+(:func:`fowt.coupling.les.validation.uniform_inflow_rotor`, ForcePipeline) at the same grid (R/8) and box within 1 %."""
 
 from __future__ import annotations
 
@@ -13,7 +13,8 @@ pytestmark = pytest.mark.slow
 
 def test_default_case_in_uniform_inflow_matches_the_validation_harness():
     from fowt.cases.presets import turbine
-    from fowt.coupling.builtin import coupled_uniform_inflow_rotor, default_les_case, uniform_inflow_rotor
+    from fowt.coupling.les import default_les_case
+    from fowt.coupling.les.validation import coupled_uniform_inflow_rotor, uniform_inflow_rotor
 
     case = default_les_case(duration=16.0)
     t = turbine(case.turbine)

@@ -36,7 +36,7 @@ def _fowt(*args, cwd):
 
 
 def test_default_case_wake_has_deficit_and_ti_from_1_to_8_D_and_recovers(tmp_path):
-    from fowt.coupling.builtin import default_les_case
+    from fowt.coupling.les import default_les_case
 
     default_les_case().write(tmp_path / "case")
     (tmp_path / "case" / "les.yaml").write_text("cells_per_radius: 4\n")

@@ -14,7 +14,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from fowt.coupling.builtin import LESSettings, flow_model_for_case, load_les_settings
+from fowt.coupling.les import LESSettings, flow_model_for_case, load_les_settings
 from fowt.errors import InputError
 
 
@@ -35,7 +35,7 @@ def _inlet_volume_flux(wave, t, x, y_width, z_bed, n=400):
 
 def test_free_surface_wave_at_the_inlet_and_water_volume_budget():
     from fowt.cases.presets import nrel5mw_oc3
-    from fowt.coupling.builtin import default_les_case
+    from fowt.coupling.les import default_les_case
 
     t = nrel5mw_oc3()
     case = default_les_case(duration=20.0)
@@ -81,7 +81,7 @@ def test_still_water_under_the_wind_keeps_its_volume():
     # volume to round-off; what is left is exchanged by the sponge (relaxing the fraction to the still-water
     # profile) and the open outlet with the wind-driven surface drift: measured 2e-7 of the volume in 5 s
     from fowt.cases.presets import nrel5mw_oc3
-    from fowt.coupling.builtin import default_les_case
+    from fowt.coupling.les import default_les_case
 
     case = default_les_case(duration=5.0)
     case = case.replace(waves=dataclasses.replace(case.waves, kind="none"))
@@ -99,7 +99,7 @@ def test_still_water_under_the_wind_keeps_its_volume():
 
 def test_free_surface_settings_are_validated(tmp_path):
     from fowt.cases.presets import nrel5mw_oc3
-    from fowt.coupling.builtin import default_les_case
+    from fowt.coupling.les import default_les_case
 
     (tmp_path / "les.yaml").write_text("free_surface: true\nwater_depth_wavelengths: 0.2\n")
     with pytest.raises(InputError, match="water_depth_wavelengths"):
@@ -130,7 +130,7 @@ def _coupled_case(tmp_path, name, free_surface, duration=2.0):
 
 def test_coupled_loop_on_the_free_surface_les_matches_single_phase_and_restarts_bit_for_bit(tmp_path):
     from fowt.cases.case import load_case
-    from fowt.coupling.builtin import write_les_outputs
+    from fowt.coupling.les import write_les_outputs
     from fowt.coupling.components import build_simulation
     from fowt.coupling.loop import run_simulation
     from fowt.coupling.output import read_run
@@ -173,7 +173,7 @@ def test_free_surface_flow_state_restarts_bit_for_bit_with_the_fraction():
     # the flow model alone: forces spread, three flow steps, state -> a new model -> three more steps each; the
     # velocity, pressure and volume fraction arrays are identical (the fraction is part of the solver state)
     from fowt.cases.presets import nrel5mw_oc3
-    from fowt.coupling.builtin import default_les_case
+    from fowt.coupling.les import default_les_case
 
     t = nrel5mw_oc3()
     case = default_les_case(duration=5.0)

@@ -1,5 +1,5 @@
 """The built-in VOF tank under the case's irregular sea (issue 19): the LES free-surface inlet carries the case's
-JONSWAP components (:class:`fowt.coupling.builtin.SeaInlet`, the same seed as the engineering model).
+JONSWAP components (:class:`fowt.coupling.les.SeaInlet`, the same seed as the engineering model).
 
 The tank's spectrum test (slow, ~3.5 CPU minutes) compares the elevation spectrum at a probe with the target --
 the case's sea at the probe over the same 320 s record. A record of this length scatters a JONSWAP spectrum
@@ -13,12 +13,12 @@ import dataclasses
 import numpy as np
 import pytest
 
-from fowt.coupling.builtin import LESSettings, SeaInlet, build_les_flow, flow_model_for_case
+from fowt.coupling.les import LESSettings, SeaInlet, build_les_flow, flow_model_for_case
 
 
 def test_les_free_surface_model_takes_the_case_sea_at_its_inlet():
     from fowt.cases.presets import nrel5mw_oc3
-    from fowt.coupling.builtin import default_les_case
+    from fowt.coupling.les import default_les_case
 
     case = default_les_case(duration=20.0)
     case = case.replace(waves=dataclasses.replace(case.waves, kind="jonswap", hs=6.0, tp=10.0, seed=4))

@@ -96,7 +96,7 @@ def test_coupled_les_puts_the_rotor_thrust_at_the_radii_of_the_blade_loads(span_
 
     from fowt.alm.line import ActuatorLine, RotorState
     from fowt.cases.presets import nrel5mw
-    from fowt.coupling.builtin import LESSettings, build_les_flow
+    from fowt.coupling.les import LESSettings, build_les_flow
     from fowt.solver.flow import I
 
     t = nrel5mw()

@@ -4,7 +4,7 @@ lifting-line correction; no tip factor on top of it), against the BEM rotor (Pra
 
 The LES box is a slip-walled channel (a closed wind tunnel): the walls speed up the flow through the rotor
 (Glauert 1935). The comparison is with the BEM rotor at the box's free-stream equivalent speed U' (Glauert's
-closed-channel momentum balance with the LES thrust, :func:`fowt.coupling.builtin.glauert_blockage`); the raw
+closed-channel momentum balance with the LES thrust, :func:`fowt.coupling.les.validation.glauert_blockage`); the raw
 numbers against the open-air BEM, and the larger-box / R/16 runs that back the blockage model up, are in
 docs/les.md (``benchmarks/les_rotor.py``).
 
@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from fowt.cases.presets import nrel5mw
-from fowt.coupling.builtin import glauert_blockage, uniform_inflow_rotor
+from fowt.coupling.les.validation import glauert_blockage, uniform_inflow_rotor
 
 
 def test_glauert_blockage_tends_to_glauerts_first_order_formula():

@@ -3,7 +3,7 @@
 import pytest
 
 from fowt.cases.presets import nrel5mw
-from fowt.coupling.builtin import LESSettings, build_les_flow, load_les_settings
+from fowt.coupling.les import LESSettings, build_les_flow, load_les_settings
 from fowt.errors import InputError
 
 
@@ -37,7 +37,7 @@ def test_one_tip_loss_rule_refuses_a_tip_factor_on_top_of_the_correction(tmp_pat
 
     from fowt.alm.tiploss import actuator_tip_loss
     from fowt.cases.case import load_case
-    from fowt.coupling.builtin import default_les_case
+    from fowt.coupling.les import default_les_case
     from fowt.coupling.components import build_simulation
 
     assert actuator_tip_loss("auto", True) == (None, False)

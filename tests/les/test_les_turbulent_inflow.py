@@ -14,7 +14,7 @@ import pytest
 pytest.importorskip("openfast_io.turbsim_file")
 
 from fowt.cases.presets import turbine as get_turbine  # noqa: E402
-from fowt.coupling.builtin import LESSettings, box_inflow, build_les_flow  # noqa: E402
+from fowt.coupling.les import LESSettings, box_inflow, build_les_flow  # noqa: E402
 from fowt.solver.inflow import power_law_wind  # noqa: E402
 from fowt.wind.box import read_bts  # noqa: E402
 from fowt.wind.resolve import les_inflow_box  # noqa: E402

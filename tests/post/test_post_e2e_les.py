@@ -45,7 +45,7 @@ AVERAGE_START = 130.0
 
 def _write_case(path: Path, case_number: int) -> Path:
     from fowt.cases.oc3 import oc3_case
-    from fowt.coupling.builtin import default_les_case
+    from fowt.coupling.les import default_les_case
 
     base = default_les_case(duration=DURATION)
     ref = oc3_case(case_number)

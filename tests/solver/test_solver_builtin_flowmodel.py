@@ -4,7 +4,7 @@ bit-exact restart through state()/load_state()."""
 
 import numpy as np
 
-from fowt.coupling.builtin import LESFlow
+from fowt.coupling.les import LESFlow
 from fowt.coupling.flowmodel import FlowModel
 from fowt.solver.boundary import Boundaries, Inlet, Outlet, Periodic, Slip
 from fowt.solver.flow import FlowSolver

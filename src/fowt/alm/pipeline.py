@@ -49,7 +49,7 @@ class FilteredLiftingLineCorrection:
     step (their section 5 uses 0.1-0.3); its direction is the lift direction of the current blade frame.
 
     The one correction of fowt: the validation harness (a :class:`ForcePipeline` stage), the coupled built-in LES
-    (:class:`fowt.coupling.builtin.LESFlow`) and the external-CFD path (:class:`fowt.coupling.external.
+    (:class:`fowt.coupling.les.LESFlow`) and the external-CFD path (:class:`fowt.coupling.external.
     ExternalFlow`) all call :meth:`observe` with the forces spread and :meth:`velocity` for the next sample.
 
     :meth:`observe` takes the *full* relative velocities of the actuator points, W = u - v_point with v_point the

@@ -211,7 +211,7 @@ def run_coupled(case: str | os.PathLike, transport: str = "file", n_procs: int =
     from fowt.coupling.fllc import LoopCorrection
 
     # the filtered lifting-line correction runs on the fowt side (the fvOption only spreads the forces)
-    from fowt.coupling.builtin import LESSettings
+    from fowt.coupling.les import LESSettings
 
     # and the line kernel of the built-in LES: eps_axis = span_eps x the finest cell along the blades
     flow = ExternalFlow(None, dt=spec.dt, eps_min=spec.kernel_eps,

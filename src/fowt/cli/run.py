@@ -71,7 +71,7 @@ def run(args) -> int:
                          "--overwrite replaces it")
     default = None
     if args.case is None:   # the default case, run in (and written into) -o or ./fowt-default/
-        from fowt.coupling.builtin import default_les_case
+        from fowt.coupling.les import default_les_case
 
         args.case = str(Path(args.output) if args.output else Path("fowt-default"))
         if not (Path(args.case) / CASE_FILE).exists():
@@ -128,7 +128,7 @@ def run(args) -> int:
     wall = time.perf_counter() - t0
     les_out = None
     if case.model == "les":
-        from fowt.coupling.builtin import write_les_outputs
+        from fowt.coupling.les import write_les_outputs
 
         les_out = write_les_outputs(sim, out_dir, path)
     r = read_run(path)

@@ -542,7 +542,7 @@ def build_simulation(case: Case, *, model: str | None = None, timing: bool = Fal
 
 def _cfd_flow(case: Case, model: str, turbine):
     if model == "les":
-        from fowt.coupling.builtin import flow_model_for_case
+        from fowt.coupling.les import flow_model_for_case
 
         return flow_model_for_case(case, turbine)
     if model == "external":

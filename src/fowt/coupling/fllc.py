@@ -2,7 +2,7 @@
 
 The coupled loop computes the actuator-line forces in its rotor slot (:class:`fowt.coupling.components.
 ActuatorRotor`), not through :class:`fowt.alm.pipeline.ForcePipeline`, so the CFD flow models (the built-in LES,
-:class:`fowt.coupling.builtin.LESFlow`, and the external CFD, :class:`fowt.coupling.external.ExternalFlow`) run
+:class:`fowt.coupling.les.LESFlow`, and the external CFD, :class:`fowt.coupling.external.ExternalFlow`) run
 the correction on the fowt side: :class:`LoopCorrection` holds the one correction of fowt
 (:class:`fowt.alm.pipeline.FilteredLiftingLineCorrection`, Martinez-Tossas & Meneveau 2019) and
 

@@ -26,13 +26,15 @@ def main() -> None:
     ap.add_argument("--inlet", type=float, default=1.0, help="rotor distance from the inlet (D)")
     ap.add_argument("--duration", type=float, default=16.0, help="simulated time (s)")
     ap.add_argument("--no-fllc", action="store_true", help="without the filtered lifting-line correction")
-    ap.add_argument("--tip-loss", default="none", choices=["shen", "prandtl", "none"])
+    ap.add_argument("--tip-loss", default="none", choices=["shen", "prandtl", "none"],
+                    help="tip factor on top of the line (default none: the FLLC models the tip vortex)")
     ap.add_argument("--span-eps", type=float, default=0.5, help="line kernel: eps along the blade (in dx)")
     ap.add_argument("--isotropic", action="store_true", help="isotropic 2 dx Gaussian instead of the line kernel")
     ap.add_argument("--fllc-eps", default="cross", choices=["cross", "span"], help="eps the FLLC removes")
     ap.add_argument("--stretched", action="store_true", help="dz = dx only around the rotor, stretched beyond")
     args = ap.parse_args()
 
+    from fowt.alm import TipLoss
     from fowt.cases.presets import nrel5mw
     from fowt.coupling.les.validation import uniform_inflow_rotor
 
@@ -42,7 +44,7 @@ def main() -> None:
     for n in args.resolutions:
         tracemalloc.start()
         r = uniform_inflow_rotor(t, cells_per_radius=n, duration=args.duration, fllc=not args.no_fllc,
-                                 tip_loss=None if args.tip_loss == "none" else args.tip_loss,
+                                 tip_loss=TipLoss.parse(args.tip_loss, field="--tip-loss"),
                                  box=tuple(args.box), inlet_distance=args.inlet, stretched=args.stretched,
                                  span_eps=None if args.isotropic else args.span_eps, fllc_eps=args.fllc_eps,
                                  progress=True)

@@ -5,6 +5,7 @@ import warnings
 import numpy as np
 import pytest
 
+from fowt.alm import TipLoss
 from fowt.alm import bem
 from fowt.alm.bem import BEMConvergenceWarning, bem_rotor, cp_surface
 from fowt.alm.performance import read_rotor_performance
@@ -99,7 +100,7 @@ def test_twist_offset_is_pitch(turbine):
 
 def test_losses_reduce_power_and_betz(turbine):
     r = bem_rotor(turbine, 9.0, 9.0 * 7.5 / 63.0, 0.0)
-    r_notip = bem_rotor(turbine, 9.0, 9.0 * 7.5 / 63.0, 0.0, tip_loss=False, hub_loss=False)
+    r_notip = bem_rotor(turbine, 9.0, 9.0 * 7.5 / 63.0, 0.0, tip_loss=TipLoss.NONE, hub_loss=False)
     assert r.cp < r_notip.cp < 16 / 27
     # Prandtl's F -> 0 at the tip, -> 1 mid-span
     assert r.tip_loss[-1] < 0.5 < r.tip_loss[25]

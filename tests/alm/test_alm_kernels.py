@@ -9,6 +9,7 @@ import pytest
 
 pytest.importorskip("numba")
 
+from fowt.alm import TipLoss  # noqa: E402
 from fowt.alm import _kernel as K  # noqa: E402
 from fowt.alm.compiled import CompiledLine, PolarTable, bem_induction  # noqa: E402
 from fowt.alm.line import ActuatorLine, RotorState  # noqa: E402
@@ -61,9 +62,11 @@ def curved(turbine):
 
 
 @pytest.mark.parametrize("elastic", [False, True])
-@pytest.mark.parametrize("tip_loss, hub_loss, variant", [(None, False, "plain"), ("shen", True, "plain"),
-                                                         ("prandtl", False, "plain"), ("shen", True, "curved"),
-                                                         (None, False, "no_rate_offset")])
+@pytest.mark.parametrize("tip_loss, hub_loss, variant", [(TipLoss.NONE, False, "plain"),
+                                                         (TipLoss.SHEN, True, "plain"),
+                                                         (TipLoss.PRANDTL, False, "plain"),
+                                                         (TipLoss.SHEN, True, "curved"),
+                                                         (TipLoss.NONE, False, "no_rate_offset")])
 def test_compiled_kinematics_and_loads_match_numpy(turbine, elastic, tip_loss, hub_loss, variant):
     rng = np.random.default_rng(7 + 3 * elastic)
     if variant == "curved":
@@ -127,7 +130,7 @@ def test_compiled_kinematics_and_loads_match_numpy(turbine, elastic, tip_loss, h
 def test_compiled_rigid_rotation_is_omega_cross_r(turbine):
     """Analytic: platform at rest, no yaw or pitch rate -> v = Omega e_s x (x - apex) on the blades, 0 on the
     tower; the monitor point sits at apex - offset."""
-    line = ActuatorLine(turbine, N_PER, tip_loss=None, hub_loss=False)
+    line = ActuatorLine(turbine, N_PER, tip_loss=TipLoss.NONE, hub_loss=False)
     fast = CompiledLine(line, monitor_offset=(10.0, 0.0, 0.0))
     kin = fast.kinematics(np.zeros(6), np.zeros(6), 0.4, 1.1, 0.1)
     b = line.blade
@@ -160,7 +163,7 @@ def test_polar_locator_is_searchsorted(turbine):
     pt = PolarTable.of(table)
     rng = np.random.default_rng(3)
     alpha = np.concatenate([rng.uniform(-7.0, 7.0, 400), pt.grid, [np.pi, -np.pi, 0.0, 3 * np.pi]])
-    line = ActuatorLine(turbine, N_PER, tip_loss=None, hub_loss=False)
+    line = ActuatorLine(turbine, N_PER, tip_loss=TipLoss.NONE, hub_loss=False)
     fast = CompiledLine(line)
     # drive the forces kernel through alpha via pitch: simpler to check the interpolation directly on the table
     cl, cd, cm = table.coefficients(alpha, np.zeros(alpha.size, dtype=int))
@@ -191,9 +194,11 @@ def _py_locate(alpha, pt):
     return i, (a - g[i]) / (g[i + 1] - g[i])
 
 
-@pytest.mark.parametrize("wind, rpm, pitch_deg, tip_loss", [(11.4, 12.1, 0.0, True), (5.0, 7.49, 0.0, True),
-                                                             (18.0, 12.1, 15.0, True), (8.0, 9.0, 2.0, "shen"),
-                                                             (25.0, 12.1, 1.0, False)])
+@pytest.mark.parametrize("wind, rpm, pitch_deg, tip_loss", [(11.4, 12.1, 0.0, TipLoss.PRANDTL),
+                                                             (5.0, 7.49, 0.0, TipLoss.PRANDTL),
+                                                             (18.0, 12.1, 15.0, TipLoss.PRANDTL),
+                                                             (8.0, 9.0, 2.0, TipLoss.SHEN),
+                                                             (25.0, 12.1, 1.0, TipLoss.NONE)])
 def test_compiled_bem_induction_matches_bem_rotor(turbine, wind, rpm, pitch_deg, tip_loss):
     import warnings
 
@@ -267,7 +272,7 @@ def test_compiled_rotor_slot_matches_numpy(turbine):
     from fowt.coupling.components import ActuatorRotor
 
     rng = np.random.default_rng(5)
-    for kw in ({}, {"tip_loss": "shen", "hub_loss": True}):
+    for kw in ({}, {"tip_loss": TipLoss.SHEN, "hub_loss": True}):
         ra, rb = ActuatorRotor(turbine, compiled=True, **kw), ActuatorRotor(turbine, compiled=False, **kw)
         s = random_state(rng, True)
         args = (s["pose"], s["vel"], s["azimuth"], s["rotor_speed"], s["pitch"], s["deform"])

@@ -5,6 +5,7 @@ import dataclasses
 import numpy as np
 import pytest
 
+from fowt.alm import TipLoss
 from fowt.alm.bem import bem_rotor
 from fowt.alm.frames import euler_rates_to_angular_velocity, rotation_matrix
 from fowt.alm.line import ActuatorLine, RotorState
@@ -157,7 +158,7 @@ def test_alm_with_bem_induction_reproduces_bem(untilted):
     t = dataclasses.replace(untilted, geometry=dataclasses.replace(untilted.geometry, precone=np.deg2rad(-2.5)))
     W, V = 11.0 * RPM, 9.0
     r = bem_rotor(t, V, W, 0.02)
-    line = ActuatorLine(t, tip_loss=None, hub_loss=False)  # BEM puts the losses in the induction only
+    line = ActuatorLine(t, tip_loss=TipLoss.NONE, hub_loss=False)  # BEM puts the losses in the induction only
     kin = line.kinematics(RotorState(azimuth=0.3, rotor_speed=W, pitch=0.02))
     u = np.array([V, 0, 0]) + line.induced_velocity(kin, r, V)
     loads = line.forces(kin, u)

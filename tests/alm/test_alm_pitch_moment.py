@@ -6,6 +6,7 @@ import dataclasses
 import numpy as np
 import pytest
 
+from fowt.alm import TipLoss
 from fowt.alm.aero import pitch_axis_moment
 from fowt.alm.bem import bem_rotor
 from fowt.alm.line import ActuatorLine, RotorState
@@ -37,7 +38,7 @@ def test_actuator_line_moment_is_the_moment_of_its_forces_about_the_pitch_axis(p
     """The line's force points sit at the pitched AC offsets: the moment of their forces about each pitch axis
     (computed from positions, not from the formula) plus the airfoil moment equals pitch_axis_moment."""
     t = _constant_offsets(nrel5mw())
-    line = ActuatorLine(t, tip_loss=None, hub_loss=False, nacelle=False, tower=False)
+    line = ActuatorLine(t, tip_loss=TipLoss.NONE, hub_loss=False, nacelle=False, tower=False)
     pitch = np.deg2rad(pitch_deg)
     kin = line.kinematics(RotorState(azimuth=0.4, rotor_speed=OMEGA, pitch=pitch))
     loads = line.forces(kin, np.tile([11.4, 0.0, 0.0], (line.n_points, 1)))
@@ -59,8 +60,8 @@ def test_bem_and_actuator_line_give_the_same_moment():
     t = _constant_offsets(nrel5mw())
     t = dataclasses.replace(t, geometry=dataclasses.replace(t.geometry, shaft_tilt=0.0, precone=0.0))
     pitch = np.deg2rad(4.0)
-    b = bem_rotor(t, 13.0, OMEGA, pitch, tip_loss=False, hub_loss=False)
-    line = ActuatorLine(t, tip_loss=None, hub_loss=False, nacelle=False, tower=False)
+    b = bem_rotor(t, 13.0, OMEGA, pitch, tip_loss=TipLoss.NONE, hub_loss=False)
+    line = ActuatorLine(t, tip_loss=TipLoss.NONE, hub_loss=False, nacelle=False, tower=False)
     kin = line.kinematics(RotorState(azimuth=0.2, rotor_speed=OMEGA, pitch=pitch))
     u = np.tile([13.0, 0.0, 0.0], (line.n_points, 1)) + line.induced_velocity(kin, b, 13.0)
     m = line.pitch_axis_moment(kin, line.forces(kin, u)).reshape(line.n_blades, -1)

@@ -4,6 +4,7 @@ correction reproduces the Shen-corrected BEM when given the free wind, and refus
 import numpy as np
 import pytest
 
+from fowt.alm import TipLoss
 from fowt.alm.bem import bem_rotor
 from fowt.alm.line import ActuatorLine, RotorState
 from fowt.cases.presets import nrel5mw
@@ -13,9 +14,9 @@ OMEGA = 12.1 * np.pi / 30
 V = 11.4
 
 
-def _line_and_inflow(tip_loss="shen"):
+def _line_and_inflow(tip_loss=TipLoss.SHEN):
     t = nrel5mw()
-    bem = bem_rotor(t, V, OMEGA, 0.0, tip_loss="shen", hub_loss=True)
+    bem = bem_rotor(t, V, OMEGA, 0.0, tip_loss=TipLoss.SHEN, hub_loss=True)
     line = ActuatorLine(t, tip_loss=tip_loss, hub_loss=True, nacelle=False, tower=False)
     kin = line.kinematics(RotorState(azimuth=0.3, rotor_speed=OMEGA))
     u = np.tile([V, 0.0, 0.0], (line.n_points, 1)) + line.induced_velocity(kin, bem, V)
@@ -41,5 +42,5 @@ def test_shen_without_a_reference_speed_is_refused():
     with pytest.raises(InputError, match="wind_speed"):
         line.forces(kin, u)
     # other tip-loss models do not need it
-    line_p, kin_p, u_p, _ = _line_and_inflow(tip_loss="prandtl")
+    line_p, kin_p, u_p, _ = _line_and_inflow(tip_loss=TipLoss.PRANDTL)
     assert np.isfinite(line_p.forces(kin_p, u_p).force).all()

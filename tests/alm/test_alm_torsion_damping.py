@@ -4,6 +4,7 @@ together with the non-circulatory pitch-rate moment (Theodorsen 1935)."""
 import numpy as np
 import pytest
 
+from fowt.alm import TipLoss
 from fowt.alm.aero import pitch_rate_moment, three_quarter_chord_arm
 from fowt.alm.line import ActuatorLine, RotorState
 from fowt.cases.presets import nrel5mw
@@ -44,7 +45,7 @@ def test_torsion_is_aerodynamically_damped_on_the_nrel5mw():
     feather rate at every attached-flow section (positive damping), whereas the 3/4-chord lift term alone
     (what drove the coupled blades' torsion flutter) raises it."""
     t = nrel5mw()
-    line = ActuatorLine(t, tip_loss=None, hub_loss=False, nacelle=False, tower=False)
+    line = ActuatorLine(t, tip_loss=TipLoss.NONE, hub_loss=False, nacelle=False, tower=False)
     dm = _moment_rate_derivative(line)
     outboard = np.tile(line.sections.span > 15.0, line.n_blades)       # attached flow on the thin airfoils
     assert (dm[outboard] < 0).all()
@@ -57,5 +58,5 @@ def test_torsion_is_aerodynamically_damped_on_the_nrel5mw():
             finally:
                 self.pitch_rate_effect = True
 
-    old = LiftTermOnly(t, tip_loss=None, hub_loss=False, nacelle=False, tower=False)
+    old = LiftTermOnly(t, tip_loss=TipLoss.NONE, hub_loss=False, nacelle=False, tower=False)
     assert (_moment_rate_derivative(old)[outboard] > 0).all()

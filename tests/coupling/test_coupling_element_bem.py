@@ -9,6 +9,7 @@ import pytest
 
 pytest.importorskip("numba")
 
+from fowt.alm import TipLoss  # noqa: E402
 from fowt.cases.case import Case  # noqa: E402
 from fowt.cases.oc3 import oc3_case  # noqa: E402
 from fowt.cases.presets import nrel5mw_oc3  # noqa: E402
@@ -30,7 +31,7 @@ def _axisymmetric(induction, skew=False):
     case = dataclasses.replace(case, wind=dataclasses.replace(case.wind, kind="steady", speed=10.0,
                                                               induction=induction, skewed_wake=skew),
                                control=dataclasses.replace(case.control, enabled=False, pitch=0.0))
-    rotor = ActuatorRotor(t, n_points=case.aero.n_points, tip_loss=None, hub_loss=False, nacelle=False,
+    rotor = ActuatorRotor(t, n_points=case.aero.n_points, tip_loss=TipLoss.NONE, hub_loss=False, nacelle=False,
                           tower=False)
     flow = EngineeringFlow(case.wind, t, n_points=case.aero.n_points)
     flow.attach_rotor(rotor._fast)

@@ -9,6 +9,7 @@ import pytest
 pytest.importorskip("fowt.alm.line")
 pytest.importorskip("fowt.struct.blades")
 
+from fowt.alm import TipLoss  # noqa: E402
 from fowt.cases.case import AeroSpec, Case, ControlSpec, PlatformSpec, StructureSpec, WindSpec  # noqa: E402
 from fowt.cli import main  # noqa: E402
 from fowt.coupling.components import build_simulation  # noqa: E402
@@ -85,10 +86,10 @@ def test_cfd_rotor_gets_the_free_wind_for_shen(with_reference, expected):
     model's reference_wind (else the monitor point), never to the induced velocities sampled at the blades."""
     case = Case(turbine="nrel5mw", model="les", wind=WindSpec(speed=11.4, shear_exponent=0.0),
                 control=ControlSpec(enabled=False, rotor_speed=12.1 * np.pi / 30, pitch=0.0),
-                platform=PlatformSpec(name="fixed"), aero=AeroSpec(tip_loss="shen", nacelle=False, tower=False),
+                platform=PlatformSpec(name="fixed"), aero=AeroSpec(tip_loss=TipLoss.SHEN, nacelle=False, tower=False),
                 structure=StructureSpec(elastic_blades=False))
     sim = build_simulation(case, flow=_UniformFlow(11.4, with_reference))
-    assert sim.rotor.line.tip_loss == "shen"
+    assert sim.rotor.line.tip_loss is TipLoss.SHEN
     seen = []
     forces = sim.rotor.line.forces
 

@@ -13,6 +13,7 @@ import zlib
 import numpy as np
 import pytest
 
+from fowt.alm import TipLoss
 from fowt.coupling import exchange as ex
 from fowt.coupling.external import ExternalFlow
 from fowt.coupling.flowmodel import FlowModel
@@ -319,7 +320,7 @@ def test_loop_with_external_flow_runs_and_restarts_bit_for_bit(tmp_path):
     # the correction ran (no tip factor on top of it) and the forces crossed with the line kernel: the blade
     # points along their pitch axes with eps_axis = dx/2, nacelle and tower points isotropic (eps_axis = eps)
     sim, got = last["sim"], last["box"]["received"]
-    assert sim.rotor.line.tip_loss is None and np.abs(sim.flow.fllc.du).max() > 0.05
+    assert sim.rotor.line.tip_loss is TipLoss.NONE and np.abs(sim.flow.fllc.du).max() > 0.05
     nb = sim.rotor.n_blades * sim.rotor.n_points
     kin = sim.flow._obs.kinematics
     r = got[-1]

@@ -4,6 +4,7 @@ sub-cycling, bit-exact state, and the case -> grid mapping."""
 import numpy as np
 import pytest
 
+from fowt.alm import TipLoss
 from fowt.coupling.les import LESFlow, LESSettings, build_les_flow, flow_model_for_case
 from fowt.coupling.flowmodel import FlowModel
 from fowt.errors import InputError
@@ -190,7 +191,7 @@ def test_fllc_circulation_from_the_forces_is_kutta_joukowski_of_the_section_lift
     from fowt.cases.presets import nrel5mw
 
     t = nrel5mw()
-    line = ActuatorLine(t, 30, nacelle=False, tower=False, tip_loss="shen")
+    line = ActuatorLine(t, 30, nacelle=False, tower=False, tip_loss=TipLoss.SHEN)
     kin = line.kinematics(RotorState(azimuth=0.4, rotor_speed=1.2, pitch=0.02,
                                      platform_velocity=np.array([0.3, 0.0, 0.1, 0.0, 0.03, 0.0])))
     rng = np.random.default_rng(3)
@@ -246,7 +247,7 @@ def test_coupled_loop_on_the_les_restarts_bit_for_bit(tmp_path):
         assert np.array_equal(a[name], b[name]), name
     assert np.isfinite(a["rotor_power_W"]).all() and (a["rotor_thrust_N"] > 3e5).all()
     assert sim.flow.fllc.du is not None and np.abs(sim.flow.fllc.du).max() > 0.1
-    assert sim.rotor.line.tip_loss is None and not sim.rotor.line.hub_loss    # the one tip-loss rule
+    assert sim.rotor.line.tip_loss is TipLoss.NONE and not sim.rotor.line.hub_loss    # the one tip-loss rule
     # outputs: VTK field (time means since 0.2 s) readable by fowt.post, PNG summary, kernel report
     from fowt.coupling.les import write_les_outputs
     from fowt.post.fields import read_vtk_field

@@ -21,8 +21,8 @@ def test_default_case_in_uniform_inflow_matches_the_validation_harness():
     ref = uniform_inflow_rotor(t, cells_per_radius=8, n_points=case.aero.n_points)
     got = coupled_uniform_inflow_rotor(case, cells_per_radius=8, duration=16.0)
     print({k: got[k] for k in ("power_W", "thrust_N", "wall_s")}, {k: ref[k] for k in ("power_W", "thrust_N")})
-    assert got["fllc"] and got["span_eps"] == ref["span_eps_over_dx"] and got["tip_loss"] is None
-    assert not got["hub_loss"] and ref["tip_loss"] is None
+    assert got["fllc"] and got["span_eps"] == ref["span_eps_over_dx"] and got["tip_loss"] == "none"
+    assert not got["hub_loss"] and ref["tip_loss"] == "none"
     assert got["cells"] == ref["cells"]
     # both statistically settled: the last two revolutions agree
     assert got["power_W"] == pytest.approx(got["power_prev_rev_W"], rel=0.03)

@@ -9,6 +9,8 @@ import dataclasses
 import numpy as np
 import pytest
 
+from fowt.alm import TipLoss
+
 AMPLITUDE = np.deg2rad(3.0)
 PERIOD = 10.0
 
@@ -83,4 +85,4 @@ def test_correction_uses_the_force_relative_velocities_under_platform_pitch(tmp_
         checked += 1
     assert checked >= 15
     assert np.abs(flow.fllc.du).max() > 0.05              # the correction is on (m/s)
-    assert sim.rotor.line.tip_loss is None                # ... and no tip factor on top of it
+    assert sim.rotor.line.tip_loss is TipLoss.NONE        # ... and no tip factor on top of it

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from fowt.alm import TipLoss
 from fowt.alm.grids import CartesianGrid
 from fowt.alm.projection import grid_interaction, line_kernel, spread
 
@@ -54,7 +55,7 @@ def test_fllc_converges_to_the_correction_of_its_own_corrected_circulation():
     from fowt.cases.presets import nrel5mw
 
     t = nrel5mw()
-    line = ActuatorLine(t, 30, nacelle=False, tower=False, tip_loss=None, hub_loss=False)
+    line = ActuatorLine(t, 30, nacelle=False, tower=False, tip_loss=TipLoss.NONE, hub_loss=False)
     st = RotorState(azimuth=0.3, rotor_speed=12.1 * np.pi / 30, pitch=0.0)
     kin = line.kinematics(st)
     u0 = np.zeros((line.n_points, 3))
@@ -101,7 +102,7 @@ def test_coupled_les_puts_the_rotor_thrust_at_the_radii_of_the_blade_loads(span_
 
     t = nrel5mw()
     R = t.geometry.tip_radius
-    line = ActuatorLine(t, 30, nacelle=False, tower=False, tip_loss=None, hub_loss=False)
+    line = ActuatorLine(t, 30, nacelle=False, tower=False, tip_loss=TipLoss.NONE, hub_loss=False)
     kin0 = line.kinematics(RotorState(azimuth=0.0, rotor_speed=1.267, pitch=0.0))
     hub = kin0.apex
     st = LESSettings(cells_per_radius=4, span_eps=span_eps, fllc=False)

@@ -35,21 +35,25 @@ def test_one_tip_loss_rule_refuses_a_tip_factor_on_top_of_the_correction(tmp_pat
     vortex), Shen + Prandtl hub without it; shen/prandtl with the correction is an InputError saying why."""
     import dataclasses
 
-    from fowt.alm.tiploss import actuator_tip_loss
+    from fowt.alm.tiploss import TipLoss, actuator_tip_loss
     from fowt.cases.case import load_case
     from fowt.coupling.les import default_les_case
     from fowt.coupling.components import build_simulation
 
-    assert actuator_tip_loss("auto", True) == (None, False)
-    assert actuator_tip_loss("auto", False) == ("shen", True)
-    assert actuator_tip_loss("none", False) == (None, False)
-    assert actuator_tip_loss("prandtl", False) == ("prandtl", True)
-    for tip in ("shen", "prandtl"):
+    assert actuator_tip_loss(TipLoss.AUTO, True) == (TipLoss.NONE, False)
+    assert actuator_tip_loss(TipLoss.AUTO, False) == (TipLoss.SHEN, True)
+    assert actuator_tip_loss(TipLoss.NONE, False) == (TipLoss.NONE, False)
+    assert actuator_tip_loss(TipLoss.PRANDTL, False) == (TipLoss.PRANDTL, True)
+    for tip in TipLoss:          # the engineering model's BEM induction holds the losses: no factor, whatever asked
+        assert actuator_tip_loss(tip, False, induction=True) == (TipLoss.NONE, False)
+    for tip in (TipLoss.SHEN, TipLoss.PRANDTL):
         with pytest.raises(InputError, match="counts the tip loss twice"):
             actuator_tip_loss(tip, True)
+    with pytest.raises(InputError, match="aero.tip_loss.*TipLoss.AUTO"):      # a string is parsed where it is read
+        actuator_tip_loss("shen", False)
     c = default_les_case(duration=1.0)
-    assert c.aero.tip_loss == "auto"
-    c = dataclasses.replace(c, aero=dataclasses.replace(c.aero, tip_loss="shen", n_points=8),
+    assert c.aero.tip_loss is TipLoss.AUTO
+    c = dataclasses.replace(c, aero=dataclasses.replace(c.aero, tip_loss=TipLoss.SHEN, n_points=8),
                             platform=dataclasses.replace(c.platform, name="fixed"),
                             structure=dataclasses.replace(c.structure, elastic_blades=False))
     c.write(tmp_path)
@@ -58,4 +62,4 @@ def test_one_tip_loss_rule_refuses_a_tip_factor_on_top_of_the_correction(tmp_pat
         build_simulation(load_case(tmp_path))
     (tmp_path / "les.yaml").write_text("cells_per_radius: 2\nfllc: false\n")     # coarse, no correction: Shen
     sim = build_simulation(load_case(tmp_path))
-    assert sim.flow.fllc is None and sim.rotor.line.tip_loss == "shen" and sim.rotor.line.hub_loss
+    assert sim.flow.fllc is None and sim.rotor.line.tip_loss is TipLoss.SHEN and sim.rotor.line.hub_loss

@@ -9,5 +9,6 @@ Modules: :mod:`~fowt.alm.airfoils` (vectorised polar look-up), :mod:`~fowt.alm.b
 """
 
 from fowt.alm.bem import BEMConvergenceWarning, BEMResult, bem_rotor, cp_surface
+from fowt.alm.tiploss import TipLoss
 
-__all__ = ["BEMConvergenceWarning", "BEMResult", "bem_rotor", "cp_surface"]
+__all__ = ["BEMConvergenceWarning", "BEMResult", "TipLoss", "bem_rotor", "cp_surface"]

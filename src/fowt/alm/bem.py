@@ -5,7 +5,7 @@ in the three regions of Ning (2014, "A simple solution method for the blade elem
 guaranteed convergence", Wind Energy 17:1327): momentum/empirical (0, pi/2], propeller brake [-pi/4, 0) and
 (pi/2, pi). Prandtl tip and hub losses (Glauert), Buhl's (2005, NREL/TP-500-36834) high-induction correction,
 drag included in the induction, an azimuth-averaged rotor (precone, shaft tilt and yaw enter through the
-normal wind component V cos(yaw) cos(tilt) cos(precone), as in Ning's CCBlade). With ``tip_loss="shen"`` the
+normal wind component V cos(yaw) cos(tilt) cos(precone), as in Ning's CCBlade). With ``tip_loss=TipLoss.SHEN`` the
 Shen et al. (2005) factor F1 multiplies the force coefficients while Prandtl's F stays in the momentum balance.
 
 The velocity triangle and blade-element forces are those of :mod:`fowt.alm.aero` (shared with the actuator
@@ -23,7 +23,7 @@ from fowt.alm.aero import (aerodynamic_centre_offsets, angle_of_attack, normal_t
                            pitch_axis_moment, section_loads)
 from fowt.alm.airfoils import airfoil_table
 from fowt.alm.blade import BladeSections, blade_sections
-from fowt.alm.tiploss import hub_loss_prandtl, tip_loss_prandtl, tip_loss_shen
+from fowt.alm.tiploss import BEM_DEFAULT, FACTORS, TipLoss, hub_loss_prandtl, tip_loss_prandtl, tip_loss_shen
 from fowt.cases.turbine import Turbine
 from fowt.errors import InputError
 
@@ -121,12 +121,12 @@ class _Rotor:
 
     def factors(self, phi):
         """(F, F1): Prandtl's tip x hub loss of the momentum balance, and the factor on the force
-        coefficients (1, or Shen's F1 with ``tip_loss="shen"``)."""
+        coefficients (1, or Shen's F1 with ``tip_loss=TipLoss.SHEN``)."""
         F = np.ones_like(phi)
         F1 = np.ones_like(phi)
-        if self.tip_loss:
+        if self.tip_loss is not TipLoss.NONE:
             F = F * tip_loss_prandtl(self.dist, phi, self.B, self.R)
-            if self.tip_loss == "shen":
+            if self.tip_loss is TipLoss.SHEN:
                 F1 = tip_loss_shen(self.dist, phi, self.B, self.R, self.tsr)
         if self.hub_loss:
             F = F * hub_loss_prandtl(self.dist, phi, self.B, self.Rh)
@@ -241,8 +241,8 @@ def _prepare(turbine: Turbine, n_sections, twist_offset):
 
 def _solve(turbine, sec: BladeSections, twist, wind_speed, rotor_speed, pitch, rho, tip_loss, hub_loss, yaw):
     """Broadcast solve: wind_speed, rotor_speed, pitch are arrays of shape S; returns dict of (S + (n,))."""
+    tip_loss = TipLoss.check(tip_loss, allowed=FACTORS)
     g = turbine.geometry
-    tip_loss = "shen" if tip_loss == "shen" else bool(tip_loss)
     V = np.asarray(wind_speed, dtype=float)[..., None]
     W = np.asarray(rotor_speed, dtype=float)[..., None]
     P = np.asarray(pitch, dtype=float)[..., None]
@@ -254,7 +254,7 @@ def _solve(turbine, sec: BladeSections, twist, wind_speed, rotor_speed, pitch, r
     rot = _Rotor(airfoil_table(turbine), g.n_blades, np.broadcast_to(sec.dist, shape),
                  np.broadcast_to(sec.chord, shape), np.broadcast_to(twist + P, shape),
                  np.broadcast_to(sec.airfoil, shape), vx, vy, g.tip_radius, g.hub_radius,
-                 tip_loss if tip_loss else False, hub_loss, np.broadcast_to(tsr, shape))
+                 tip_loss, hub_loss, np.broadcast_to(tsr, shape))
     phi, conv = _solve_phi(rot, shape)
     _, a, ap, F = rot.evaluate(phi)
     a = np.where(np.isfinite(a), a, 0.0)
@@ -329,19 +329,18 @@ def _warn(conv, radius, what):
 
 
 def bem_rotor(turbine: Turbine, wind_speed: float, rotor_speed: float, pitch: float, *,
-              n_sections: int | None = None, twist_offset=None, rho: float | None = None, tip_loss=True,
-              hub_loss: bool = True, yaw: float = 0.0) -> BEMResult:
+              n_sections: int | None = None, twist_offset=None, rho: float | None = None,
+              tip_loss: TipLoss = BEM_DEFAULT, hub_loss: bool = True, yaw: float = 0.0) -> BEMResult:
     """Steady BEM of ``turbine`` at wind speed (m/s), rotor speed (rad/s) and collective pitch (rad).
 
     n_sections: sections per blade (default: the actuator-line blade points, 50); twist_offset: extra section
     twist (rad, positive to feather, e.g. elastic torsion), shape (n_sections,); rho: air density (default
-    ``turbine.rho_air``); tip_loss: True/"prandtl", "shen" or False; hub_loss: Prandtl hub loss; yaw: yaw
+    ``turbine.rho_air``); tip_loss: a :class:`fowt.alm.TipLoss`, PRANDTL (default), SHEN or NONE; hub_loss:
+    Prandtl hub loss; yaw: yaw
     misalignment (rad, cosine model). Warns with :class:`BEMConvergenceWarning` where a section does not
     converge.
     """
     _check_operating_point(wind_speed, rotor_speed, pitch, yaw)
-    if tip_loss not in (True, False, "prandtl", "shen"):
-        raise InputError("tip_loss", tip_loss, "True, False, 'prandtl' or 'shen'")
     rho = turbine.rho_air if rho is None else float(rho)
     sec, twist = _prepare(turbine, n_sections, twist_offset)
     out = _solve(turbine, sec, twist, float(wind_speed), float(rotor_speed), float(pitch), rho, tip_loss,
@@ -362,7 +361,7 @@ def bem_rotor(turbine: Turbine, wind_speed: float, rotor_speed: float, pitch: fl
 
 
 def cp_surface(turbine: Turbine, tsr, pitch, wind_speed: float = 11.4, *, n_sections: int | None = None,
-               rho: float | None = None, tip_loss=True, hub_loss: bool = True
+               rho: float | None = None, tip_loss: TipLoss = BEM_DEFAULT, hub_loss: bool = True
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Power, thrust and torque coefficients (cp, ct, cq), each of shape (len(pitch), len(tsr)).
 

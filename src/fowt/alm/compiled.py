@@ -19,6 +19,7 @@ from fowt import _jit
 from fowt.alm import _kernel as K
 from fowt.alm import unsteady
 from fowt.alm.line import BLADE, ActuatorLine, Kinematics
+from fowt.alm.tiploss import BEM_DEFAULT, FACTORS, TipLoss
 from fowt.errors import InputError
 
 #: the compiled kernels are on (:data:`fowt._jit.KERNELS` at import; callers choose the numpy ActuatorLine
@@ -30,6 +31,8 @@ _SIX = (6,)
 _EPS_PHI = 1e-6
 _SCAN = np.concatenate([[_EPS_PHI], np.geomspace(0.005, np.pi / 2, 21)])
 _BEST_SCAN = np.linspace(-np.pi / 4, np.pi - _EPS_PHI, 181)
+#: the kernels' tip-loss mode (FO_TIP_MODE, the BEM's ``mode``) of each factor
+_TIP_MODE = {TipLoss.NONE: 0, TipLoss.PRANDTL: 1, TipLoss.SHEN: 2}
 
 
 class PolarTable:
@@ -110,7 +113,7 @@ class CompiledLine:
         self.drag = np.ascontiguousarray(np.stack([line._cd[d], line._area_axial[d], line._area_cross[d]]))
         self.table = PolarTable.of(line.table)
         self.fo = np.zeros(K.FO_SIZE)
-        self.fo[K.FO_TIP_MODE] = {None: 0, "prandtl": 1, "shen": 2}[line.tip_loss]
+        self.fo[K.FO_TIP_MODE] = _TIP_MODE[line.tip_loss]
         self.fo[K.FO_HUB_LOSS] = float(line.hub_loss)
         self.fo[K.FO_RATE_EFFECT] = float(line.pitch_rate_effect)
         self.fo[K.FO_TIP_RADIUS] = g.tip_radius
@@ -223,7 +226,7 @@ class CompiledLine:
             raise InputError("u", f"array of shape {u.shape}", f"({self.n_points}, 3) flow velocities")
         fo = self.fo
         if wind_speed is None:
-            if self.line.tip_loss == "shen":
+            if self.line.tip_loss is TipLoss.SHEN:
                 raise InputError("wind_speed", None, "the free-stream reference speed (m/s) for Shen's tip-speed "
                                  "ratio (tip_loss='shen')")
             fo[K.FO_WIND] = -1.0
@@ -243,7 +246,7 @@ class CompiledLine:
 
 def bem_induction(sections, table, n_blades: int, tip_radius: float, hub_radius: float, wind_speed: float,
                   rotor_speed: float, pitch: float, *, shaft_tilt: float = 0.0, precone: float = 0.0,
-                  yaw: float = 0.0, twist_offset=None, tip_loss=True, hub_loss: bool = True,
+                  yaw: float = 0.0, twist_offset=None, tip_loss: TipLoss = BEM_DEFAULT, hub_loss: bool = True,
                   sc: np.ndarray | None = None, out: np.ndarray | None = None,
                   cache: np.ndarray | None = None) -> np.ndarray:
     """Compiled steady-BEM induction of :func:`fowt.alm.bem.bem_rotor` (same residual, scan, brackets and
@@ -266,7 +269,7 @@ def bem_induction(sections, table, n_blades: int, tip_radius: float, hub_radius:
     vx = float(np.float64(V) * np.cos(yaw) * np.cos(shaft_tilt) * np.cos(precone))
     vy = np.maximum(W * np.asarray(sections.radius, dtype=float), 1e-9 * max(vx, 1.0))
     tsr = W * tip_radius / V
-    mode = 2 if tip_loss == "shen" else (1 if tip_loss else 0)
+    mode = _TIP_MODE[TipLoss.check(tip_loss, allowed=FACTORS)]
     t = PolarTable.of(table)
     if out is None:
         out = np.zeros((5, n))
@@ -279,11 +282,11 @@ def bem_induction(sections, table, n_blades: int, tip_radius: float, hub_radius:
 _NO_CACHE = np.zeros((0, 0, 3))
 
 
-def bem_scan_cache(sc: np.ndarray, n_blades: int, tip_radius: float, hub_radius: float, tip_loss=True,
-                   hub_loss: bool = True) -> np.ndarray:
+def bem_scan_cache(sc: np.ndarray, n_blades: int, tip_radius: float, hub_radius: float,
+                   tip_loss: TipLoss = BEM_DEFAULT, hub_loss: bool = True) -> np.ndarray:
     """The (n, n_scan, 3) scan cache of :func:`bem_induction` for section constants ``sc`` (sin, cos and the
     Prandtl tip x hub loss at every scan angle of every section)."""
-    mode = 2 if tip_loss == "shen" else (1 if tip_loss else 0)
+    mode = _TIP_MODE[TipLoss.check(tip_loss, allowed=FACTORS)]
     cache = np.empty((sc.shape[1], _SCAN.size, 3))
     K.bem_scan_cache(sc, _SCAN, int(n_blades), float(tip_radius), float(hub_radius), mode, bool(hub_loss), cache)
     return cache

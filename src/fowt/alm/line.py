@@ -35,7 +35,7 @@ from fowt.alm.aero import (SectionLoads, aerodynamic_centre_offsets, pitch_axis_
 from fowt.alm.airfoils import airfoil_table
 from fowt.alm.blade import blade_sections
 from fowt.alm.frames import rotation_matrix, unit
-from fowt.alm.tiploss import hub_loss_prandtl, tip_loss_prandtl, tip_loss_shen
+from fowt.alm.tiploss import FACTORS, TipLoss, actuator_tip_loss, hub_loss_prandtl, tip_loss_prandtl, tip_loss_shen
 from fowt.cases.turbine import Turbine
 from fowt.errors import InputError
 
@@ -156,16 +156,18 @@ class ActuatorLine:
     shaft); tower: ``n_tower`` equal segments from the tower base to its top with the tower's diameter and drag
     coefficient. Drag points take f = 1/2 rho cd (A_axial |u_a| u_a e_axis + A_cross |u_perp| u_perp).
     velocity_offset: blade velocity points sit this far upwind (along -e_n) of the force points (default 0:
-    they coincide). tip_loss: "shen" (default; Shen et al. 2005 on the force coefficients), "prandtl" or None;
-    hub_loss: Prandtl's hub factor on the forces; pitch_rate_effect: the quasi-steady 3/4-chord angle
-    -theta' c / (2 |W|) of a feathering section (Leishman, Principles of Helicopter Aerodynamics, 2006, 8.4).
+    they coincide). tip_loss: a :class:`fowt.alm.TipLoss`, SHEN (Shen et al. 2005 on the force coefficients),
+    PRANDTL or NONE; AUTO (the default) is the rule of :func:`fowt.alm.tiploss.actuator_tip_loss` for a line on
+    its own (no lifting-line correction): SHEN; hub_loss: Prandtl's hub factor on the forces; pitch_rate_effect:
+    the quasi-steady 3/4-chord angle -theta' c / (2 |W|) of a feathering section (Leishman, Principles of
+    Helicopter Aerodynamics, 2006, 8.4).
     """
 
     def __init__(self, turbine: Turbine, n_per_blade: int | None = None, *, n_cap: int = 3, n_nacelle: int = 5,
                  n_tower: int = 20, nacelle: bool = True, tower: bool = True, velocity_offset: float = 0.0,
-                 tip_loss: str | None = "shen", hub_loss: bool = True, pitch_rate_effect: bool = True):
-        if tip_loss not in ("shen", "prandtl", None):
-            raise InputError("tip_loss", tip_loss, "'shen', 'prandtl' or None")
+                 tip_loss: TipLoss = TipLoss.AUTO, hub_loss: bool = True, pitch_rate_effect: bool = True):
+        if TipLoss.check(tip_loss, allowed=(TipLoss.AUTO,) + FACTORS) is TipLoss.AUTO:
+            tip_loss = actuator_tip_loss(tip_loss, False, field="tip_loss")[0]
         for name, n in (("n_cap", n_cap), ("n_nacelle", n_nacelle), ("n_tower", n_tower)):
             if int(n) != n or n < 1:
                 raise InputError(name, n, "a positive integer")
@@ -350,7 +352,7 @@ class ActuatorLine:
 
         Blade points: the velocity triangle of :mod:`fowt.alm.aero` on U_rel = u - v_point, f = 1/2 rho |W|^2 c
         dr F (cl e_L + cd e_D) with the tip/hub factor F. wind_speed: the free-stream (undisturbed) speed of
-        Shen's tip-speed ratio Omega R / V, required with ``tip_loss="shen"`` (InputError without it; for other
+        Shen's tip-speed ratio Omega R / V, required with ``tip_loss=TipLoss.SHEN`` (InputError without it; for other
         tip losses it only sets the reported ``tsr``, by default from the mean axial relative velocity).
         rho: default turbine.rho_air.
         """
@@ -370,7 +372,7 @@ class ActuatorLine:
         ut = -np.einsum("ij,ij->i", rb, kin.e_t)
         dist = np.tile(sec.dist, B)
         if wind_speed is None:
-            if self.tip_loss == "shen":
+            if self.tip_loss is TipLoss.SHEN:
                 # the sampled axial velocity is the induced one (~2/3 of the free stream at rated): a TSR from it
                 # biases Shen's F1 (thrust and power -8 % at rated), so the free-stream speed must be given
                 raise InputError("wind_speed", None, "the free-stream reference speed (m/s) for Shen's tip-speed "
@@ -384,9 +386,9 @@ class ActuatorLine:
 
         def factor(phi):
             f = np.ones_like(phi)
-            if self.tip_loss == "shen":
+            if self.tip_loss is TipLoss.SHEN:
                 f = f * tip_loss_shen(dist, phi, B, g.tip_radius, tsr)
-            elif self.tip_loss == "prandtl":
+            elif self.tip_loss is TipLoss.PRANDTL:
                 f = f * tip_loss_prandtl(dist, phi, B, g.tip_radius)
             if self.hub_loss:
                 f = f * hub_loss_prandtl(dist, phi, B, g.hub_radius)

@@ -3,11 +3,16 @@
 All functions take the local radius ``r`` (m), the inflow angle ``phi`` (rad) and return a factor in [0, 1],
 broadcasting over arrays. ``|sin(phi)|`` is used so reversed flow does not flip the sign; the factor is
 clipped away from exactly zero only inside the BEM solve (where it divides), never here.
+
+Which factor applies is the enum :class:`TipLoss` and its one rule :func:`actuator_tip_loss` (plain data of a case,
+defined in :mod:`fowt.cases.tiploss` and re-exported here).
 """
 
 from __future__ import annotations
 
 import numpy as np
+
+from fowt.cases.tiploss import BEM_DEFAULT, FACTORS, TipLoss, actuator_tip_loss
 
 _TINY = 1e-12
 
@@ -52,34 +57,5 @@ def tip_loss_shen(r, phi, n_blades: int, tip_radius: float, tsr) -> np.ndarray:
     return _prandtl(f)
 
 
-#: the tip-loss choices of a case (``aero.tip_loss``)
-TIP_LOSS_CHOICES = ("auto", "shen", "prandtl", "none")
-
-
-def actuator_tip_loss(requested: str, corrected: bool, *, field: str = "aero.tip_loss",
-                      file: str | None = None) -> tuple[str | None, bool]:
-    """The one tip-loss rule of the actuator line on a CFD flow: (tip factor for
-    :class:`fowt.alm.line.ActuatorLine` ``tip_loss``, hub factor on or off).
-
-    ``corrected``: the flow model runs the filtered lifting-line correction (Martinez-Tossas & Meneveau 2019),
-    which models the trailing tip and root vortices the grid does not resolve; a tip or hub factor on the
-    forces on top counts that loss twice (measured on the NREL 5-MW, frozen inflow: FLLC alone 5.07 MW / 719 kN,
-    FLLC + Shen 4.85 MW / 677 kN; AMR-Wind's ALM + FLLC applies none). Without the correction the tip vortex is
-    smeared by the kernel, and Shen's factor (Shen et al. 2005, with Prandtl's hub factor) stands in for it.
-
-    ``requested``: ``"auto"`` (the default: no factors with the correction, Shen + Prandtl hub without),
-    ``"none"`` (no factors), ``"shen"`` / ``"prandtl"`` (only without the correction; with it an InputError
-    says why and what to set)."""
-    from fowt.errors import InputError
-
-    if requested not in TIP_LOSS_CHOICES:
-        raise InputError(field, requested, f"one of {', '.join(TIP_LOSS_CHOICES)}", file=file)
-    if requested == "auto":
-        return (None, False) if corrected else ("shen", True)
-    if requested == "none":
-        return None, False
-    if corrected:
-        raise InputError(field, requested, "'auto' or 'none' with the filtered lifting-line correction (it models "
-                         "the tip vortex; a tip factor on top counts the tip loss twice), or switch the "
-                         "correction off (les.yaml: fllc: false)", file=file)
-    return requested, True
+__all__ = ["BEM_DEFAULT", "FACTORS", "TipLoss", "actuator_tip_loss", "hub_loss_prandtl", "shen_g", "tip_loss_prandtl",
+           "tip_loss_shen"]

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import enum
 import os
 from dataclasses import dataclass, field, fields
 from pathlib import Path
@@ -21,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from fowt.cases.tiploss import TipLoss
 from fowt.errors import InputError
 
 CASE_FILE = "case.yaml"
@@ -43,6 +45,8 @@ def spec(key: str, default: Any, unit: str = "-", doc: str = "", *, minimum: flo
     stood as 12.1 rad/s = 115.5 rpm)."""
     if unit not in UNITS:
         raise ValueError(f"schema key {key!r}: unknown unit {unit!r}")
+    if isinstance(default, enum.Enum):      # an enum field: the file holds its members' strings
+        choices = tuple(m.value for m in type(default))
     if isinstance(default, float) and not isinstance(default, bool):
         default = default * UNITS[unit]
     return field(default=default, metadata={"key": key, "unit": unit, "doc": doc, "minimum": minimum,
@@ -305,12 +309,11 @@ class AeroSpec:
     """Actuator line."""
 
     n_points: int = spec("n_points", 50, "-", "actuator points per blade", minimum=4)
-    tip_loss: str = spec("tip_loss", "auto", "-",
+    tip_loss: TipLoss = spec("tip_loss", TipLoss.AUTO, "-",
                          "tip/hub-loss factors on the actuator-line forces (CFD models; the engineering model's "
                          "BEM induction already holds them): auto = none with the flow model's filtered "
                          "lifting-line correction, Shen + Prandtl hub without it (fowt.alm.tiploss."
-                         "actuator_tip_loss); shen/prandtl only without the correction",
-                         choices=("auto", "shen", "prandtl", "none"))
+                         "actuator_tip_loss); shen/prandtl only without the correction")
     nacelle: bool = spec("nacelle", True, "-", "nacelle drag points")
     tower: bool = spec("tower", True, "-", "tower drag points")
     rho_air: float = spec("rho_air_kgpm3", 1.225, "kg/m^3", "air density", minimum=0.0, exclusive_minimum=True)
@@ -473,7 +476,7 @@ def _convert(value: Any, f, where: str, file: str | None) -> Any:
         if not isinstance(value, bool):
             raise InputError(where, value, "true or false", file=file)
         return value
-    if isinstance(f.default, str):
+    if isinstance(f.default, (str, enum.Enum)):
         if not isinstance(value, str):
             raise InputError(where, value, "a string", file=file)
         choices = meta.get("choices")
@@ -481,7 +484,7 @@ def _convert(value: Any, f, where: str, file: str | None) -> Any:
             near = difflib.get_close_matches(value, choices, n=1)
             raise InputError(where, value, f"one of {', '.join(choices)}", file=file,
                              hint=f"did you mean '{near[0]}'?" if near else "")
-        return value
+        return type(f.default)(value) if isinstance(f.default, enum.Enum) else value
     if meta.get("auto") and value == "auto":
         return None
     if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -531,6 +534,8 @@ def _file_value(obj, f) -> Any:
     x = getattr(obj, f.name)
     if x is None and f.metadata.get("auto"):
         return "auto"
+    if isinstance(x, enum.Enum):
+        return x.value
     if isinstance(x, (bool, str, int)):
         return x
     unit = f.metadata.get("unit", "-")

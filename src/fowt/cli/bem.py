@@ -8,10 +8,15 @@ from pathlib import Path
 import numpy as np
 
 from fowt.alm.performance import write_rotor_performance
+from fowt.alm.tiploss import BEM_DEFAULT, TipLoss
 from fowt.cli import parse_range, print_json
 from fowt.errors import InputError
 
 RPM = np.pi / 30.0
+
+
+#: the BEM rotor's tip-loss choices on the command line, in the order --help lists them
+_BEM_TIP_LOSS = (TipLoss.PRANDTL, TipLoss.SHEN, TipLoss.NONE)
 
 
 def register(subparsers) -> None:
@@ -31,8 +36,8 @@ def register(subparsers) -> None:
     p.add_argument("--yaw", type=float, default=0.0, help="yaw misalignment, deg (cosine model)")
     p.add_argument("--rho", type=float, default=None, help="air density, kg/m^3 (default: the turbine's)")
     p.add_argument("--sections", type=int, default=None, help="sections per blade (default 50)")
-    p.add_argument("--tip-loss", choices=("prandtl", "shen", "none"), default="prandtl",
-                   help="tip-loss model (default prandtl)")
+    p.add_argument("--tip-loss", choices=[m.value for m in _BEM_TIP_LOSS], default=BEM_DEFAULT.value,
+                   help=f"tip-loss model (default {BEM_DEFAULT.value})")
     p.add_argument("--no-hub-loss", action="store_true", help="switch off Prandtl's hub loss")
     p.add_argument("--cp-surface", action="store_true", help="compute Cp/Ct/Cq tables over --tsr and --pitch")
     p.add_argument("--tsr", default="2:14:0.5", help="tip-speed ratios for --cp-surface (default 2:14:0.5)")
@@ -52,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
         turbine = load_openfast(args.turbine, extrapolate_polars=True)
     else:
         turbine = get_turbine(args.turbine)
-    tip = {"prandtl": True, "shen": "shen", "none": False}[args.tip_loss]
+    tip = TipLoss.parse(args.tip_loss, field="--tip-loss", allowed=_BEM_TIP_LOSS)
     if args.cp_surface:
         pitch_text = args.pitch if args.pitch is not None else "-5:30:1"
         pitch_deg = _check_pitch_deg(np.array(parse_range(pitch_text, "--pitch")), pitch_text)

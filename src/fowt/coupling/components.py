@@ -19,6 +19,7 @@ import numpy as np
 
 from fowt.cases.case import Case
 from fowt.cases.foam import MONITOR_UPSTREAM, monitor_point
+from fowt.cases.tiploss import TipLoss, actuator_tip_loss
 from fowt.errors import InputError
 
 GRAVITY = 9.80665
@@ -72,19 +73,26 @@ class ActuatorRotor:
     The beams (:mod:`fowt.struct.blades`) and the actuator line share ElastoDyn's coned frame (edge along y_c,
     against the rotation), so deflections pass unchanged; the edge point loads are minus the force along
     the rotation.
+
+    tip_loss / hub_loss: the factors on the line's forces (:class:`fowt.alm.TipLoss`); AUTO (the default) is the
+    rule of :func:`fowt.alm.tiploss.actuator_tip_loss` for the slot on its own, which drives the engineering model
+    (its BEM induction holds the losses): NONE. :func:`build_simulation` resolves a case's ``aero.tip_loss`` for
+    its flow model with the same rule.
     """
 
     #: use the compiled kernels (:mod:`fowt.alm.compiled`) unless ``FOWT_KERNELS=0``; False: the numpy path
     compiled: bool = True
 
-    def __init__(self, turbine, *, n_points: int = 50, rho: float | None = None, tip_loss: str | None = None,
-                 hub_loss: bool = False, nacelle: bool = True, tower: bool = True, wind_direction: float = 0.0,
-                 compiled: bool | None = None, dynamic_stall: str = "none"):
+    def __init__(self, turbine, *, n_points: int = 50, rho: float | None = None,
+                 tip_loss: TipLoss = TipLoss.AUTO, hub_loss: bool = False, nacelle: bool = True, tower: bool = True,
+                 wind_direction: float = 0.0, compiled: bool | None = None, dynamic_stall: str = "none"):
         from fowt.alm.line import ActuatorLine
 
         self.turbine = turbine
-        self.line = ActuatorLine(turbine, n_points, tip_loss=None if tip_loss in (None, "none") else tip_loss,
-                                 hub_loss=hub_loss, nacelle=nacelle, tower=tower)
+        if TipLoss.check(tip_loss) is TipLoss.AUTO:     # the slot on its own drives the engineering model
+            tip_loss = actuator_tip_loss(tip_loss, False, induction=True, field="tip_loss")[0]
+        self.line = ActuatorLine(turbine, n_points, tip_loss=tip_loss, hub_loss=hub_loss, nacelle=nacelle,
+                                 tower=tower)
         self.n_blades = int(self.line.n_blades)
         self.n_points = int(self.line.n_per_blade)
         self.sections = self.line.sections
@@ -229,7 +237,7 @@ class ActuatorRotor:
     # -- forces -----------------------------------------------------------------------------------------------
     def loads(self, rk: RotorKinematics, u: np.ndarray, rotor_speed, pitch, deform, wind_speed=None) -> RotorLoads:
         """wind_speed: the rotor-relative free-stream speed (m/s) of Shen's tip-speed ratio (needed with
-        tip_loss="shen"; the loop passes :meth:`fowt.coupling.loop.Simulation.reference_speed`).
+        tip_loss=TipLoss.SHEN; the loop passes :meth:`fowt.coupling.loop.Simulation.reference_speed`).
 
         On the compiled path (unless ``line.forces`` was replaced on the instance, e.g. by a correction stage)
         one kernel computes the forces, section loads, pitch-axis moments and integrals; the arrays of the
@@ -469,13 +477,10 @@ def build_simulation(case: Case, *, model: str | None = None, timing: bool = Fal
                          "the tower's deflection)", file=case.file)
     if model != "engineering" and flow is None:
         flow = _cfd_flow(case, model, turbine)
-    tip_loss, hub_loss = None, False   # the BEM induction of the engineering model already holds tip and hub loss
-    if model != "engineering":
-        from fowt.alm.tiploss import actuator_tip_loss
-
-        # one rule: no factors where the flow model runs the filtered lifting-line correction, Shen's without
-        tip_loss, hub_loss = actuator_tip_loss(case.aero.tip_loss, getattr(flow, "fllc", None) is not None,
-                                               file=case.file)
+    # one rule: no factors on the engineering model (its BEM induction already holds tip and hub loss) or where
+    # the flow model runs the filtered lifting-line correction, Shen's without
+    tip_loss, hub_loss = actuator_tip_loss(case.aero.tip_loss, getattr(flow, "fllc", None) is not None,
+                                           induction=model == "engineering", file=case.file)
     rotor = ActuatorRotor(turbine, n_points=case.aero.n_points, rho=case.aero.rho_air,
                           tip_loss=tip_loss, hub_loss=hub_loss, nacelle=case.aero.nacelle,
                           tower=case.aero.tower, wind_direction=case.wind.direction,

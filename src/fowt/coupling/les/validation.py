@@ -9,6 +9,7 @@ import math
 
 import numpy as np
 
+from fowt.cases.tiploss import TipLoss
 from fowt.coupling.les.default import default_les_case
 from fowt.coupling.les.domain import build_les_flow
 from fowt.coupling.les.settings import LESSettings, case_settings
@@ -53,7 +54,7 @@ def glauert_blockage(thrust: float, wind_speed: float, rotor_area: float, channe
 
 def uniform_inflow_rotor(turbine, *, cells_per_radius: float, wind_speed: float = 11.4,
                          rotor_speed: float = 12.1 * np.pi / 30.0, pitch: float = 0.0, duration: float = 16.0,
-                         fllc: bool = True, tip_loss: str | None = None, n_points: int = 50,
+                         fllc: bool = True, tip_loss: TipLoss = TipLoss.NONE, n_points: int = 50,
                          box=(3.0, 2.0, 2.0), inlet_distance: float = 1.0, tip_cells_per_step: float = 1.0,
                          stretched: bool = False, span_eps: float | None = 0.5, fllc_eps: str = "cross",
                          progress: bool = False) -> dict:
@@ -66,7 +67,7 @@ def uniform_inflow_rotor(turbine, *, cells_per_radius: float, wind_speed: float 
     ``span_eps``: the blade forces are spread with the anisotropic line kernel
     (:func:`fowt.alm.projection.line_kernel`), eps = 2 dx across the blade and ``span_eps`` x dx along it
     (None: the isotropic 2 dx Gaussian, which smears the tip load by R/4 at R/8 beyond the tip and lowers the
-    outer-span induction). ``tip_loss``: None by default -- with the FLLC the trailing tip vortex is in the
+    outer-span induction). ``tip_loss``: NONE by default -- with the FLLC the trailing tip vortex is in the
     model, a Shen/Prandtl factor on top counts the tip loss twice (AMR-Wind runs its ALM + FLLC without one).
     ``fllc_eps``: the eps whose induced velocity the FLLC removes, "cross" (2 dx) or "span".
     ``stretched``: dz = dx only within hub +- (R + 3 eps), growing above and below (a taller box for the same
@@ -80,7 +81,7 @@ def uniform_inflow_rotor(turbine, *, cells_per_radius: float, wind_speed: float 
     from fowt.alm.pipeline import FilteredLiftingLineCorrection, ForcePipeline
 
     line = ActuatorLine(turbine, n_points, nacelle=False, tower=False, tip_loss=tip_loss,
-                        hub_loss=tip_loss is not None)
+                        hub_loss=TipLoss.check(tip_loss) is not TipLoss.NONE)
     hub = line.kinematics(RotorState(azimuth=0.0, rotor_speed=rotor_speed, pitch=pitch)).apex
     R = float(turbine.geometry.tip_radius)
     D = 2.0 * R
@@ -136,7 +137,7 @@ def uniform_inflow_rotor(turbine, *, cells_per_radius: float, wind_speed: float 
     return {"cells_per_radius": float(cells_per_radius), "dx_m": dx, "eps_m": eps, "eps_over_dx": eps / dx,
             "eps_over_c_min": float(eps / chord.max()), "eps_over_c_max": float(eps / chord.min()),
             "cells": int(flow.grid.ncells), "shape": list(flow.grid.shape), "dt_s": dt, "steps": n_steps,
-            "duration_s": n_steps * dt, "wall_s": wall, "fllc": bool(fllc), "tip_loss": tip_loss,
+            "duration_s": n_steps * dt, "wall_s": wall, "fllc": bool(fllc), "tip_loss": tip_loss.value,
             "box_D": list(box), "inlet_distance_D": inlet_distance,
             "stretched": bool(stretched), "span_eps_over_dx": None if span_eps is None else float(span_eps),
             "fllc_eps": fllc_eps, "blockage": float(np.pi * R * R / channel),
@@ -184,7 +185,7 @@ def coupled_uniform_inflow_rotor(case=None, *, cells_per_radius: float = 8.0, wi
         st = dataclasses.replace(st, flow_dt=None)
     from fowt.alm.line import ActuatorLine, RotorState
 
-    hub = ActuatorLine(turbine, c.aero.n_points, nacelle=False, tower=False, tip_loss=None).kinematics(
+    hub = ActuatorLine(turbine, c.aero.n_points, nacelle=False, tower=False).kinematics(
         RotorState(azimuth=0.0, rotor_speed=rotor_speed, pitch=pitch)).apex
     flow = build_les_flow(turbine, wind_speed=wind_speed, rho=c.aero.rho_air, settings=st,
                           domain=tuple(b * D for b in box), x0=float(hub[0]) - inlet_distance * D,
@@ -211,7 +212,7 @@ def coupled_uniform_inflow_rotor(case=None, *, cells_per_radius: float = 8.0, wi
     prev = (hist[:, 0] > hist[-1, 0] - 2 * rev) & ~last
     return {"cells_per_radius": float(cells_per_radius), "dx_m": float(flow.grid.dx), "cells": int(flow.grid.ncells),
             "dt_s": float(c.dt), "flow_dt_s": None if flow.flow_dt is None else float(flow.flow_dt),
-            "duration_s": n * c.dt, "wall_s": wall, "tip_loss": sim.rotor.line.tip_loss,
+            "duration_s": n * c.dt, "wall_s": wall, "tip_loss": sim.rotor.line.tip_loss.value,
             "hub_loss": bool(sim.rotor.line.hub_loss), "fllc": flow.fllc is not None, "span_eps": flow.span_eps,
             "power_W": float(hist[last, 1].mean()), "thrust_N": float(hist[last, 2].mean()),
             "power_prev_rev_W": float(hist[prev, 1].mean()), "thrust_prev_rev_N": float(hist[prev, 2].mean())}

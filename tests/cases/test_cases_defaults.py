@@ -101,6 +101,9 @@ MIRRORS = {
     # DOFs; structure.tower: flexible is ElastoDyn's TFA1, TFA2, TSS1, TSS2)
     "structure.tower": None,
     "structure.initial_tower_top_fa_m": None, "structure.initial_tower_top_ss_m": None,
+    # the blades' inertial loads of the moving rotor frame (issue 18): off by default, so today's results stay
+    # and the fused path applies (ElastoDyn has them)
+    "structure.blade_inertia": None,
     "output.every_n_steps": None, "output.checkpoint_every_s": None,
 }
 

@@ -343,6 +343,11 @@ class StructureSpec:
                       "TwSSM*Sh shapes, else the clamped beam's fitted ones) coupled to the platform and the rotor "
                       "loads, the rotor-nacelle assembly its top mass; needs the engineering model and the compiled "
                       "kernels", choices=("rigid", "flexible"))
+    blade_inertia: bool = spec("blade_inertia", False, "-", "the elastic blades also carry the inertial loads of "
+                               "the moving rotor frame: the platform's acceleration and angular acceleration, the "
+                               "Coriolis loads of its rotation on the spinning blades (their share of the "
+                               "gyroscopic moment) and the rotor's acceleration (fowt.coupling.blade_inertia; "
+                               "ElastoDyn has them); runs on the per-step path")
     tower_top_fa: float = spec("initial_tower_top_fa_m", 0.0, "m", "initial fore-aft tower-top displacement of the "
                                "flexible tower in its first mode (ElastoDyn TTDspFA), added to the static start's "
                                "(start_static) or to the undeflected tower: a free decay", minimum=-10.0,

@@ -464,6 +464,11 @@ def build_simulation(case: Case, *, model: str | None = None, timing: bool = Fal
         raise InputError("structure.initial_tower_top_fa_m / initial_tower_top_ss_m",
                          f"{st.tower_top_fa:g} / {st.tower_top_ss:g} m", "0 with structure.tower: rigid (a rigid tower "
                          "does not deflect), or structure.tower: flexible", file=case.file)
+    if st.blade_inertia and (st.tower == "flexible" or not st.elastic_blades):
+        # fowt.coupling.blade_inertia takes the platform's motion as the rotor frame's: the flexible tower's top
+        # adds its own acceleration and rotation, not carried yet
+        raise InputError("structure.blade_inertia", True, "elastic_blades: true with tower: rigid (the blades' "
+                         "inertial loads of the flexible tower's top motion are not modelled yet)", file=case.file)
     if case.structure.tower == "flexible" and model != "engineering":
         raise InputError("structure.tower", "flexible", "model: engineering (the compiled rotor kinematics carry "
                          "the tower's deflection)", file=case.file)

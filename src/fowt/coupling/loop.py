@@ -36,6 +36,7 @@ import math
 import signal
 import time as _time
 from dataclasses import dataclass, field
+from dataclasses import replace as _replace
 from pathlib import Path
 from typing import Any
 
@@ -154,7 +155,15 @@ class Simulation:
         #: the fused compiled step (:mod:`fowt.coupling._step_kernel`) when every slot supports it
         self.fused = bool(fused)
         self._fused = None
-        if self.fused:
+        #: the blades' inertial loads of the moving rotor frame (structure.blade_inertia,
+        #: fowt.coupling.blade_inertia); the fused chunk does not have them yet, so such a run takes the
+        #: per-step path
+        self.blade_inertia = None
+        if blades is not None and case.structure.blade_inertia:
+            from fowt.coupling.blade_inertia import BladeInertia, point_masses
+
+            self.blade_inertia = BladeInertia(point_masses(rotor.turbine, rotor.sections))
+        if self.fused and self.blade_inertia is None:
             from fowt.coupling.fused import FusedStep
 
             self._fused = FusedStep.build(self)
@@ -171,6 +180,8 @@ class Simulation:
                       "deform": {k: np.array(v) for k, v in self.deform.items()},
                       "tips": {k: np.array(v) for k, v in self.tips.items()}},
              "flow": self.flow.state()}
+        if self.blade_inertia is not None:
+            s["loop"]["blade_inertia"] = self.blade_inertia.state()
         for name in ("control", "blades", "platform", "rotor", "tower"):
             slot = getattr(self, name)
             if slot is not None and hasattr(slot, "state"):
@@ -186,6 +197,11 @@ class Simulation:
         self.gen_torque = float(lp["gen_torque"])
         self.deform = {k: np.array(v) for k, v in lp["deform"].items()}
         self.tips = {k: np.array(v) for k, v in lp["tips"].items()}
+        if self.blade_inertia is not None:
+            if "blade_inertia" not in lp:
+                raise InputError("checkpoint", "no 'blade_inertia' state", "a checkpoint of the same case "
+                                 "(structure.blade_inertia: true)")
+            self.blade_inertia.load_state(lp["blade_inertia"])
         self.flow.load_state(s["flow"])
         for name in ("control", "blades", "platform", "rotor", "tower"):
             slot = getattr(self, name)
@@ -355,8 +371,12 @@ class Simulation:
         c = self._toc("output_row", c)
         # 7. blades
         if self.blades is not None:
+            bl_loads = loads
+            if self.blade_inertia is not None:     # structure.blade_inertia (fowt.coupling.blade_inertia)
+                ff, fe = self.blade_inertia.loads(kin, vel, self.rotor_speed, dt, self.n_blades)
+                bl_loads = _replace(loads, flap=loads.flap + ff, edge=loads.edge + fe)
             resp = blades() if blades is not None else self.blades.advance(
-                dt, loads, self.rotor_speed, self.pitch, gravity=self.rotor.gravity_in_blade_frames(kin))
+                dt, bl_loads, self.rotor_speed, self.pitch, gravity=self.rotor.gravity_in_blade_frames(kin))
             self.deform = self.rotor.deformation(resp)
             self.tips = {"tip_flap": resp.tip_flap, "tip_edge": resp.tip_edge,
                          "tip_torsion_deg": resp.tip_torsion_deg}

@@ -2,7 +2,8 @@
 
 numba is a hard dependency (pyproject.toml). Every compiled kernel is made by :func:`kernel` (``numba.njit``
 with the disk cache and no fast-math, so its results are reproducible and equal to the numpy reference to
-round-off), and one switch decides for the whole process whether the compiled kernels run: :data:`KERNELS`,
+round-off; the small scalar functions they share with numpy code, such as the rotation matrix, are made by
+:func:`helper`), and one switch decides for the whole process whether the compiled kernels run: :data:`KERNELS`,
 False when the environment sets ``FOWT_KERNELS=0``. Then every package takes its numpy reference path (the
 flow solver, actuator line, blades, Morison loads, mooring, the per-step coupled loop instead of the fused
 chunk), :func:`kernel` returns the plain Python function and numba is not imported by it. Paths with no numpy
@@ -52,6 +53,19 @@ def kernel(fn=None, *, signature=None, **options):
         return numba.njit(**opts)(f)
 
     return wrap(fn) if fn is not None else wrap
+
+
+def helper(fn):
+    """The decorator of a small scalar function that numpy code calls as plain Python and kernels call compiled
+    into their own code (``numba.extending.register_jitable``; e.g. :func:`fowt.geometry.euler_rotation`).
+    While :data:`KERNELS` is False it returns ``fn`` and numba is not imported. A helper is compiled into each
+    cached kernel that calls it, so that kernel's module lists the helper's module in its
+    :func:`flush_cache_when_callees_change` call."""
+    if not KERNELS:
+        return fn
+    from numba.extending import register_jitable
+
+    return register_jitable(fn)
 
 
 def refuse_without_kernels(field: str, value, alternative: str) -> None:

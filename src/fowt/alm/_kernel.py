@@ -33,6 +33,7 @@ import numpy as np
 
 from fowt import _jit
 from fowt._jit import kernel
+from fowt.geometry import euler_rotation
 
 from fowt.alm.unsteady import begin as UA_begin
 from fowt.alm.unsteady import section as UA_section
@@ -201,19 +202,8 @@ def rotor_kinematics(kc, sc, drag_s, n_nacelle, pose, vel, azimuth, omega, yaw_n
     deflected = elastic or kc[KC_DEFLECTED_ALWAYS] != 0.0
 
     # platform and nacelle frames: R_p = Rz Ry Rx (fowt.geometry.rotation_matrix), R_n = R_p Rz(yaw_n)
-    cr, sr = math.cos(pose[3]), math.sin(pose[3])
-    cp, sp = math.cos(pose[4]), math.sin(pose[4])
-    cy, sy = math.cos(pose[5]), math.sin(pose[5])
     Rp = np.empty((3, 3))
-    Rp[0, 0] = cy * cp
-    Rp[0, 1] = cy * sp * sr - sy * cr
-    Rp[0, 2] = cy * sp * cr + sy * sr
-    Rp[1, 0] = sy * cp
-    Rp[1, 1] = sy * sp * sr + cy * cr
-    Rp[1, 2] = sy * sp * cr - cy * sr
-    Rp[2, 0] = -sp
-    Rp[2, 1] = cp * sr
-    Rp[2, 2] = cp * cr
+    euler_rotation(pose[3], pose[4], pose[5], Rp)
     flex = tw[TW_ON] != 0.0
     Rs = Rp
     vt = np.zeros(3)     # the flexible tower: tower-top velocity and angular velocity relative to the platform
@@ -1082,11 +1072,13 @@ AVAILABLE = _jit.KERNELS
 
 
 def _refresh_cache() -> None:
-    """Flush the disk cache of the force kernel when the dynamic-stall kernels it calls changed."""
+    """Flush the disk cache of the force kernel when the dynamic-stall kernels it calls changed, and of the
+    kinematics when fowt.geometry's rotation changed."""
+    from fowt import geometry
     from fowt._jit import flush_cache_when_callees_change
     from fowt.alm import unsteady
 
-    flush_cache_when_callees_change((rotor_forces,), (unsteady,), "_kernel")
+    flush_cache_when_callees_change((rotor_forces, rotor_kinematics), (unsteady, geometry), "_kernel")
 
 
 if _jit.KERNELS:

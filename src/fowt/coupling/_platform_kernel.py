@@ -25,7 +25,8 @@ from numba.extending import intrinsic
 from fowt.hydro._kernel import H_WAVES, N_COMP, N_HP, morison_loads, wave_elevation, wave_ramp
 from fowt.hydro._potential_kernel import excitation_force, radiation_advance, radiation_force
 from fowt.mooring._kernel import _system
-from fowt.struct._kernels import rigid_rk4, rigid_terms, rotation, solve_dense
+from fowt.struct._kernels import rigid_rk4, rigid_terms, solve_dense
+from fowt.geometry import euler_rotation
 from fowt.coupling.flexible_tower import (TB_B, TB_CQ, TB_KQ, TB_MC, TB_MQ, TB_S, TB_SIZE,  # noqa: F401
                                           N_MODES)
 from fowt.alm._kernel import TW_Q
@@ -174,12 +175,7 @@ def moordyn_step(iv, st, fair, x, R, t, dt, moor_force):  # pragma: no cover - c
 @njit(cache=True)
 def earth_velocity(x, R, vel):  # pragma: no cover - compiled
     """R (3, 3) at the pose of the rigid-body state x and the earth-axes velocity vel = (R v, R omega)."""
-    cr, sr = math.cos(x[3]), math.sin(x[3])
-    cp, sp = math.cos(x[4]), math.sin(x[4])
-    cy, sy = math.cos(x[5]), math.sin(x[5])
-    R[0, 0], R[0, 1], R[0, 2] = cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr
-    R[1, 0], R[1, 1], R[1, 2] = sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr
-    R[2, 0], R[2, 1], R[2, 2] = -sp, cp * sr, cp * cr
+    euler_rotation(x[3], x[4], x[5], R)
     for i in range(3):
         vel[i] = R[i, 0] * x[6] + R[i, 1] * x[7] + R[i, 2] * x[8]
         vel[3 + i] = R[i, 0] * x[9] + R[i, 1] * x[10] + R[i, 2] * x[11]
@@ -198,7 +194,7 @@ def flex_rhs(y, load, Q, A_earth, M0, mass, g, rg, Io, spin, tc, dy):  # pragma:
     if not rigid_terms(y[:12], load, A_earth, M0, mass, rg, Io, spin, rhs, M6, dy):
         return False
     R = np.empty((3, 3))
-    rotation(y[3], y[4], y[5], R)
+    euler_rotation(y[3], y[4], y[5], R)
     gx, gy, gz = -g * R[2, 0], -g * R[2, 1], -g * R[2, 2]     # gravity in body axes
     n = 6 + nq
     M = np.empty((n, n))
@@ -473,8 +469,10 @@ def _refresh_cache() -> None:
     from fowt.mooring import _kernel as mk
     from fowt.struct import _kernels as sk
     from fowt.coupling import flexible_tower as ft
+    from fowt import geometry
 
-    flush_cache_when_callees_change((platform_step, flex_rk4, flex_rhs), (hk, hp, mk, sk, ft), "_platform_kernel")
+    flush_cache_when_callees_change((platform_step, flex_rk4, flex_rhs, earth_velocity), (hk, hp, mk, sk, ft, geometry),
+                                    "_platform_kernel")
 
 
 _refresh_cache()

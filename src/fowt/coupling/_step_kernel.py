@@ -596,9 +596,10 @@ if _jit.KERNELS and K.AVAILABLE and SK_blades_step is not None:
         from fowt.control import drivetrain as cd
         from fowt.coupling import tower_loads as tl
         from fowt.coupling import flexible_tower as ft
+        from fowt import geometry as geo
 
         flush_cache_when_callees_change((aero_step, advance_steps),
-                                        (K, ck, cb, cd, pk, hk, hp, mk, sk, UA, DI, EB, tl, ft),
+                                        (K, ck, cb, cd, pk, hk, hp, mk, sk, UA, DI, EB, tl, ft, geo),
                                         "_step_kernel")
 
     _refresh_cache()

@@ -43,7 +43,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fowt import _jit
 from fowt._jit import kernel
+from fowt.geometry import euler_rotation_entries
 from fowt.alm._kernel import TW_P, TW_PHI, TW_Q, TW_S
 from fowt.struct._kernels import solve_dense
 from fowt.errors import InputError
@@ -219,12 +221,10 @@ def generalised_forces(tw, pose, top, pos, force, n_rn, hs, ks, shaft, w, Q):
     :func:`rna_angular_velocity`; as the platform's load), and
     the tower points' forces at their shapes; projected on the platform's body axes (pose). tw: the kinematics
     vector (fowt.alm._kernel TW_* layout)."""
-    cr, sr = math.cos(pose[3]), math.sin(pose[3])
-    cp, sp = math.cos(pose[4]), math.sin(pose[4])
-    cy, sy = math.cos(pose[5]), math.sin(pose[5])
     # the first two columns of R = Rz Ry Rx (body x and y in earth axes)
-    ex0, ex1, ex2 = cy * cp, sy * cp, -sp
-    ey0, ey1, ey2 = cy * sp * sr - sy * cr, sy * sp * sr + cy * cr, cp * sr
+    r = euler_rotation_entries(pose[3], pose[4], pose[5])
+    ex0, ex1, ex2 = r[0], r[3], r[6]
+    ey0, ey1, ey2 = r[1], r[4], r[7]
     f0 = f1 = f2 = 0.0
     m0 = m1 = m2 = 0.0
     for i in range(4):
@@ -266,14 +266,12 @@ def rna_angular_velocity(tw, pose, w, out):
     """out (3): the rotor-nacelle assembly's angular velocity (earth axes), the platform's ``w`` plus the tower
     top's rotation rate R (-sum s_k q'_ss, sum s_k q'_fa, 0) (the kinematics' w_t): the rate its spinning parts'
     angular momentum turns at (the gyroscopic moment -w x H on the top and through the tower on the platform)."""
-    cr, sr = math.cos(pose[3]), math.sin(pose[3])
-    cp, sp = math.cos(pose[4]), math.sin(pose[4])
-    cy, sy = math.cos(pose[5]), math.sin(pose[5])
+    r = euler_rotation_entries(pose[3], pose[4], pose[5])
     da_y = tw[TW_S] * tw[TW_Q + 4] + tw[TW_S + 1] * tw[TW_Q + 5]
     da_x = -(tw[TW_S + 2] * tw[TW_Q + 6] + tw[TW_S + 3] * tw[TW_Q + 7])
-    out[0] = w[0] + (cy * cp * da_x + (cy * sp * sr - sy * cr) * da_y)
-    out[1] = w[1] + (sy * cp * da_x + (sy * sp * sr + cy * cr) * da_y)
-    out[2] = w[2] + (-sp * da_x + cp * sr * da_y)
+    out[0] = w[0] + (r[0] * da_x + r[1] * da_y)
+    out[1] = w[1] + (r[3] * da_x + r[4] * da_y)
+    out[2] = w[2] + (r[6] * da_x + r[7] * da_y)
 
 
 def fixed_tower_step(tc, tw, Q, dt):
@@ -367,6 +365,11 @@ class FixedBaseTower:
 generalised_forces = kernel(generalised_forces)
 rna_angular_velocity = kernel(rna_angular_velocity)
 fixed_tower_step = kernel(fixed_tower_step)
+
+if _jit.KERNELS:     # fowt.geometry's helpers are compiled into these (numba's cache checks only this file)
+    from fowt import geometry as _geometry
+
+    _jit.flush_cache_when_callees_change((generalised_forces, rna_angular_velocity), (_geometry,), "flexible_tower")
 
 __all__ = ["FixedBaseTower", "N_MODES", "TowerCoupling", "fixed_tower_step", "rna_angular_velocity", "TowerPlaneModel", "generalised_forces", "mode_coefficients",
            "tower_plane_model"]

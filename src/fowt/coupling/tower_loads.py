@@ -28,7 +28,9 @@ import math
 
 import numpy as np
 
+from fowt import _jit
 from fowt._jit import kernel
+from fowt.geometry import euler_rotation
 from fowt.alm._kernel import TW_P, TW_S
 from fowt.coupling.flexible_tower import TB_B, TB_S
 
@@ -66,22 +68,6 @@ def tower_load_parameters(turbine, g: float) -> np.ndarray:
         tp[o + 1:o + 4] = s
         tp[o + 4:o + 13] = J.ravel()
     return tp
-
-
-def _rotation(pose, R):
-    """Z-Y-X Euler rotation body -> earth (:func:`fowt.geometry.rotation_matrix`, as the rotor kernel)."""
-    cr, sr = math.cos(pose[3]), math.sin(pose[3])
-    cp, sp = math.cos(pose[4]), math.sin(pose[4])
-    cy, sy = math.cos(pose[5]), math.sin(pose[5])
-    R[0, 0] = cy * cp
-    R[0, 1] = cy * sp * sr - sy * cr
-    R[0, 2] = cy * sp * cr + sy * sr
-    R[1, 0] = sy * cp
-    R[1, 1] = sy * sp * sr + cy * cr
-    R[1, 2] = sy * sp * cr - cy * sr
-    R[2, 0] = -sp
-    R[2, 1] = cp * sr
-    R[2, 2] = cp * cr
 
 
 def _section(tp, o, R, P, ref, a0, al, w, F, M, dH, out, k):
@@ -132,7 +118,7 @@ def _loads(tp, pose, v0, v1, dt, sums, hs, ks, shaft, out):
     """:func:`tower_loads` from the point sums ``sums`` (12: rotor-nacelle force, its moment about the tower
     top, tower-point force, its moment about the tower base; earth axes)."""
     R = np.empty((3, 3))
-    _rotation(pose, R)
+    euler_rotation(pose[3], pose[4], pose[5], R)
     ref = np.empty(3)
     base = np.empty(3)
     top = np.empty(3)
@@ -175,7 +161,7 @@ def tower_loads(tp, pose, v0, v1, dt, pos, force, n_rn, hs, ks, shaft, out):
     and the nacelle's, the rest the tower's; hs, ks: the spinning parts' angular momentum about the shaft and
     its rate; shaft: the shaft axis (earth)."""
     R = np.empty((3, 3))
-    _rotation(pose, R)
+    euler_rotation(pose[3], pose[4], pose[5], R)
     sums = np.zeros(12)
     t0, t1, t2 = pose[0] + R[0, 2] * tp[TP_ZT], pose[1] + R[1, 2] * tp[TP_ZT], pose[2] + R[2, 2] * tp[TP_ZT]
     b0, b1, b2 = pose[0] + R[0, 2] * tp[TP_ZB], pose[1] + R[1, 2] * tp[TP_ZB], pose[2] + R[2, 2] * tp[TP_ZB]
@@ -199,7 +185,7 @@ def tower_loads(tp, pose, v0, v1, dt, pos, force, n_rn, hs, ks, shaft, out):
 def tower_loads_numpy(tp, pose, v0, v1, dt, pos, force, n_rn, hs, ks, shaft, out):
     """:func:`tower_loads` with the point sums in numpy (the ``FOWT_KERNELS=0`` path; equal to round-off)."""
     R = np.empty((3, 3))
-    _rotation(pose, R)
+    euler_rotation(pose[3], pose[4], pose[5], R)
     p = np.asarray(pose[:3], dtype=float)
     top, base = p + R[:, 2] * tp[TP_ZT], p + R[:, 2] * tp[TP_ZB]
     pos, force = np.asarray(pos, dtype=float), np.asarray(force, dtype=float)
@@ -220,7 +206,7 @@ def tower_loads_flexible(tp, tc, tw, pose, v0, v1, dt, pos, force, n_rn, hs, ks,
     tc: the constants block (TB_* layout), tw: the kinematics vector (TW_* layout: p_k, s_k), y0 / y1 the modal
     amplitudes and rates (8) at t_n and t_n+1; the modal accelerations (q'_n+1 - q'_n) / dt."""
     R = np.empty((3, 3))
-    _rotation(pose, R)
+    euler_rotation(pose[3], pose[4], pose[5], R)
     u_fa = tw[TW_P] * y0[0] + tw[TW_P + 1] * y0[1]
     u_ss = tw[TW_P + 2] * y0[2] + tw[TW_P + 3] * y0[3]
     ref = np.empty(3)
@@ -334,8 +320,12 @@ def tower_loads_flexible(tp, tc, tw, pose, v0, v1, dt, pos, force, n_rn, hs, ks,
     out[5] += Dx * gy - Dy * gx
 
 
-_rotation = kernel(_rotation)
 _section = kernel(_section)
 _loads = kernel(_loads)
 tower_loads = kernel(tower_loads)
 tower_loads_flexible = kernel(tower_loads_flexible)
+
+if _jit.KERNELS:     # fowt.geometry's helpers are compiled into these (numba's cache checks only this file)
+    from fowt import geometry as _geometry
+
+    _jit.flush_cache_when_callees_change((_loads, tower_loads, tower_loads_flexible), (_geometry,), "tower_loads")

@@ -25,7 +25,9 @@ import math
 
 import numpy as np
 
+from fowt import _jit
 from fowt._jit import kernel
+from fowt.geometry import euler_rotation_entries
 
 STRETCH_CODES = {"wheeler": 0, "vertical": 1, "extrapolation": 2, "none": 3}
 
@@ -513,11 +515,9 @@ def morison_loads(comp, ws, strips, hp, q, nu, t, force, A, with_added_mass):
     The added mass of the strips, sum of point_mass_matrix(m_i P, r_i) with P = I - e e^T, is assembled from
     the moments sum m_i, sum m_i r_i and Q = sum m_i r_i r_i^T: [[m P, -P S(m r)], [S(m r) P, -(Q - tr(Q) I
     + S(e) Q S(e)^T)]] (S(r) P S(r) = r r^T - |r|^2 I + (r x e)(r x e)^T)."""
-    cr, sr = math.cos(q[3]), math.sin(q[3])
-    cp, sp = math.cos(q[4]), math.sin(q[4])
-    cy, sy = math.cos(q[5]), math.sin(q[5])
-    # third column of R = Rz Ry Rx (geometry.rotation_matrix): the hull axis
-    e0, e1, e2 = cy * sp * cr + sy * sr, sy * sp * cr - cy * sr, cp * cr
+    # third column of R = Rz Ry Rx (fowt.geometry.euler_rotation_entries): the hull axis
+    r = euler_rotation_entries(q[3], q[4], q[5])
+    e0, e1, e2 = r[2], r[5], r[8]
     rho, cd, ca = hp[H_RHO], hp[H_CD], hp[H_CA]
     fk = hp[H_FK]
     bound = hp[H_BOUND]
@@ -953,3 +953,9 @@ def grid_kinematics(ws, r, dr, x, y, z, t, out):
         out[1] += ws[W_CURY]
     out[6] = r * (ws[W_RHO] * ws[W_G] * P)
     return eta
+
+
+if _jit.KERNELS:     # fowt.geometry's helpers are compiled into these (numba's cache checks only this file)
+    from fowt import geometry as _geometry
+
+    _jit.flush_cache_when_callees_change((morison_loads,), (_geometry,), "_kernel")

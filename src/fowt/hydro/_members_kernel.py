@@ -19,7 +19,9 @@ import math
 
 import numpy as np
 
+from fowt import _jit
 from fowt._jit import kernel
+from fowt.geometry import euler_rotation
 from fowt.hydro._kernel import wave_elevation, wave_kinematics_ramped, wave_ramp
 
 
@@ -57,13 +59,8 @@ def _add_point_mass(A, M, rx, ry, rz, S, MS):
 def member_loads(comp, ws, strips, joints, rho, waves, q, nu, t, force, A, with_added_mass):
     """Strip and joint loads at pose q, velocity nu (earth axes), time t: writes force (6) and, if
     with_added_mass, A (6, 6) about the reference point; returns the wetted length."""
-    cr, sr = math.cos(q[3]), math.sin(q[3])
-    cp, sp = math.cos(q[4]), math.sin(q[4])
-    cy, sy = math.cos(q[5]), math.sin(q[5])
     R = np.empty((3, 3))
-    R[0, 0], R[0, 1], R[0, 2] = cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr
-    R[1, 0], R[1, 1], R[1, 2] = sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr
-    R[2, 0], R[2, 1], R[2, 2] = -sp, cp * sr, cp * cr
+    euler_rotation(q[3], q[4], q[5], R)
     r_t, dr_t = wave_ramp(ws, t)
     kin = np.zeros(7)
     for i in range(6):
@@ -184,6 +181,12 @@ def member_loads(comp, ws, strips, joints, rho, waves, q, nu, t, force, A, with_
                     M3[i, j] = mj * nrm[i] * nrm[j]
             _add_point_mass(A, M3, rx, ry, rz, S3, MS3)
     return wet_len
+
+
+if _jit.KERNELS:     # fowt.geometry's helpers are compiled into these (numba's cache checks only this file)
+    from fowt import geometry as _geometry
+
+    _jit.flush_cache_when_callees_change((member_loads,), (_geometry,), "_members_kernel")
 
 
 __all__ = ["member_loads", "pack_members"]

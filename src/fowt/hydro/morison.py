@@ -26,15 +26,7 @@ import numpy as np
 from fowt.errors import InputError
 from fowt.geometry import cross as _cross
 from fowt.geometry import rotation_matrix
-
-
-def _skew(r: np.ndarray) -> np.ndarray:
-    """Cross-product matrices S(r) with S(r) b = r x b for r of shape (..., 3)."""
-    S = np.zeros(r.shape[:-1] + (3, 3))
-    S[..., 0, 1], S[..., 0, 2] = -r[..., 2], r[..., 1]
-    S[..., 1, 0], S[..., 1, 2] = r[..., 2], -r[..., 0]
-    S[..., 2, 0], S[..., 2, 1] = -r[..., 1], r[..., 0]
-    return S
+from fowt.geometry import skew as _skew
 
 
 def point_mass_matrix(M: np.ndarray, r: np.ndarray) -> np.ndarray:

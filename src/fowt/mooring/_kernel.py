@@ -13,7 +13,9 @@ import math
 
 import numpy as np
 
+from fowt import _jit
 from fowt._jit import kernel
+from fowt.geometry import euler_rotation
 
 
 def _march(H, V, L, w, EA, cb, n):
@@ -86,19 +88,8 @@ def _solve(X, Z, L, w, EA, cb, n, H, V, tol, max_iter, out):
 def _system(q, fair_b, anchors, L, w, EA, cb, n, H, V, tol, max_iter, force, out, geo):
     """Whole system at pose q: fairleads p + R r_f, spans, line solve, 6-vector force about the reference point.
     geo[:, 0:3] = fairlead (earth), geo[:, 3:6] = line force on the body at the fairlead."""
-    cr, sr = math.cos(q[3]), math.sin(q[3])
-    cp, sp = math.cos(q[4]), math.sin(q[4])
-    cy, sy = math.cos(q[5]), math.sin(q[5])
     R = np.empty((3, 3))
-    R[0, 0] = cy * cp
-    R[0, 1] = cy * sp * sr - sy * cr
-    R[0, 2] = cy * sp * cr + sy * sr
-    R[1, 0] = sy * cp
-    R[1, 1] = sy * sp * sr + cy * cr
-    R[1, 2] = sy * sp * cr - cy * sr
-    R[2, 0] = -sp
-    R[2, 1] = cp * sr
-    R[2, 2] = cp * cr
+    euler_rotation(q[3], q[4], q[5], R)
     m = fair_b.shape[0]
     X = np.empty(m)
     Z = np.empty(m)
@@ -135,6 +126,12 @@ def _system(q, fair_b, anchors, L, w, EA, cb, n, H, V, tol, max_iter, force, out
 _march = kernel(_march)
 _solve = kernel(_solve)
 _system = kernel(_system)
+
+if _jit.KERNELS:     # fowt.geometry's helpers are compiled into these (numba's cache checks only this file)
+    from fowt import geometry as _geometry
+
+    _jit.flush_cache_when_callees_change((_system,), (_geometry,), "_kernel")
+
 
 
 def solve_still(X, Z, L, w, EA, cb, n, H, V, tol=1e-9, max_iter=50):

@@ -161,7 +161,8 @@ def build_parameters(turbine, platform, options: ReducedOptions = ReducedOptions
     from fowt.hydro.morison import MorisonHull
     from fowt.reduced.rotor import rotor_table
     from fowt.reduced.tower import tower_modes
-    from fowt.struct.rigid import combine_mass, _skew
+    from fowt.geometry import skew as _skew
+    from fowt.struct.rigid import combine_mass
 
     if not wave_omega > 0:
         raise InputError("wave_omega", wave_omega, "a wave frequency > 0 rad/s")

@@ -14,7 +14,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from fowt import _jit
 from fowt._jit import kernel
+from fowt.geometry import euler_rotation
 
 
 def csr_arrays(mats) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -444,17 +446,6 @@ def _solve6(M, b, x):  # pragma: no cover - compiled
 
 
 @kernel
-def rotation(roll, pitch, yaw, R):  # pragma: no cover - compiled
-    """R = Rz(yaw) Ry(pitch) Rx(roll) (Fossen 2011 eq. 2.18; fowt.geometry.rotation_matrix)."""
-    cr, sr = np.cos(roll), np.sin(roll)
-    cp, sp = np.cos(pitch), np.sin(pitch)
-    cy, sy = np.cos(yaw), np.sin(yaw)
-    R[0, 0], R[0, 1], R[0, 2] = cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr
-    R[1, 0], R[1, 1], R[1, 2] = sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr
-    R[2, 0], R[2, 1], R[2, 2] = -sp, cp * sr, cp * cr
-
-
-@kernel
 def rigid_rhs(x, load, A_earth, M0, mass, rg, Io, spin, dx):  # pragma: no cover - compiled
     """dx/dt of the 12 rigid-body states (fowt.struct.rigid.RigidBody6DOF._rhs: Fossen 2011 eqs.
     2.40-2.41 and 3.42-3.47) under a held load (earth axes) and earth-axes added mass A_earth; M0 = mass
@@ -476,7 +467,7 @@ def rigid_terms(x, load, A_earth, M0, mass, rg, Io, spin, rhs, M, dx):  # pragma
     """The parts of :func:`rigid_rhs` before the solve: the body-axes right-hand side ``rhs`` (6), the mass
     matrix ``M`` (6 x 6, with the added mass) and the pose rates dx[0:6]. Returns False at the singularity."""
     R = np.empty((3, 3))
-    rotation(x[3], x[4], x[5], R)
+    euler_rotation(x[3], x[4], x[5], R)
     cr, sr = np.cos(x[3]), np.sin(x[3])
     cp, tp = np.cos(x[4]), np.tan(x[4])
     if abs(cp) < 1e-6:
@@ -576,3 +567,9 @@ def rigid_rk4(x, load, A_earth, M0, mass, rg, Io, spin, dt, x1):  # pragma: no c
     if not ok or abs(x1[4]) >= 0.5 * np.pi:
         return 2
     return 0
+
+
+if _jit.KERNELS:     # fowt.geometry's helpers are compiled into these (numba's cache checks only this file)
+    from fowt import geometry as _geometry
+
+    _jit.flush_cache_when_callees_change((rigid_terms, rigid_rhs, rigid_rk4), (_geometry,), "_kernels")

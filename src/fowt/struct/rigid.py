@@ -24,12 +24,9 @@ from typing import Callable, Sequence
 import numpy as np
 
 from fowt.errors import DivergenceError, InputError
+from fowt.geometry import cross as _cross
 from fowt.geometry import rotation_matrix  # noqa: F401 (re-exported)
-
-
-def _cross(a, b):
-    """a x b for 3-vectors (np.cross is slow on small arrays)."""
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+from fowt.geometry import skew as _skew
 
 
 def euler_rate_matrix(roll: float, pitch: float) -> np.ndarray:
@@ -39,10 +36,6 @@ def euler_rate_matrix(roll: float, pitch: float) -> np.ndarray:
     if abs(cp) < 1e-6:
         raise DivergenceError(f"Euler-angle singularity: pitch = {np.rad2deg(pitch):.2f} deg")
     return np.array([[1.0, sr * tp, cr * tp], [0.0, cr, -sr], [0.0, sr / cp, cr / cp]])
-
-
-def _skew(r) -> np.ndarray:
-    return np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
 
 
 @dataclass(frozen=True)

@@ -43,30 +43,31 @@ _TWO_PI = 2.0 * math.pi
 _PRANDTL_ONE = 2.0 / math.pi * math.acos(0.0)
 
 # ------------------------------------------------------------------------------------------- layout constants
-# kinematics workspace ``rv`` rows (each a 3-vector); roots, frames (x_c, y_c, z_c per blade) and gravity follow
+# kinematics workspace ``rotor_vectors`` (RV_*) rows (each a 3-vector); roots, frames (x_c, y_c, z_c per blade)
+# and gravity follow
 RV_APEX, RV_SHAFT, RV_TOWER_TOP, RV_TOWER_AXIS, RV_REF, RV_RN = 0, 1, 2, 3, 4, 5   # RV_RN: 3 rows (R_n)
 RV_MONITOR, RV_HUB_VEL, RV_TOWER_BASE = 8, 9, 10
 RV_ROOTS = 11                                     # then B rows of roots, 3 B rows of frames, B rows of gravity
-# constants ``kc`` of the kinematics
+# constants ``kinematics_const`` (KC_*) of the kinematics
 KC_TOWER_TOP, KC_TILT, KC_PRECONE, KC_HUB_RADIUS, KC_HUB_X, KC_HUB_Y, KC_HUB_Z, KC_VOFFSET, KC_TOWER_BASE = range(9)
 KC_MON_X, KC_MON_Y, KC_MON_Z, KC_DEFLECTED_ALWAYS = 9, 10, 11, 12
 KC_SIZE = 13
-# the flexible tower's part of the kinematics ``tw`` (fowt.coupling.flexible_tower): on/off, the modal
+# the flexible tower's part of the kinematics ``tower_vector`` (fowt.coupling.flexible_tower): on/off, the modal
 # amplitudes (fa1, fa2, ss1, ss2) and rates, the modes' tower-top deflection and slope (1/m), then per tower
 # actuator point the four shapes' values there
 TW_ON, TW_Q, TW_QD, TW_P, TW_S, TW_PHI = 0, 1, 5, 9, 13, 17
-# per-section constants ``sc`` (columns): rows of the (n_sec_const, n) table
+# per-section constants ``section_const`` (SC_*; columns): rows of the (n_sec_const, n) table
 SC_DIST, SC_SPAN, SC_PREBEND, SC_SWEEP, SC_GA, SC_GB, SC_GC, SC_CHORD, SC_TWIST, SC_DR, SC_RADIUS = range(11)
 SC_SIZE = 11
-# section outputs ``so`` rows (n_blade_points,)
+# section outputs ``section_out`` (SO_*) rows (n_blade_points,)
 SO_PHI, SO_ALPHA, SO_W2, SO_CL, SO_CD, SO_CM, SO_FN, SO_FT, SO_FACTOR, SO_UA, SO_UT, SO_MOMENT = range(12)
 SO_FLAP, SO_EDGE, SO_TORSION = 12, 13, 14        # point loads of the beams: fn dr, -ft dr, moment dr
 SO_SIZE = 15
-# integrals ``io`` (scalars, then 3-vectors, then per-blade values)
+# integrals ``integral_out`` (IO_*) (scalars, then 3-vectors, then per-blade values)
 IO_THRUST, IO_THRUST_X, IO_TORQUE, IO_POWER, IO_YAW, IO_TSR, IO_LSS_NORM = range(7)
 IO_LSS, IO_ROTOR_FORCE, IO_TOTAL_FORCE, IO_LOAD_F, IO_LOAD_M = 7, 10, 13, 16, 19
 IO_OOP = 22                                       # then B out-of-plane, B in-plane root moments
-# force options ``fo``
+# force options ``force_options`` (FO_*)
 FO_RHO, FO_TIP_MODE, FO_HUB_LOSS, FO_RATE_EFFECT, FO_TIP_RADIUS, FO_HUB_RADIUS, FO_WIND = range(7)
 FO_SIZE = 7
 
@@ -160,23 +161,38 @@ def _interp(x, xp, fp):
 
 
 # --------------------------------------------------------------------------------------------- kinematics
-def rotor_kinematics(kc, sc, drag_s, n_nacelle, pose, vel, azimuth, omega, yaw_n, yaw_rate, pitch, pitch_rate,
-                     flap, edge, torsion, flap_rate, edge_rate, torsion_rate, pts, bv, bs, rv, tw):
+def rotor_kinematics(kinematics_const, section_const, drag_s, n_nacelle, pose, vel, azimuth, omega, yaw_n, yaw_rate,
+                     pitch, pitch_rate, flap, edge, torsion, flap_rate, edge_rate, torsion_rate, points,
+                     blade_vectors, pitch_axis_state, rotor_vectors, tower_vector):
     """Point kinematics of :meth:`fowt.alm.line.ActuatorLine.kinematics` into the workspaces.
 
-    pts (4, N, 3): positions, velocities, velocity positions, body axis; bv (3, Nb, 3): e_n, e_t, e_b;
-    bs (4, Nb): pitch, torsion, feather rate, (unused); rv: rotor vectors (RV_* rows). The deflections
-    (B, n) count only when one of flap, edge, torsion is non-zero (else the rigid blade of the numpy path).
-    tw: the flexible tower's modal state and shapes (TW_* layout, :mod:`fowt.coupling.flexible_tower`;
-    tw[TW_ON] = 0: the rigid tower): the nacelle frame is the platform's composed with the tower-top
-    translation (u_fa, u_ss) and rotation (theta_fa about the platform's y, -theta_ss about its x), the rotor,
-    nacelle and tower points move and their velocities take the modal rates.
-    Returns 0, 1 when an input is not finite, 2 when a deflection array is not (B, n) or tw lacks the shapes
-    at the tower points."""
+    The deflections (B, n) count only when one of flap, edge, torsion is non-zero (else the rigid blade of the
+    numpy path). With the flexible tower (``tower_vector``) the nacelle frame is the platform's composed with
+    the tower-top translation (u_fa, u_ss) and rotation (theta_fa about the platform's y, -theta_ss about its
+    x), the rotor, nacelle and tower points move and their velocities take the modal rates.
+
+    kinematics_const: the rotor's geometry constants (KC_* layout).
+    section_const: the blade sections' constants (SC_SIZE, n) (SC_* rows).
+    drag_s: the drag points' (nacelle, then tower) body-z stations (m).
+    n_nacelle: the number of nacelle drag points (they come first among the drag points).
+    pose, vel: the platform's pose (surge, sway, heave, roll, pitch, yaw) and its rate (6 each, earth axes).
+    azimuth, omega: the rotor azimuth (rad) and speed (rad/s).
+    yaw_n, yaw_rate: the nacelle yaw (rad) and its rate (rad/s).
+    pitch, pitch_rate: the blade pitch angles and rates (B,).
+    flap, edge, torsion, flap_rate, edge_rate, torsion_rate: the blade deflections and their rates (B, n).
+    points (out, 4, N, 3): positions, velocities, velocity positions, body axis of the actuator points.
+    blade_vectors (out, 3, Nb, 3): the blade points' e_n, e_t, e_b.
+    pitch_axis_state (out, 4, Nb): the blade points' pitch, torsion, feather rate, (unused).
+    rotor_vectors (out): the rotor's vectors (RV_* rows: apex, shaft, tower top, ..., roots, frames, gravity).
+    tower_vector: the flexible tower's modal state and shapes (TW_* layout, :mod:`fowt.coupling.flexible_tower`;
+    tower_vector[TW_ON] = 0: the rigid tower).
+
+    Returns 0, 1 when an input is not finite, 2 when a deflection array is not (B, n) or tower_vector lacks
+    the shapes at the tower points."""
     B = pitch.shape[0]
-    n = sc.shape[1]
+    n = section_const.shape[1]
     nb = B * n
-    N = pts.shape[1]
+    N = points.shape[1]
     for a_ in (flap, edge, torsion, flap_rate, edge_rate, torsion_rate):
         if a_.shape[0] != B or a_.shape[1] != n:
             return 2
@@ -199,32 +215,32 @@ def rotor_kinematics(kc, sc, drag_s, n_nacelle, pose, vel, azimuth, omega, yaw_n
                         and math.isfinite(flap_rate[b, i]) and math.isfinite(edge_rate[b, i])
                         and math.isfinite(torsion_rate[b, i])):
                     return 1
-    deflected = elastic or kc[KC_DEFLECTED_ALWAYS] != 0.0
+    deflected = elastic or kinematics_const[KC_DEFLECTED_ALWAYS] != 0.0
 
     # platform and nacelle frames: R_p = Rz Ry Rx (fowt.geometry.rotation_matrix), R_n = R_p Rz(yaw_n)
     Rp = np.empty((3, 3))
     euler_rotation(pose[3], pose[4], pose[5], Rp)
-    flex = tw[TW_ON] != 0.0
+    flex = tower_vector[TW_ON] != 0.0
     Rs = Rp
     vt = np.zeros(3)     # the flexible tower: tower-top velocity and angular velocity relative to the platform
     wt = np.zeros(3)
     u_fa = 0.0
     u_ss = 0.0
     if flex:
-        if tw.shape[0] < TW_PHI + 4 * (N - nb - n_nacelle):
+        if tower_vector.shape[0] < TW_PHI + 4 * (N - nb - n_nacelle):
             return 2            # the shapes at the tower points are missing
         for k in range(8):
-            if not math.isfinite(tw[TW_Q + k]):
+            if not math.isfinite(tower_vector[TW_Q + k]):
                 return 1
         # top translation and rotation in platform axes (modes fa1, fa2, ss1, ss2; ElastoDyn TTDspFA/SS)
-        u_fa = tw[TW_P] * tw[TW_Q] + tw[TW_P + 1] * tw[TW_Q + 1]
-        u_ss = tw[TW_P + 2] * tw[TW_Q + 2] + tw[TW_P + 3] * tw[TW_Q + 3]
-        a_y = tw[TW_S] * tw[TW_Q] + tw[TW_S + 1] * tw[TW_Q + 1]
-        a_x = -(tw[TW_S + 2] * tw[TW_Q + 2] + tw[TW_S + 3] * tw[TW_Q + 3])
-        du_fa = tw[TW_P] * tw[TW_QD] + tw[TW_P + 1] * tw[TW_QD + 1]
-        du_ss = tw[TW_P + 2] * tw[TW_QD + 2] + tw[TW_P + 3] * tw[TW_QD + 3]
-        da_y = tw[TW_S] * tw[TW_QD] + tw[TW_S + 1] * tw[TW_QD + 1]
-        da_x = -(tw[TW_S + 2] * tw[TW_QD + 2] + tw[TW_S + 3] * tw[TW_QD + 3])
+        u_fa = tower_vector[TW_P] * tower_vector[TW_Q] + tower_vector[TW_P + 1] * tower_vector[TW_Q + 1]
+        u_ss = tower_vector[TW_P + 2] * tower_vector[TW_Q + 2] + tower_vector[TW_P + 3] * tower_vector[TW_Q + 3]
+        a_y = tower_vector[TW_S] * tower_vector[TW_Q] + tower_vector[TW_S + 1] * tower_vector[TW_Q + 1]
+        a_x = -(tower_vector[TW_S + 2] * tower_vector[TW_Q + 2] + tower_vector[TW_S + 3] * tower_vector[TW_Q + 3])
+        du_fa = tower_vector[TW_P] * tower_vector[TW_QD] + tower_vector[TW_P + 1] * tower_vector[TW_QD + 1]
+        du_ss = tower_vector[TW_P + 2] * tower_vector[TW_QD + 2] + tower_vector[TW_P + 3] * tower_vector[TW_QD + 3]
+        da_y = tower_vector[TW_S] * tower_vector[TW_QD] + tower_vector[TW_S + 1] * tower_vector[TW_QD + 1]
+        da_x = -(tower_vector[TW_S + 2] * tower_vector[TW_QD + 2] + tower_vector[TW_S + 3] * tower_vector[TW_QD + 3])
         # R_s = R_p Ry(a_y) Rx(a_x): the tower-top frame
         ca, sa = math.cos(a_y), math.sin(a_y)
         cb, sb = math.cos(a_x), math.sin(a_x)
@@ -244,39 +260,40 @@ def rotor_kinematics(kc, sc, drag_s, n_nacelle, pose, vel, azimuth, omega, yaw_n
         Rn[i, 0] = Rs[i, 0] * cn + Rs[i, 1] * sn
         Rn[i, 1] = Rs[i, 0] * (-sn) + Rs[i, 1] * cn
         Rn[i, 2] = Rs[i, 2]
-    ref = rv[RV_REF]
-    top = rv[RV_TOWER_TOP]
-    tax = rv[RV_TOWER_AXIS]
-    es = rv[RV_SHAFT]
-    apex = rv[RV_APEX]
-    ct, st = math.cos(kc[KC_TILT]), math.sin(kc[KC_TILT])
+    ref = rotor_vectors[RV_REF]
+    top = rotor_vectors[RV_TOWER_TOP]
+    tax = rotor_vectors[RV_TOWER_AXIS]
+    es = rotor_vectors[RV_SHAFT]
+    apex = rotor_vectors[RV_APEX]
+    ct, st = math.cos(kinematics_const[KC_TILT]), math.sin(kinematics_const[KC_TILT])
     eup = np.empty(3)
     ey = np.empty(3)
     for i in range(3):
         ref[i] = pose[i]
-        top[i] = ref[i] + Rp[i, 2] * kc[KC_TOWER_TOP]
+        top[i] = ref[i] + Rp[i, 2] * kinematics_const[KC_TOWER_TOP]
         if flex:
             top[i] += Rp[i, 0] * u_fa + Rp[i, 1] * u_ss
         tax[i] = Rp[i, 2]
         es[i] = Rn[i, 0] * ct + Rn[i, 2] * st
         eup[i] = Rn[i, 0] * (-st) + Rn[i, 2] * ct
         ey[i] = Rn[i, 1]
-        rv[RV_RN + i, 0] = Rn[i, 0]
-        rv[RV_RN + i, 1] = Rn[i, 1]
-        rv[RV_RN + i, 2] = Rn[i, 2]
+        rotor_vectors[RV_RN + i, 0] = Rn[i, 0]
+        rotor_vectors[RV_RN + i, 1] = Rn[i, 1]
+        rotor_vectors[RV_RN + i, 2] = Rn[i, 2]
     for i in range(3):
-        apex[i] = top[i] + (Rn[i, 0] * kc[KC_HUB_X] + Rn[i, 1] * kc[KC_HUB_Y] + Rn[i, 2] * kc[KC_HUB_Z])
-        rv[RV_MONITOR, i] = apex[i] - kc[KC_MON_X + i]
-        rv[RV_TOWER_BASE, i] = ref[i] + tax[i] * kc[KC_TOWER_BASE]
-    cpc, spc = math.cos(kc[KC_PRECONE]), math.sin(kc[KC_PRECONE])
-    positions = pts[0]
-    velocities = pts[1]
-    vpos = pts[2]
-    axis = pts[3]
-    en_all = bv[0]
-    et_all = bv[1]
-    eb_all = bv[2]
-    voff = kc[KC_VOFFSET]
+        apex[i] = top[i] + (Rn[i, 0] * kinematics_const[KC_HUB_X] + Rn[i, 1] * kinematics_const[KC_HUB_Y]
+                            + Rn[i, 2] * kinematics_const[KC_HUB_Z])
+        rotor_vectors[RV_MONITOR, i] = apex[i] - kinematics_const[KC_MON_X + i]
+        rotor_vectors[RV_TOWER_BASE, i] = ref[i] + tax[i] * kinematics_const[KC_TOWER_BASE]
+    cpc, spc = math.cos(kinematics_const[KC_PRECONE]), math.sin(kinematics_const[KC_PRECONE])
+    positions = points[0]
+    velocities = points[1]
+    vpos = points[2]
+    axis = points[3]
+    en_all = blade_vectors[0]
+    et_all = blade_vectors[1]
+    eb_all = blade_vectors[2]
+    voff = kinematics_const[KC_VOFFSET]
     hv0 = 0.0
     hv1 = 0.0
     hv2 = 0.0
@@ -296,23 +313,23 @@ def rotor_kinematics(kc, sc, drag_s, n_nacelle, pose, vel, azimuth, omega, yaw_n
         yc1 = zc2 * xc0 - zc0 * xc2
         yc2 = zc0 * xc1 - zc1 * xc0
         rr = RV_ROOTS + b
-        rv[rr, 0] = apex[0] + kc[KC_HUB_RADIUS] * zc0
-        rv[rr, 1] = apex[1] + kc[KC_HUB_RADIUS] * zc1
-        rv[rr, 2] = apex[2] + kc[KC_HUB_RADIUS] * zc2
+        rotor_vectors[rr, 0] = apex[0] + kinematics_const[KC_HUB_RADIUS] * zc0
+        rotor_vectors[rr, 1] = apex[1] + kinematics_const[KC_HUB_RADIUS] * zc1
+        rotor_vectors[rr, 2] = apex[2] + kinematics_const[KC_HUB_RADIUS] * zc2
         fr = RV_ROOTS + B + 3 * b
-        rv[fr, 0], rv[fr, 1], rv[fr, 2] = xc0, xc1, xc2
-        rv[fr + 1, 0], rv[fr + 1, 1], rv[fr + 1, 2] = yc0, yc1, yc2
-        rv[fr + 2, 0], rv[fr + 2, 1], rv[fr + 2, 2] = zc0, zc1, zc2
+        rotor_vectors[fr, 0], rotor_vectors[fr, 1], rotor_vectors[fr, 2] = xc0, xc1, xc2
+        rotor_vectors[fr + 1, 0], rotor_vectors[fr + 1, 1], rotor_vectors[fr + 1, 2] = yc0, yc1, yc2
+        rotor_vectors[fr + 2, 0], rotor_vectors[fr + 2, 1], rotor_vectors[fr + 2, 2] = zc0, zc1, zc2
         gr = RV_ROOTS + 4 * B + b
-        rv[gr, 0] = xc2 * -9.80665
-        rv[gr, 1] = yc2 * -9.80665
-        rv[gr, 2] = zc2 * -9.80665
+        rotor_vectors[gr, 0] = xc2 * -9.80665
+        rotor_vectors[gr, 1] = yc2 * -9.80665
+        rotor_vectors[gr, 2] = zc2 * -9.80665
         th = pitch[b]
         cth, sth = math.cos(th), math.sin(th)
         prate = pitch_rate[b]
         for i in range(n):
-            pb = sc[SC_PREBEND, i]
-            sw = sc[SC_SWEEP, i]
+            pb = section_const[SC_PREBEND, i]
+            sw = section_const[SC_SWEEP, i]
             fl = flap[b, i] if elastic else 0.0
             ed = edge[b, i] if elastic else 0.0
             ox[i] = (pb * cth + sw * sth) + fl
@@ -321,7 +338,7 @@ def rotor_kinematics(kc, sc, drag_s, n_nacelle, pose, vel, azimuth, omega, yaw_n
             doy[i] = -prate * (sw * sth + pb * cth)
         for i in range(n):
             j = b * n + i
-            d = sc[SC_DIST, i]
+            d = section_const[SC_DIST, i]
             p0 = apex[0] + d * zc0 + ox[i] * xc0 + oy[i] * yc0
             p1 = apex[1] + d * zc1 + ox[i] * xc1 + oy[i] * yc1
             p2 = apex[2] + d * zc2 + ox[i] * xc2 + oy[i] * yc2
@@ -329,14 +346,16 @@ def rotor_kinematics(kc, sc, drag_s, n_nacelle, pose, vel, azimuth, omega, yaw_n
             if deflected:
                 # np.gradient(ox, span): second order inside, first order at the ends
                 if i == 0:
-                    gx = (ox[1] - ox[0]) / (sc[SC_SPAN, 1] - sc[SC_SPAN, 0])
-                    gy = (oy[1] - oy[0]) / (sc[SC_SPAN, 1] - sc[SC_SPAN, 0])
+                    gx = (ox[1] - ox[0]) / (section_const[SC_SPAN, 1] - section_const[SC_SPAN, 0])
+                    gy = (oy[1] - oy[0]) / (section_const[SC_SPAN, 1] - section_const[SC_SPAN, 0])
                 elif i == n - 1:
-                    gx = (ox[n - 1] - ox[n - 2]) / (sc[SC_SPAN, n - 1] - sc[SC_SPAN, n - 2])
-                    gy = (oy[n - 1] - oy[n - 2]) / (sc[SC_SPAN, n - 1] - sc[SC_SPAN, n - 2])
+                    gx = (ox[n - 1] - ox[n - 2]) / (section_const[SC_SPAN, n - 1] - section_const[SC_SPAN, n - 2])
+                    gy = (oy[n - 1] - oy[n - 2]) / (section_const[SC_SPAN, n - 1] - section_const[SC_SPAN, n - 2])
                 else:
-                    gx = sc[SC_GA, i] * ox[i - 1] + sc[SC_GB, i] * ox[i] + sc[SC_GC, i] * ox[i + 1]
-                    gy = sc[SC_GA, i] * oy[i - 1] + sc[SC_GB, i] * oy[i] + sc[SC_GC, i] * oy[i + 1]
+                    gx = (section_const[SC_GA, i] * ox[i - 1] + section_const[SC_GB, i] * ox[i]
+                          + section_const[SC_GC, i] * ox[i + 1])
+                    gy = (section_const[SC_GA, i] * oy[i - 1] + section_const[SC_GB, i] * oy[i]
+                          + section_const[SC_GC, i] * oy[i + 1])
                 b0 = zc0 + gx * xc0 + gy * yc0
                 b1 = zc1 + gx * xc1 + gy * yc1
                 b2 = zc2 + gx * xc2 + gy * yc2
@@ -388,18 +407,18 @@ def rotor_kinematics(kc, sc, drag_s, n_nacelle, pose, vel, azimuth, omega, yaw_n
             hv0 += v0 - omega * (es[1] * r2 - es[2] * r1)
             hv1 += v1 - omega * (es[2] * r0 - es[0] * r2)
             hv2 += v2 - omega * (es[0] * r1 - es[1] * r0)
-            bs[0, j] = th
-            bs[1, j] = torsion[b, i] if elastic else 0.0
-            bs[2, j] = prate + (torsion_rate[b, i] if elastic else 0.0)
-    rv[RV_HUB_VEL, 0] = hv0 / nb
-    rv[RV_HUB_VEL, 1] = hv1 / nb
-    rv[RV_HUB_VEL, 2] = hv2 / nb
+            pitch_axis_state[0, j] = th
+            pitch_axis_state[1, j] = torsion[b, i] if elastic else 0.0
+            pitch_axis_state[2, j] = prate + (torsion_rate[b, i] if elastic else 0.0)
+    rotor_vectors[RV_HUB_VEL, 0] = hv0 / nb
+    rotor_vectors[RV_HUB_VEL, 1] = hv1 / nb
+    rotor_vectors[RV_HUB_VEL, 2] = hv2 / nb
     # mean elastic torsion per section (the BEM twist offset of the engineering inflow)
     for i in range(n):
         s = 0.0
         for b in range(B):
-            s += bs[1, b * n + i]
-        bs[3, i] = s / B
+            s += pitch_axis_state[1, b * n + i]
+        pitch_axis_state[3, i] = s / B
     # nacelle (along the shaft from the apex) and tower (along the tower axis from the reference point)
     for k in range(N - nb):
         j = nb + k
@@ -412,8 +431,8 @@ def rotor_kinematics(kc, sc, drag_s, n_nacelle, pose, vel, azimuth, omega, yaw_n
             a0, a1, a2 = tax[0], tax[1], tax[2]
             if flex:   # the tower point's modal deflection sum_k phi_k(x_j) q_k in the platform's x / y
                 o = TW_PHI + 4 * (k - n_nacelle)
-                d_fa = tw[o] * tw[TW_Q] + tw[o + 1] * tw[TW_Q + 1]
-                d_ss = tw[o + 2] * tw[TW_Q + 2] + tw[o + 3] * tw[TW_Q + 3]
+                d_fa = tower_vector[o] * tower_vector[TW_Q] + tower_vector[o + 1] * tower_vector[TW_Q + 1]
+                d_ss = tower_vector[o + 2] * tower_vector[TW_Q + 2] + tower_vector[o + 3] * tower_vector[TW_Q + 3]
                 p0 += Rp[0, 0] * d_fa + Rp[0, 1] * d_ss
                 p1 += Rp[1, 0] * d_fa + Rp[1, 1] * d_ss
                 p2 += Rp[2, 0] * d_fa + Rp[2, 1] * d_ss
@@ -438,8 +457,8 @@ def rotor_kinematics(kc, sc, drag_s, n_nacelle, pose, vel, azimuth, omega, yaw_n
                 v2 += vt[2] + (wt[0] * t1 - wt[1] * t0)
             else:
                 o = TW_PHI + 4 * (k - n_nacelle)
-                r_fa = tw[o] * tw[TW_QD] + tw[o + 1] * tw[TW_QD + 1]
-                r_ss = tw[o + 2] * tw[TW_QD + 2] + tw[o + 3] * tw[TW_QD + 3]
+                r_fa = tower_vector[o] * tower_vector[TW_QD] + tower_vector[o + 1] * tower_vector[TW_QD + 1]
+                r_ss = tower_vector[o + 2] * tower_vector[TW_QD + 2] + tower_vector[o + 3] * tower_vector[TW_QD + 3]
                 v0 += Rp[0, 0] * r_fa + Rp[0, 1] * r_ss
                 v1 += Rp[1, 0] * r_fa + Rp[1, 1] * r_ss
                 v2 += Rp[2, 0] * r_fa + Rp[2, 1] * r_ss
@@ -448,33 +467,46 @@ def rotor_kinematics(kc, sc, drag_s, n_nacelle, pose, vel, azimuth, omega, yaw_n
 
 
 # ------------------------------------------------------------------------------------------------- forces
-def rotor_forces(sc, airfoil, drag, fo, grid, bucket, bconst, polars, n_nacelle, omega, pts, bv, bs, rv, u,
-                 force, so, io, ua_state, ua_par, ua_tab, ua_ctl):
+def rotor_forces(section_const, airfoil, drag, force_options, grid, bucket, bconst, polars, n_nacelle, omega, points,
+                 blade_vectors, pitch_axis_state, rotor_vectors, u, force, section_out, integral_out, ua_state, ua_par,
+                 ua_tab, ua_ctl):
     """Forces of :meth:`fowt.alm.line.ActuatorLine.forces` with the pitch-axis moments and integrals.
 
-    drag (3, N - Nb): cd, axial area, cross area of the drag points; polars (3, n_airfoils, n_alpha): cl, cd,
-    cm on ``grid``; bucket/bconst: the O(1) locator; fo: options (FO_*; FO_WIND <= 0: the TSR from the mean
-    axial velocity). Writes force (N, 3), so (SO_SIZE, Nb) and io (IO_*). ua_*: the packed dynamic-stall model
-    (:mod:`fowt.alm.unsteady`; ua_ctl[0] = 0: off, the static polars). Returns -1, or the index of the first
-    point with a non-finite flow velocity."""
-    N = pts.shape[1]
-    n = sc.shape[1]
-    nb = bs.shape[1]
+    section_const: the blade sections' constants (SC_SIZE, n) (SC_* rows).
+    airfoil: each section's airfoil index into ``polars`` (n,).
+    drag (3, N - Nb): cd, axial area, cross area of the drag points.
+    force_options: the options (FO_* layout; FO_WIND <= 0: the TSR from the mean axial velocity).
+    grid, bucket, bconst: the polars' angle-of-attack grid and its O(1) locator (:func:`polar_locator`).
+    polars (3, n_airfoils, n_alpha): cl, cd, cm on ``grid``.
+    n_nacelle: the number of nacelle drag points.
+    omega: the rotor speed (rad/s).
+    points, blade_vectors, pitch_axis_state, rotor_vectors: the workspaces of :func:`rotor_kinematics`.
+    u (N, 3): the flow velocity at the actuator points' velocity positions.
+    force (out, N, 3): the actuator points' forces on the flow's opposite, the loads on the rotor.
+    section_out (out, SO_SIZE, Nb): the blade points' section outputs (SO_* rows).
+    integral_out (out): the rotor integrals (IO_* layout: thrust, torque, power, root moments, ...).
+    ua_state, ua_par, ua_tab, ua_ctl: the packed dynamic-stall model (:mod:`fowt.alm.unsteady`; ua_ctl[0] = 0:
+    off, the static polars).
+
+    Returns -1, or the index of the first point with a non-finite flow velocity."""
+    N = points.shape[1]
+    n = section_const.shape[1]
+    nb = pitch_axis_state.shape[1]
     B = nb // n
     for j in range(N):
         if not (math.isfinite(u[j, 0]) and math.isfinite(u[j, 1]) and math.isfinite(u[j, 2])):
             return j
-    positions = pts[0]
-    velocities = pts[1]
-    axis = pts[3]
-    en = bv[0]
-    et = bv[1]
-    rho = fo[FO_RHO]
-    tip_mode = int(fo[FO_TIP_MODE])
-    hub = fo[FO_HUB_LOSS] != 0.0
-    rate_effect = fo[FO_RATE_EFFECT] != 0.0
-    R = fo[FO_TIP_RADIUS]
-    Rh = fo[FO_HUB_RADIUS]
+    positions = points[0]
+    velocities = points[1]
+    axis = points[3]
+    en = blade_vectors[0]
+    et = blade_vectors[1]
+    rho = force_options[FO_RHO]
+    tip_mode = int(force_options[FO_TIP_MODE])
+    hub = force_options[FO_HUB_LOSS] != 0.0
+    rate_effect = force_options[FO_RATE_EFFECT] != 0.0
+    R = force_options[FO_TIP_RADIUS]
+    Rh = force_options[FO_HUB_RADIUS]
     b0_, bscale = bconst[0], bconst[1]
     # axial / tangential relative velocity and the TSR
     s_ua = 0.0
@@ -484,11 +516,11 @@ def rotor_forces(sc, airfoil, drag, fo, grid, bucket, bconst, polars, n_nacelle,
         r2 = u[j, 2] - velocities[j, 2]
         ua = r0 * en[j, 0] + r1 * en[j, 1] + r2 * en[j, 2]
         ut = -(r0 * et[j, 0] + r1 * et[j, 1] + r2 * et[j, 2])
-        so[SO_UA, j] = ua
-        so[SO_UT, j] = ut
+        section_out[SO_UA, j] = ua
+        section_out[SO_UT, j] = ut
         s_ua += ua
-    if fo[FO_WIND] > 0.0:
-        u_ref = fo[FO_WIND]
+    if force_options[FO_WIND] > 0.0:
+        u_ref = force_options[FO_WIND]
     else:
         u_ref = s_ua / nb
         if u_ref < 1e-6:
@@ -502,17 +534,17 @@ def rotor_forces(sc, airfoil, drag, fo, grid, bucket, bconst, polars, n_nacelle,
         UA_begin(ua_state, ua_ctl)
     for j in range(nb):
         i = j % n
-        ua = so[SO_UA, j]
-        ut = so[SO_UT, j]
-        chord = sc[SC_CHORD, i]
-        twist = sc[SC_TWIST, i]
-        th = bs[0, j]
-        tors = bs[1, j]
-        frate = bs[2, j]
+        ua = section_out[SO_UA, j]
+        ut = section_out[SO_UT, j]
+        chord = section_const[SC_CHORD, i]
+        twist = section_const[SC_TWIST, i]
+        th = pitch_axis_state[0, j]
+        tors = pitch_axis_state[1, j]
+        frate = pitch_axis_state[2, j]
         if i == 0:                                   # the pitch is per blade
             cth, sth = math.cos(th), math.sin(th)
-        pb = sc[SC_PREBEND, i]
-        sw = sc[SC_SWEEP, i]
+        pb = section_const[SC_PREBEND, i]
+        sw = section_const[SC_SWEEP, i]
         ox = pb * cth + sw * sth
         oy = sw * cth - pb * sth
         w2 = ua * ua + ut * ut
@@ -543,7 +575,7 @@ def rotor_forces(sc, airfoil, drag, fo, grid, bucket, bconst, polars, n_nacelle,
         else:
             s, c = 0.0, 1.0
         f = 1.0
-        d = sc[SC_DIST, i]
+        d = section_const[SC_DIST, i]
         if tip_mode != 0:
             sphi = max(abs(s), _TINY)
             if tip_mode == 2:
@@ -561,20 +593,20 @@ def rotor_forces(sc, airfoil, drag, fo, grid, bucket, bconst, polars, n_nacelle,
         m = -0.5 * rho * w2 * chord ** 2 * cm + ox * ft + oy * fn
         if rate_effect:
             m = m + (-0.25 * math.pi * rho * chord ** 2 * w * arm * frate)
-        so[SO_PHI, j] = phi
-        so[SO_ALPHA, j] = alpha
-        so[SO_W2, j] = w2
-        so[SO_CL, j] = cl
-        so[SO_CD, j] = cd
-        so[SO_CM, j] = cm
-        so[SO_FN, j] = fn
-        so[SO_FT, j] = ft
-        so[SO_FACTOR, j] = f
-        so[SO_MOMENT, j] = m
-        dr = sc[SC_DR, i]
-        so[SO_FLAP, j] = fn * dr
-        so[SO_EDGE, j] = -ft * dr
-        so[SO_TORSION, j] = m * dr
+        section_out[SO_PHI, j] = phi
+        section_out[SO_ALPHA, j] = alpha
+        section_out[SO_W2, j] = w2
+        section_out[SO_CL, j] = cl
+        section_out[SO_CD, j] = cd
+        section_out[SO_CM, j] = cm
+        section_out[SO_FN, j] = fn
+        section_out[SO_FT, j] = ft
+        section_out[SO_FACTOR, j] = f
+        section_out[SO_MOMENT, j] = m
+        dr = section_const[SC_DR, i]
+        section_out[SO_FLAP, j] = fn * dr
+        section_out[SO_EDGE, j] = -ft * dr
+        section_out[SO_TORSION, j] = m * dr
         for a in range(3):
             force[j, a] = (fn * dr) * en[j, a] + (ft * dr) * et[j, a]
     # drag points: f = 1/2 rho cd (A_axial |u_a| u_a e_axis + A_cross |u_perp| u_perp)
@@ -593,13 +625,13 @@ def rotor_forces(sc, airfoil, drag, fo, grid, bucket, bconst, polars, n_nacelle,
         force[j, 1] = ca * a1 + cc * p1
         force[j, 2] = ca * a2 + cc * p2
     # integrals (fowt.alm.line.ActuatorLine.integrals and load_about(kin, loads, kin.ref, "all"))
-    apex = rv[RV_APEX]
-    es = rv[RV_SHAFT]
-    top = rv[RV_TOWER_TOP]
-    tax = rv[RV_TOWER_AXIS]
-    ref = rv[RV_REF]
+    apex = rotor_vectors[RV_APEX]
+    es = rotor_vectors[RV_SHAFT]
+    top = rotor_vectors[RV_TOWER_TOP]
+    tax = rotor_vectors[RV_TOWER_AXIS]
+    ref = rotor_vectors[RV_REF]
     for a in range(IO_LSS, IO_OOP + 2 * B):
-        io[a] = 0.0
+        integral_out[a] = 0.0
     my0 = 0.0
     my1 = 0.0
     my2 = 0.0
@@ -607,51 +639,52 @@ def rotor_forces(sc, airfoil, drag, fo, grid, bucket, bconst, polars, n_nacelle,
         mr0 = 0.0
         mr1 = 0.0
         mr2 = 0.0
-        root = rv[RV_ROOTS + b]
+        root = rotor_vectors[RV_ROOTS + b]
         for i in range(n):
             j = b * n + i
             f0, f1, f2 = force[j, 0], force[j, 1], force[j, 2]
             x0, x1, x2 = positions[j, 0] - apex[0], positions[j, 1] - apex[1], positions[j, 2] - apex[2]
-            io[IO_LSS] += x1 * f2 - x2 * f1
-            io[IO_LSS + 1] += x2 * f0 - x0 * f2
-            io[IO_LSS + 2] += x0 * f1 - x1 * f0
-            io[IO_ROTOR_FORCE] += f0
-            io[IO_ROTOR_FORCE + 1] += f1
-            io[IO_ROTOR_FORCE + 2] += f2
+            integral_out[IO_LSS] += x1 * f2 - x2 * f1
+            integral_out[IO_LSS + 1] += x2 * f0 - x0 * f2
+            integral_out[IO_LSS + 2] += x0 * f1 - x1 * f0
+            integral_out[IO_ROTOR_FORCE] += f0
+            integral_out[IO_ROTOR_FORCE + 1] += f1
+            integral_out[IO_ROTOR_FORCE + 2] += f2
             x0, x1, x2 = positions[j, 0] - root[0], positions[j, 1] - root[1], positions[j, 2] - root[2]
             mr0 += x1 * f2 - x2 * f1
             mr1 += x2 * f0 - x0 * f2
             mr2 += x0 * f1 - x1 * f0
-        xc = rv[RV_ROOTS + B + 3 * b]
-        yc = rv[RV_ROOTS + B + 3 * b + 1]
-        io[IO_OOP + b] = mr0 * yc[0] + mr1 * yc[1] + mr2 * yc[2]
-        io[IO_OOP + B + b] = mr0 * xc[0] + mr1 * xc[1] + mr2 * xc[2]
+        xc = rotor_vectors[RV_ROOTS + B + 3 * b]
+        yc = rotor_vectors[RV_ROOTS + B + 3 * b + 1]
+        integral_out[IO_OOP + b] = mr0 * yc[0] + mr1 * yc[1] + mr2 * yc[2]
+        integral_out[IO_OOP + B + b] = mr0 * xc[0] + mr1 * xc[1] + mr2 * xc[2]
     for j in range(N):
         f0, f1, f2 = force[j, 0], force[j, 1], force[j, 2]
-        io[IO_TOTAL_FORCE] += f0
-        io[IO_TOTAL_FORCE + 1] += f1
-        io[IO_TOTAL_FORCE + 2] += f2
+        integral_out[IO_TOTAL_FORCE] += f0
+        integral_out[IO_TOTAL_FORCE + 1] += f1
+        integral_out[IO_TOTAL_FORCE + 2] += f2
         x0, x1, x2 = positions[j, 0] - ref[0], positions[j, 1] - ref[1], positions[j, 2] - ref[2]
-        io[IO_LOAD_M] += x1 * f2 - x2 * f1
-        io[IO_LOAD_M + 1] += x2 * f0 - x0 * f2
-        io[IO_LOAD_M + 2] += x0 * f1 - x1 * f0
+        integral_out[IO_LOAD_M] += x1 * f2 - x2 * f1
+        integral_out[IO_LOAD_M + 1] += x2 * f0 - x0 * f2
+        integral_out[IO_LOAD_M + 2] += x0 * f1 - x1 * f0
         if j < nb + n_nacelle:
             x0, x1, x2 = positions[j, 0] - top[0], positions[j, 1] - top[1], positions[j, 2] - top[2]
             my0 += x1 * f2 - x2 * f1
             my1 += x2 * f0 - x0 * f2
             my2 += x0 * f1 - x1 * f0
     for a in range(3):
-        io[IO_LOAD_F + a] = io[IO_TOTAL_FORCE + a]
-    lss0, lss1, lss2 = io[IO_LSS], io[IO_LSS + 1], io[IO_LSS + 2]
+        integral_out[IO_LOAD_F + a] = integral_out[IO_TOTAL_FORCE + a]
+    lss0, lss1, lss2 = integral_out[IO_LSS], integral_out[IO_LSS + 1], integral_out[IO_LSS + 2]
     torque = lss0 * es[0] + lss1 * es[1] + lss2 * es[2]
-    io[IO_TORQUE] = torque
-    io[IO_THRUST] = io[IO_ROTOR_FORCE] * es[0] + io[IO_ROTOR_FORCE + 1] * es[1] + io[IO_ROTOR_FORCE + 2] * es[2]
-    io[IO_THRUST_X] = io[IO_ROTOR_FORCE]
-    io[IO_POWER] = torque * omega
-    io[IO_YAW] = my0 * tax[0] + my1 * tax[1] + my2 * tax[2]
-    io[IO_TSR] = tsr
+    integral_out[IO_TORQUE] = torque
+    integral_out[IO_THRUST] = (integral_out[IO_ROTOR_FORCE] * es[0] + integral_out[IO_ROTOR_FORCE + 1] * es[1]
+                               + integral_out[IO_ROTOR_FORCE + 2] * es[2])
+    integral_out[IO_THRUST_X] = integral_out[IO_ROTOR_FORCE]
+    integral_out[IO_POWER] = torque * omega
+    integral_out[IO_YAW] = my0 * tax[0] + my1 * tax[1] + my2 * tax[2]
+    integral_out[IO_TSR] = tsr
     l0, l1, l2 = lss0 - torque * es[0], lss1 - torque * es[1], lss2 - torque * es[2]
-    io[IO_LSS_NORM] = math.sqrt(l0 * l0 + l1 * l1 + l2 * l2)
+    integral_out[IO_LSS_NORM] = math.sqrt(l0 * l0 + l1 * l1 + l2 * l2)
     return -1
 
 
@@ -667,12 +700,13 @@ def _bem_loss(s, d, B, R, Rh, tip_mode, hub):
     return max(F, 1e-12)
 
 
-def bem_scan_cache(sc, scan, B, R, Rh, tip_mode, hub, cache):
-    """sin, cos and the loss F of :func:`_bem_eval` at every scan angle of every section, cache (n, ns, 3):
+def bem_scan_cache(section_const, scan, B, R, Rh, tip_mode, hub, cache):
+    """sin, cos and the loss F of :func:`_bem_eval` at every scan angle of every section (section_const: the
+    blade sections' constants, SC_* rows), cache (n, ns, 3):
     the part of the residual that depends on the rotor's geometry only, evaluated once per rotor (the same
     operations as in :func:`_bem_eval`, so :func:`bem_induction` gives the same bits with or without it)."""
-    for i in range(sc.shape[1]):
-        d = sc[SC_DIST, i]
+    for i in range(section_const.shape[1]):
+        d = section_const[SC_DIST, i]
         for m in range(scan.shape[0]):
             s = math.sin(scan[m])
             cache[i, m, 0] = s
@@ -739,20 +773,21 @@ def _sign(x):
     return x  # nan
 
 
-def bem_induction(sc, twist_total, airfoil, vx, vy, B, R, Rh, tip_mode, hub, tsr, grid, bucket, bconst, polars,
-                  scan, best_scan, tol, max_iter, out, cache):
+def bem_induction(section_const, twist_total, airfoil, vx, vy, B, R, Rh, tip_mode, hub, tsr, grid, bucket, bconst,
+                  polars, scan, best_scan, tol, max_iter, out, cache):
     """Steady BEM induction of :func:`fowt.alm.bem._solve_phi` section by section (same scan, brackets and
-    Illinois iteration). out (5, n): a, a', F, phi, converged (1/0); a, a' not finite -> 0. cache: the
-    :func:`bem_scan_cache` of (sc, scan, B, R, Rh, tip_mode, hub), or shape (0, 0, 3) to evaluate it here."""
-    n = sc.shape[1]
+    Illinois iteration). section_const: the blade sections' constants (SC_SIZE, n) (SC_* rows). out (5, n):
+    a, a', F, phi, converged (1/0); a, a' not finite -> 0. cache: the :func:`bem_scan_cache` of
+    (section_const, scan, B, R, Rh, tip_mode, hub), or shape (0, 0, 3) to evaluate it here."""
+    n = section_const.shape[1]
     b0_, bscale = bconst[0], bconst[1]
     tmp = np.empty(3)
     ns = scan.shape[0]
     res = np.empty(ns)
     eps_phi = scan[0]
     for i in range(n):
-        d = sc[SC_DIST, i]
-        ch = sc[SC_CHORD, i]
+        d = section_const[SC_DIST, i]
+        ch = section_const[SC_CHORD, i]
         tw = twist_total[i]
         af = airfoil[i]
         # the scan stops at the first sign change (the numpy path evaluates all angles, then takes the first)
@@ -886,10 +921,10 @@ def box_velocity(box, wind, t, x, y, z):
     return ub * d0 - vb * d1, ub * d1 + vb * d0, wb
 
 
-def box_velocity_points(box, wind, t, pts, out):
-    """:func:`box_velocity` at every point of pts (N, 3) into out (N, 3) (the LES inlet, OpenFOAM data)."""
-    for j in range(pts.shape[0]):
-        v0, v1, v2 = box_velocity(box, wind, t, pts[j, 0], pts[j, 1], pts[j, 2])
+def box_velocity_points(box, wind, t, points, out):
+    """:func:`box_velocity` at every point of points (N, 3) into out (N, 3) (the LES inlet, OpenFOAM data)."""
+    for j in range(points.shape[0]):
+        v0, v1, v2 = box_velocity(box, wind, t, points[j, 0], points[j, 1], points[j, 2])
         out[j, 0] = v0
         out[j, 1] = v1
         out[j, 2] = v2

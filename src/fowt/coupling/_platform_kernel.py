@@ -129,45 +129,50 @@ def _c_line_vec(typingctx, fn, line, i, out):
 
 
 @njit(cache=True)
-def moordyn_step(iv, st, fair, x, R, t, dt, moor_force):  # pragma: no cover - compiled
+def moordyn_step(layout, state, fairleads_body, x, R, t, dt, moor_force):  # pragma: no cover - compiled
     """MoorDyn over t -> t + dt (its own sub-steps) with the fairleads on the chord from their positions at the
     start (scratch) to those at the new pose x (rotation R); the point forces summed into the held mooring force
     about the reference point (earth axes); fairlead tensions |f|, anchor tensions (first segment) and node
-    positions into the outputs. The formulas of :meth:`fowt.mooring.dynamic.MoorDynSystem.step`."""
-    n, nn, out, scr = iv[I_MD], iv[I_MD_NN], iv[I_MD_OUT], iv[I_MD_SCR]
+    positions into the outputs. The formulas of :meth:`fowt.mooring.dynamic.MoorDynSystem.step`.
+
+    layout, state: as :func:`platform_step` (the I_MD_* slots, the MoorDyn outputs and scratch in state).
+    fairleads_body: (n, 3) the fairleads in body axes. x, R: the new pose and its rotation. t, dt: the step.
+    moor_force: (out, 6) the mooring force and moment about the reference point (earth axes)."""
+    n, nn, out, scr = layout[I_MD], layout[I_MD_NN], layout[I_MD_OUT], layout[I_MD_SCR]
     x0, x1, v, f, tt, buf = scr, scr + 3 * n, scr + 6 * n, scr + 9 * n, scr + 12 * n, scr + 12 * n + 2
     arm = np.empty((n, 3))
     for j in range(n):
         for k in range(3):
-            a = R[k, 0] * fair[j, 0] + R[k, 1] * fair[j, 1] + R[k, 2] * fair[j, 2]
+            a = R[k, 0] * fairleads_body[j, 0] + R[k, 1] * fairleads_body[j, 1] + R[k, 2] * fairleads_body[j, 2]
             arm[j, k] = a
             p = x[k] + a
-            st[x1 + 3 * j + k] = p
-            st[v + 3 * j + k] = (p - st[x0 + 3 * j + k]) / dt
-    st[tt] = t
-    st[tt + 1] = dt
-    base = st.ctypes.data
-    err = _c_step(iv[I_MD_STEP], iv[I_MD_SYS], base + 8 * x0, base + 8 * v, base + 8 * f, base + 8 * tt,
+            state[x1 + 3 * j + k] = p
+            state[v + 3 * j + k] = (p - state[x0 + 3 * j + k]) / dt
+    state[tt] = t
+    state[tt + 1] = dt
+    base = state.ctypes.data
+    err = _c_step(layout[I_MD_STEP], layout[I_MD_SYS], base + 8 * x0, base + 8 * v, base + 8 * f, base + 8 * tt,
                   base + 8 * (tt + 1))
     if err != 0:
-        st[S_STATUS] = MOORDYN_FAILED
+        state[S_STATUS] = MOORDYN_FAILED
         return
     F = np.zeros(6)
     for j in range(n):
-        fx, fy, fz = st[f + 3 * j], st[f + 3 * j + 1], st[f + 3 * j + 2]
+        fx, fy, fz = state[f + 3 * j], state[f + 3 * j + 1], state[f + 3 * j + 2]
         F[0] += fx
         F[1] += fy
         F[2] += fz
         F[3] += arm[j, 1] * fz - arm[j, 2] * fy
         F[4] += arm[j, 2] * fx - arm[j, 0] * fz
         F[5] += arm[j, 0] * fy - arm[j, 1] * fx
-        st[out + j] = math.sqrt(fx * fx + fy * fy + fz * fz)
-        _c_line_vec(iv[I_MD_TEN], iv[I_MD_LINES + j], 0, base + 8 * buf)
-        st[out + n + j] = math.sqrt(st[buf] * st[buf] + st[buf + 1] * st[buf + 1] + st[buf + 2] * st[buf + 2])
+        state[out + j] = math.sqrt(fx * fx + fy * fy + fz * fz)
+        _c_line_vec(layout[I_MD_TEN], layout[I_MD_LINES + j], 0, base + 8 * buf)
+        state[out + n + j] = math.sqrt(state[buf] * state[buf] + state[buf + 1] * state[buf + 1]
+                                       + state[buf + 2] * state[buf + 2])
         for k in range(nn):
-            _c_line_vec(iv[I_MD_POS], iv[I_MD_LINES + j], k, base + 8 * (out + 2 * n + 3 * (j * nn + k)))
+            _c_line_vec(layout[I_MD_POS], layout[I_MD_LINES + j], k, base + 8 * (out + 2 * n + 3 * (j * nn + k)))
     for i in range(3 * n):
-        st[x0 + i] = st[x1 + i]
+        state[x0 + i] = state[x1 + i]
     for k in range(6):
         moor_force[k] = F[k]
 
@@ -182,12 +187,13 @@ def earth_velocity(x, R, vel):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def flex_rhs(y, load, Q, A_earth, M0, mass, g, rg, Io, spin, tc, dy):  # pragma: no cover - compiled
+def flex_rhs(y, load, Q, A_earth, M0, mass, g, rg, Io, spin, tower_const, dy):  # pragma: no cover - compiled
     """dy/dt of the platform's 12 states and the tower's 4 modal amplitudes and rates (y: x, q, q'; the
     equations of :mod:`fowt.coupling.flexible_tower`): the rigid body's right-hand side and mass matrix
     (:func:`fowt.struct._kernels.rigid_terms`) bordered with the modal cross terms Mc and the modal mass, the
     held load and generalised forces Q, gravity's coupling at the current attitude, the modal stiffness and
-    damping. Returns False at the Euler-angle singularity."""
+    damping. tower_const: the flexible tower's constants (fowt.coupling.flexible_tower TB_* layout). Returns
+    False at the Euler-angle singularity."""
     nq = N_MODES
     rhs = np.empty(6)
     M6 = np.empty((6, 6))
@@ -203,26 +209,26 @@ def flex_rhs(y, load, Q, A_earth, M0, mass, g, rg, Io, spin, tc, dy):  # pragma:
         for j in range(6):
             M[i, j] = M6[i, j]
         for k in range(nq):
-            M[i, 6 + k] = tc[TB_MC + nq * i + k]
-            M[6 + k, i] = tc[TB_MC + nq * i + k]
+            M[i, 6 + k] = tower_const[TB_MC + nq * i + k]
+            M[6 + k, i] = tower_const[TB_MC + nq * i + k]
         b[i] = rhs[i]
     dx_ = 0.0
     dy_ = 0.0
     for k in range(nq):
         for l in range(nq):
-            M[6 + k, 6 + l] = tc[TB_MQ + nq * k + l]
+            M[6 + k, 6 + l] = tower_const[TB_MQ + nq * k + l]
         if k < 2:
-            dx_ += tc[TB_S + k] * y[12 + k]
+            dx_ += tower_const[TB_S + k] * y[12 + k]
         else:
-            dy_ += tc[TB_S + k] * y[12 + k]
+            dy_ += tower_const[TB_S + k] * y[12 + k]
     # the weight's moment of the first-moment shift D = (dx_, dy_, 0): D x g_b
     b[3] += dy_ * gz
     b[4] -= dx_ * gz
     b[5] += dx_ * gy - dy_ * gx
     for k in range(nq):
-        s = Q[k] + tc[TB_S + k] * (gx if k < 2 else gy)
+        s = Q[k] + tower_const[TB_S + k] * (gx if k < 2 else gy)
         for l in range(nq):
-            s -= tc[TB_KQ + nq * k + l] * y[12 + l] + tc[TB_CQ + nq * k + l] * y[12 + nq + l]
+            s -= tower_const[TB_KQ + nq * k + l] * y[12 + l] + tower_const[TB_CQ + nq * k + l] * y[12 + nq + l]
         b[6 + k] = s
     acc = np.empty(n)
     solve_dense(M, b, acc)
@@ -235,25 +241,25 @@ def flex_rhs(y, load, Q, A_earth, M0, mass, g, rg, Io, spin, tc, dy):  # pragma:
 
 
 @njit(cache=True)
-def flex_rk4(y, load, Q, A_earth, M0, mass, g, rg, Io, spin, tc, dt, y1):  # pragma: no cover - compiled
+def flex_rk4(y, load, Q, A_earth, M0, mass, g, rg, Io, spin, tower_const, dt, y1):  # pragma: no cover - compiled
     """One classical RK4 step of :func:`flex_rhs` (loads held), as :func:`fowt.struct._kernels.rigid_rk4`:
     returns 0, 1 at the Euler-angle singularity, 2 when the new state is not finite or |pitch| >= 90 deg."""
     n = y.shape[0]
     k1, k2, k3, k4 = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     ys = np.empty(n)
-    if not flex_rhs(y, load, Q, A_earth, M0, mass, g, rg, Io, spin, tc, k1):
+    if not flex_rhs(y, load, Q, A_earth, M0, mass, g, rg, Io, spin, tower_const, k1):
         return 1
     for i in range(n):
         ys[i] = y[i] + 0.5 * dt * k1[i]
-    if not flex_rhs(ys, load, Q, A_earth, M0, mass, g, rg, Io, spin, tc, k2):
+    if not flex_rhs(ys, load, Q, A_earth, M0, mass, g, rg, Io, spin, tower_const, k2):
         return 1
     for i in range(n):
         ys[i] = y[i] + 0.5 * dt * k2[i]
-    if not flex_rhs(ys, load, Q, A_earth, M0, mass, g, rg, Io, spin, tc, k3):
+    if not flex_rhs(ys, load, Q, A_earth, M0, mass, g, rg, Io, spin, tower_const, k3):
         return 1
     for i in range(n):
         ys[i] = y[i] + dt * k3[i]
-    if not flex_rhs(ys, load, Q, A_earth, M0, mass, g, rg, Io, spin, tc, k4):
+    if not flex_rhs(ys, load, Q, A_earth, M0, mass, g, rg, Io, spin, tower_const, k4):
         return 1
     ok = True
     for i in range(n):
@@ -266,66 +272,73 @@ def flex_rk4(y, load, Q, A_earth, M0, mass, g, rg, Io, spin, tc, dt, y1):  # pra
 
 
 @njit(cache=True)
-def platform_step(blob, iv, st, aero, t, dt):  # pragma: no cover - compiled
-    """Advance the platform state st[S_X:S_X+12] from t by dt under the held loads at (t, x): gravity + linear
-    hydrostatics + Morison + additional + the held mooring force + aero; RK4 in ``substeps`` sub-steps with the
-    Morison added mass; then the mooring at the new pose (if there are lines). Constants in (blob, iv) of
-    :func:`pack`: mass, g, tol, max_strain, rg (3), Io (3 x 3), mats (4, 6, 6) = rigid mass matrix (+ body
-    added mass), hydrostatic restoring, additional stiffness, additional damping; vecs (2, 6) = hydrostatic F0,
-    additional constant force; the Morison arrays and the mooring lines.
+def platform_step(constants, layout, state, aero_load, t, dt):  # pragma: no cover - compiled
+    """Advance the platform state state[S_X:S_X+12] from t by dt under the held loads at (t, x): gravity +
+    linear hydrostatics + Morison + additional + the held mooring force + aero; RK4 in ``substeps`` sub-steps
+    with the Morison added mass; then the mooring at the new pose (if there are lines).
 
-    On status OK or a mooring status, st holds the new x, the body time, the earth-axes velocity and (status OK)
-    the mooring warm start H, V, the mooring force and the tensions; on SINGULAR / DIVERGED, x is unchanged
-    and st[S_FAIL:S_FAIL+6] holds the failed pose, st[S_TIME] the time of the failing sub-step."""
-    nc, ns, m, n_seg, substeps = iv[I_NC], iv[I_NS], iv[I_M], iv[I_NSEG], iv[I_SUB]
-    mass, g, tol, max_strain = blob[0], blob[1], blob[2], blob[3]
+    constants: the float constants of :func:`pack` (its ``blob``): mass, g, tol, max_strain, rg (3), Io (3 x 3),
+    mats (4, 6, 6) = rigid mass matrix (+ body added mass), hydrostatic restoring, additional stiffness,
+    additional damping; vecs (2, 6) = hydrostatic F0, additional constant force; the Morison arrays, the
+    mooring lines, the potential-flow and flexible-tower blocks, MoorDyn's body-frame fairleads.
+    layout: the integer sizes, offsets and addresses of :func:`pack` (its ``iv``; I_* slots).
+    state: the state vector (S_* layout), advanced in place.
+    aero_load: the held aerodynamic load (6-vector about the reference point, earth axes), then (flexible
+    tower) the tower modes' generalised forces.
+    t, dt: the time at the start of the step and the step (s).
+
+    On status OK or a mooring status, state holds the new x, the body time, the earth-axes velocity and (status
+    OK) the mooring warm start H, V, the mooring force and the tensions; on SINGULAR / DIVERGED, x is unchanged
+    and state[S_FAIL:S_FAIL+6] holds the failed pose, state[S_TIME] the time of the failing sub-step."""
+    nc, ns, m, n_seg, substeps = layout[I_NC], layout[I_NS], layout[I_M], layout[I_NSEG], layout[I_SUB]
+    mass, g, tol, max_strain = constants[0], constants[1], constants[2], constants[3]
     o = 4
-    rg = blob[o:o + 3]
+    rg = constants[o:o + 3]
     o += 3
-    Io = blob[o:o + 9].reshape((3, 3))
+    Io = constants[o:o + 9].reshape((3, 3))
     o += 9
-    mats = blob[o:o + 144].reshape((4, 6, 6))
+    mats = constants[o:o + 144].reshape((4, 6, 6))
     o += 144
-    vecs = blob[o:o + 12].reshape((2, 6))
+    vecs = constants[o:o + 12].reshape((2, 6))
     o += 12
-    comp = blob[o:o + N_COMP * nc].reshape((nc, N_COMP))
+    comp = constants[o:o + N_COMP * nc].reshape((nc, N_COMP))
     o += N_COMP * nc
-    ws = blob[o:o + iv[I_NWS]]        # N_WS scalars, then an irregular sea's kinematics grid (its caches in place)
-    o += iv[I_NWS]
-    strips = blob[o:o + 6 * ns].reshape((ns, 6))
+    ws = constants[o:o + layout[I_NWS]]    # N_WS scalars, then an irregular sea's kinematics grid (caches in place)
+    o += layout[I_NWS]
+    strips = constants[o:o + 6 * ns].reshape((ns, 6))
     o += 6 * ns
-    hp = blob[o:o + N_HP]
+    hp = constants[o:o + N_HP]
     o += N_HP
-    fair_b = blob[o:o + 3 * m].reshape((m, 3))
+    fair_b = constants[o:o + 3 * m].reshape((m, 3))
     o += 3 * m
-    anchors = blob[o:o + 3 * m].reshape((m, 3))
+    anchors = constants[o:o + 3 * m].reshape((m, 3))
     o += 3 * m
-    L = blob[o:o + m]
-    w = blob[o + m:o + 2 * m]
-    EA = blob[o + 2 * m:o + 3 * m]
-    cb = blob[o + 3 * m:o + 4 * m]
+    L = constants[o:o + m]
+    w = constants[o + m:o + 2 * m]
+    EA = constants[o + 2 * m:o + 3 * m]
+    cb = constants[o + 3 * m:o + 4 * m]
     o += 4 * m
-    pot = iv[I_POT] != 0
-    ne, nr = iv[I_NE], iv[I_NR]
-    a_inf = blob[o:o + 36].reshape((6, 6))
+    pot = layout[I_POT] != 0
+    ne, nr = layout[I_NE], layout[I_NR]
+    a_inf = constants[o:o + 36].reshape((6, 6))
     o += 36
-    exc = blob[o:o + 13 * ne].reshape((ne, 13))
+    exc = constants[o:o + 13 * ne].reshape((ne, 13))
     o += 13 * ne
-    Phi = blob[o:o + nr * nr].reshape((nr, nr))
+    Phi = constants[o:o + nr * nr].reshape((nr, nr))
     o += nr * nr
-    G0 = blob[o:o + 6 * nr].reshape((nr, 6))
+    G0 = constants[o:o + 6 * nr].reshape((nr, 6))
     o += 6 * nr
-    G1 = blob[o:o + 6 * nr].reshape((nr, 6))
+    G1 = constants[o:o + 6 * nr].reshape((nr, 6))
     o += 6 * nr
-    Cr = blob[o:o + 6 * nr].reshape((6, nr))
-    zr = st[iv[I_OR]:iv[I_OR] + nr]
-    x = st[S_X:S_X + 12]
-    spin = st[S_SPIN:S_SPIN + 3]
-    moor_force = st[S_MF:S_MF + 6]
-    vel = st[S_VEL:S_VEL + 6]
-    H = st[S_LINES:S_LINES + m]
-    V = st[S_LINES + m:S_LINES + 2 * m]
-    tension = st[S_LINES + 2 * m:S_LINES + 3 * m]
+    Cr = constants[o:o + 6 * nr].reshape((6, nr))
+    zr = state[layout[I_OR]:layout[I_OR] + nr]
+    x = state[S_X:S_X + 12]
+    spin = state[S_SPIN:S_SPIN + 3]
+    moor_force = state[S_MF:S_MF + 6]
+    vel = state[S_VEL:S_VEL + 6]
+    H = state[S_LINES:S_LINES + m]
+    V = state[S_LINES + m:S_LINES + 2 * m]
+    tension = state[S_LINES + 2 * m:S_LINES + 3 * m]
     # -- loads at (t, x) --------------------------------------------------------------------------------------
     q = x[:6].copy()
     R = np.empty((3, 3))
@@ -359,31 +372,31 @@ def platform_step(blob, iv, st, aero, t, dt):  # pragma: no cover - compiled
             ad -= mats[2, i, j] * q[j]
         for j in range(6):
             ad -= mats[3, i, j] * nu[j]
-        load[i] = (((grav[i] + hs) + fm[i]) + ad + moor_force[i]) + aero[i]
+        load[i] = (((grav[i] + hs) + fm[i]) + ad + moor_force[i]) + aero_load[i]
         if pot:
             load[i] += fp[i]
     # -- rigid body --------------------------------------------------------------------------------------------
     h = dt / substeps
     x_new = np.empty(12)
-    tb = st[S_TIME]
-    if iv.shape[0] > I_TW and iv[I_TW] != 0:
+    tb = state[S_TIME]
+    if layout.shape[0] > I_TW and layout[I_TW] != 0:
         # with the flexible tower: 6 + 4 DoFs in one mass matrix (fowt.coupling.flexible_tower)
-        o_tw = iv[I_TW]
-        tcon = blob[iv[I_TWB]:iv[I_TWB] + TB_SIZE]
+        o_tw = layout[I_TW]
+        tcon = constants[layout[I_TWB]:layout[I_TWB] + TB_SIZE]
         n_y = 12 + 2 * N_MODES
         ya = np.empty(n_y)
         for i in range(12):
             ya[i] = x[i]
         for i in range(2 * N_MODES):
-            ya[12 + i] = st[o_tw + TW_Q + i]
+            ya[12 + i] = state[o_tw + TW_Q + i]
         y_new = np.empty(n_y)
         for _ in range(substeps):
-            status = flex_rk4(ya, load, aero[6:6 + N_MODES], A, mats[0], mass, g, rg, Io, spin, tcon, h, y_new)
+            status = flex_rk4(ya, load, aero_load[6:6 + N_MODES], A, mats[0], mass, g, rg, Io, spin, tcon, h, y_new)
             if status != 0:
-                st[S_STATUS] = status
-                st[S_TIME] = tb
+                state[S_STATUS] = status
+                state[S_TIME] = tb
                 for i in range(6):
-                    st[S_FAIL + i] = y_new[i]
+                    state[S_FAIL + i] = y_new[i]
                 return
             tb = tb + h
             for i in range(n_y):
@@ -391,33 +404,34 @@ def platform_step(blob, iv, st, aero, t, dt):  # pragma: no cover - compiled
         for i in range(12):
             x_new[i] = ya[i]
         for i in range(2 * N_MODES):
-            st[o_tw + TW_Q + i] = ya[12 + i]
+            state[o_tw + TW_Q + i] = ya[12 + i]
         substeps = 0
     xa = x.copy()
     for _ in range(substeps):
         status = rigid_rk4(xa, load, A, mats[0], mass, rg, Io, spin, h, x_new)
         if status != 0:
-            st[S_STATUS] = status
-            st[S_TIME] = tb
+            state[S_STATUS] = status
+            state[S_TIME] = tb
             for i in range(6):
-                st[S_FAIL + i] = x_new[i]          # the failed pose, for the message
+                state[S_FAIL + i] = x_new[i]          # the failed pose, for the message
             return
         tb = tb + h
         for i in range(12):
             xa[i] = x_new[i]
-    st[S_TIME] = tb
-    st[S_STATUS] = OK
+    state[S_TIME] = tb
+    state[S_STATUS] = OK
     for i in range(12):
         x[i] = x_new[i]
     earth_velocity(x, R, vel)
     if pot:
         radiation_advance(Phi, G0, G1, zr, nu, vel)
     # the wave elevation at the new pose and t + dt (the next output row's, read back by the slot)
-    st[S_ETA] = wave_elevation(comp, ws, x[0], x[1], t + dt) if hp[H_WAVES] != 0.0 else 0.0
+    state[S_ETA] = wave_elevation(comp, ws, x[0], x[1], t + dt) if hp[H_WAVES] != 0.0 else 0.0
     # -- mooring at the new pose -------------------------------------------------------------------------------
-    if iv.shape[0] > I_MD and iv[I_MD] != 0:
-        n_md = iv[I_MD]
-        moordyn_step(iv, st, blob[blob.shape[0] - 3 * n_md:].reshape((n_md, 3)), x, R, t, dt, moor_force)
+    if layout.shape[0] > I_MD and layout[I_MD] != 0:
+        n_md = layout[I_MD]
+        moordyn_step(layout, state, constants[constants.shape[0] - 3 * n_md:].reshape((n_md, 3)), x, R, t, dt,
+                     moor_force)
         return
     if m == 0:
         return
@@ -428,7 +442,7 @@ def platform_step(blob, iv, st, aero, t, dt):  # pragma: no cover - compiled
             p = q1[k] + R[k, 0] * fair_b[j, 0] + R[k, 1] * fair_b[j, 1] + R[k, 2] * fair_b[j, 2]
             d2 += (p - anchors[j, k]) ** 2
         if math.sqrt(d2) > L[j] * (1.0 + max_strain):
-            st[S_STATUS] = OVERSTRETCH
+            state[S_STATUS] = OVERSTRETCH
             return
     Hw = H.copy()
     Vw = V.copy()
@@ -438,7 +452,7 @@ def platform_step(blob, iv, st, aero, t, dt):  # pragma: no cover - compiled
     _system(q1, fair_b, anchors, L, w, EA, cb, n_seg, Hw, Vw, tol, 50, f, out, geo)
     for j in range(m):
         if out[j, 0] < 0.0:
-            st[S_STATUS] = MOORING_FALLBACK
+            state[S_STATUS] = MOORING_FALLBACK
             return
     for j in range(m):
         H[j] = Hw[j]

@@ -282,13 +282,14 @@ def effective_cholesky(kb, omega, pitch, c0, c1, cb):  # pragma: no cover - comp
 
 
 @kernel
-def refactorise_packed(fb, dims, kb, kcoef, omega, pitch):  # pragma: no cover - compiled
-    """:func:`effective_cholesky` at (omega, pitch) into the factor held in the blob ``fb`` of
-    :func:`blades_step` (RotorBlades._pack_step), kcoef = (c0, c1). Returns False (fb unchanged) when the
-    effective matrix is not positive definite."""
+def refactorise_packed(float_blob, dims, kb, kcoef, omega, pitch):  # pragma: no cover - compiled
+    """:func:`effective_cholesky` at (omega, pitch) into the factor held in ``float_blob``, the float constants
+    of :func:`blades_step` (RotorBlades._pack_step); kb: the matrices' upper bands (as effective_cholesky),
+    kcoef = (c0, c1). Returns False (float_blob unchanged) when the effective matrix is not positive
+    definite."""
     n, p = dims[0], dims[6]
     o = packed_factor_offset(dims)
-    cb = fb[o:o + (p + 1) * n].reshape((p + 1, n))
+    cb = float_blob[o:o + (p + 1) * n].reshape((p + 1, n))
     return effective_cholesky(kb, omega, pitch, kcoef[0], kcoef[1], cb)
 
 
@@ -300,63 +301,72 @@ def packed_factor_offset(dims):  # pragma: no cover - compiled
 
 
 @kernel
-def blades_step(fb, ib, dims, u, v, a, flap, edge, tors, g, scal, pit, out, uva, react):  # pragma: no cover
+def blades_step(float_blob, int_blob, dims, u, v, a, flap, edge, torsion, gravity, operating_point, pitch, out,
+                new_state, react):  # pragma: no cover
     """One Newmark step of all blades with every constant packed (see ``RotorBlades._pack_step``): the
     explicit stiffness and load coefficients of ``RotorBlades._advance_numba`` (rotor speed, pitch, weight
     and axial gravity, centrifugal precone load) formed here, then :func:`advance_kernel`.
 
-    dims: n, nb, np, nq, nnz_a, nnz_d, p, has_cf, has_g; scal: (Omega, Omega_f, pitch_f); g: (nb, 3)
-    gravity in the blade frames (ignored unless has_g); uva: (3, n, nb) output u1, v1, a1."""
+    float_blob, int_blob: the packed float and integer constants (point shapes, CSR matrices, factor, ...).
+    dims: n, nb, np, nq, nnz_a, nnz_d, p, has_cf, has_g.
+    u, v, a: (n, nb) free-DOF displacement, velocity, acceleration at t.
+    flap, edge, torsion: (nb, np) point loads.
+    gravity: (nb, 3) gravity in the blade frames (ignored unless has_g).
+    operating_point: (Omega, Omega_f, pitch_f): the rotor speed, and the speed and pitch the factor is at.
+    pitch: (nb,) the blade pitch angles (rad).
+    out: (nb, 2, 5, nq) the output points' responses (as :func:`advance_kernel`).
+    new_state: (3, n, nb) output u1, v1, a1.
+    react: (5, nb) the loads on the hub (as :func:`advance_kernel`)."""
     n, nb, npt, nq, na, nd, p, has_cf, has_g = (dims[0], dims[1], dims[2], dims[3], dims[4], dims[5],
                                                 dims[6], dims[7], dims[8])
     o = 0
-    pval = fb[o:o + 30 * npt].reshape((3, npt, 10))
+    pval = float_blob[o:o + 30 * npt].reshape((3, npt, 10))
     o += 30 * npt
-    a_val = fb[o:o + na]
+    a_val = float_blob[o:o + na]
     o += na
-    d_val = fb[o:o + 4 * nd].reshape((nd, 4))
+    d_val = float_blob[o:o + 4 * nd].reshape((nd, 4))
     o += 4 * nd
-    zc = fb[o:o + 6]
+    zc = float_blob[o:o + 6]
     o += 6
-    cb = fb[o:o + (p + 1) * n].reshape((p + 1, n))
+    cb = float_blob[o:o + (p + 1) * n].reshape((p + 1, n))
     o += (p + 1) * n
-    newmark = fb[o:o + 5]
+    newmark = float_blob[o:o + 5]
     o += 5
-    qval = fb[o:o + 50 * nq].reshape((5, nq, 10))
+    qval = float_blob[o:o + 50 * nq].reshape((5, nq, 10))
     o += 50 * nq
-    root = fb[o:o + 175].reshape((7, 5, 5))
+    root = float_blob[o:o + 175].reshape((7, 5, 5))
     o += 175
-    cf_free = fb[o:o + n]
+    cf_free = float_blob[o:o + n]
     o += n
-    cf_root = fb[o:o + 5]
+    cf_root = float_blob[o:o + 5]
     o += 5
-    grav_free = fb[o:o + 2 * n].reshape((n, 2))
+    grav_free = float_blob[o:o + 2 * n].reshape((n, 2))
     o += 2 * n
-    grav_root = fb[o:o + 10].reshape((5, 2))
+    grav_root = float_blob[o:o + 10].reshape((5, 2))
     o = 0
-    pidx = ib[o:o + 10 * npt].reshape((npt, 10))
+    pidx = int_blob[o:o + 10 * npt].reshape((npt, 10))
     o += 10 * npt
-    a_ptr = ib[o:o + n + 1]
+    a_ptr = int_blob[o:o + n + 1]
     o += n + 1
-    a_idx = ib[o:o + na]
+    a_idx = int_blob[o:o + na]
     o += na
-    d_ptr = ib[o:o + n + 1]
+    d_ptr = int_blob[o:o + n + 1]
     o += n + 1
-    d_idx = ib[o:o + nd]
+    d_idx = int_blob[o:o + nd]
     o += nd
-    qidx = ib[o:o + 10 * nq].reshape((nq, 10))
-    omega, wf, pf = scal[0], scal[1], scal[2]
+    qidx = int_blob[o:o + 10 * nq].reshape((nq, 10))
+    omega, wf, pf = operating_point[0], operating_point[1], operating_point[2]
     w2 = omega * omega
     dcoef = np.empty((nb, 4))
     rcoef = np.empty((nb, 4))
     c2f, s2f = np.cos(2 * pf), np.sin(2 * pf)
     for b in range(nb):
-        c2p, s2p = np.cos(2 * pit[b]), np.sin(2 * pit[b])
+        c2p, s2p = np.cos(2 * pitch[b]), np.sin(2 * pitch[b])
         dcoef[b, 0] = w2 - wf * wf
         dcoef[b, 1] = c2p - c2f
         dcoef[b, 2] = s2p - s2f
         rcoef[b, 0], rcoef[b, 1], rcoef[b, 2] = c2p, s2p, w2
-        gax = g[b, 2] if has_g else 0.0
+        gax = gravity[b, 2] if has_g else 0.0
         dcoef[b, 3] = gax
         rcoef[b, 3] = gax
     extra = np.zeros((n, nb))
@@ -364,10 +374,10 @@ def blades_step(fb, ib, dims, u, v, a, flap, edge, tors, g, scal, pit, out, uva,
     if has_g:
         for i in range(n):
             for b in range(nb):
-                extra[i, b] = grav_free[i, 0] * g[b, 0] + grav_free[i, 1] * g[b, 1]
+                extra[i, b] = grav_free[i, 0] * gravity[b, 0] + grav_free[i, 1] * gravity[b, 1]
         for i in range(5):
             for b in range(nb):
-                extra_root[i, b] = grav_root[i, 0] * g[b, 0] + grav_root[i, 1] * g[b, 1]
+                extra_root[i, b] = grav_root[i, 0] * gravity[b, 0] + grav_root[i, 1] * gravity[b, 1]
     if has_cf:
         for i in range(n):
             for b in range(nb):
@@ -411,9 +421,9 @@ def blades_step(fb, ib, dims, u, v, a, flap, edge, tors, g, scal, pit, out, uva,
             for b in range(nb):
                 extra[i, b] -= (dcoef[b, 0] * k0 + dcoef[b, 1] * k1 + dcoef[b, 2] * k2
                                 + dcoef[b, 3] * k3) * u[c, b]
-    return advance_kernel(u, v, a, flap, edge, tors, pidx, pval, a_ptr, a_idx, a_val, d_ptr, d_idx, a_val,
+    return advance_kernel(u, v, a, flap, edge, torsion, pidx, pval, a_ptr, a_idx, a_val, d_ptr, d_idx, a_val,
                           np.zeros((nb, 4)), zc, cb, newmark, qidx, qval, root, rcoef, extra, extra_root, out,
-                          uva[0], uva[1], uva[2], react)
+                          new_state[0], new_state[1], new_state[2], react)
 
 
 @kernel

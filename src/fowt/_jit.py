@@ -78,7 +78,8 @@ def refuse_without_kernels(field: str, value, alternative: str) -> None:
 
 def flush_cache_when_callees_change(functions, modules, tag: str) -> None:
     """Flush the numba disk cache of each dispatcher in ``functions`` when the sources of ``modules`` changed
-    since the last call (a ``<tag>.<name>.callees.sha256`` stamp in the cache directory). Best effort: any I/O
+    since the last call (a ``<tag>.<name>.callees.sha256`` stamp in the cache directory), and recompile those
+    already compiled (an eager signature loaded from the stale cache at import). Best effort: any I/O
     problem (read-only install, an unusual cache locator) leaves numba's own behaviour unchanged."""
     try:
         import hashlib
@@ -92,6 +93,8 @@ def flush_cache_when_callees_change(functions, modules, tag: str) -> None:
             stamp = Path(fn._cache.cache_path) / f"{tag}.{fn.__name__}.callees.sha256"
             if not stamp.exists() or stamp.read_text() != digest:
                 fn._cache.flush()
+                if fn.signatures:     # compiled eagerly (kernel(signature=...)), maybe from the stale cache
+                    fn.recompile()
                 stamp.write_text(digest)
     except Exception:  # pragma: no cover - read-only installs, unusual cache locators
         pass

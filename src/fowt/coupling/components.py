@@ -20,16 +20,9 @@ import numpy as np
 from fowt.cases.case import Case
 from fowt.cases.foam import MONITOR_UPSTREAM, monitor_point
 from fowt.errors import InputError
+from fowt.geometry import cross
 
 GRAVITY = 9.80665
-
-
-def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a x b over the last axis of (..., 3) arrays (broadcasting); several times faster than np.cross for the
-    small arrays of one coupling step."""
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
 
 
 @dataclass

@@ -41,9 +41,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from fowt.cases.case import WindSpec
-from fowt.coupling.components import cross
 from fowt.cases.turbine import Turbine
 from fowt.errors import InputError
+from fowt.geometry import cross
 
 #: monitor point distance upstream of the hub (m)
 MONITOR_UPSTREAM = 10.0

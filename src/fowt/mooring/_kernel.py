@@ -133,7 +133,6 @@ if _jit.KERNELS:     # fowt.geometry's helpers are compiled into these (numba's 
     _jit.flush_cache_when_callees_change((_system,), (_geometry,), "_kernel")
 
 
-
 def solve_still(X, Z, L, w, EA, cb, n, H, V, tol=1e-9, max_iter=50):
     """Compiled solve; returns (H, V, iterations per line (-1 = failed), laid length)."""
     H = np.array(H, dtype=float)

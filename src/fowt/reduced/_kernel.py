@@ -23,6 +23,8 @@ from numba import njit
 from numba.extending import register_jitable
 
 from fowt.control.baseline import baseline_update, torque_law_scalar
+from fowt import _jit
+from fowt.geometry import euler_rotation_entries
 
 N_STATE = 19
 N_GEN = 8          # generalised coordinates: 6 platform + tower fore-aft + tower side-side
@@ -49,6 +51,8 @@ N_SCALARS = 40
 
 # the controller package's pure update functions, compiled here (fowt.control itself does not need numba)
 register_jitable(torque_law_scalar)
+if not _jit.KERNELS:    # these kernels compile even with FOWT_KERNELS=0, so they need fowt.geometry's helper too
+    register_jitable(euler_rotation_entries)
 _baseline_update = njit(cache=True)(baseline_update)
 
 
@@ -102,10 +106,7 @@ def rhs(x, u, d, S, Minv, K, C, F0, Io, strips, moor_axes, moor, rot_axes, ct_ta
     pitch = x[17] if S[S_WA] > 0.0 else u[1]
     Q = np.zeros(N_GEN)     # (small fixed-size temporaries: numba keeps them cheap)
     # rotation body -> earth, R = Rz(yaw) Ry(pitch) Rx(roll)
-    cr, sr, cp, sp, cy, sy = math.cos(q3), math.sin(q3), math.cos(q4), math.sin(q4), math.cos(q5), math.sin(q5)
-    R00, R01, R02 = cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr
-    R10, R11, R12 = sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr
-    R20, R21, R22 = -sp, cp * sr, cp * cr
+    R00, R01, R02, R10, R11, R12, R20, R21, R22 = euler_rotation_entries(q3, q4, q5)
     # gravity through the (rigid) centre of mass: F = -m g e_z, M = (R r_g) x F
     m = S[S_MASS]
     W = m * S[S_G]
@@ -373,3 +374,17 @@ def march(x0, t0, dt, n, dist, mode, cstate, kc, u_fixed, S, Minv, K, C, F0, Io,
         if not (abs(x[4]) < 1.0 and abs(x[3]) < 1.0 and math.isfinite(x[0]) and math.isfinite(x[16])):
             return x, k + 1
     return x, n
+
+
+def _refresh_cache() -> None:
+    """Flush the disk cache of the kernels that compile other modules' functions into themselves (the rotation
+    of fowt.geometry, the controller of fowt.control.baseline) when those changed (numba checks only this
+    file)."""
+    from fowt import geometry
+    from fowt._jit import flush_cache_when_callees_change
+    from fowt.control import baseline
+
+    flush_cache_when_callees_change((rhs, rk4_step, march, controller_call), (geometry, baseline), "_kernel")
+
+
+_refresh_cache()

@@ -31,13 +31,13 @@ from fowt.coupling.flexible_tower import (TB_B, TB_CQ, TB_KQ, TB_MC, TB_MQ, TB_S
                                           N_MODES)
 from fowt.alm._kernel import TW_Q
 
-#: integer layout slots (``iv``)
+#: integer slots of ``layout`` (:func:`pack`'s ``iv``)
 I_NC, I_NS, I_M, I_NSEG, I_SUB = 0, 1, 2, 3, 4
 #: potential-flow slots (:mod:`fowt.hydro.potential`): on/off, excitation components, radiation states, and the
 #: st offset of the radiation states (after the mooring's outputs and scratch)
 I_POT, I_NE, I_NR, I_OR = 5, 6, 7, 8
 I_NWS = 9       # the length of ws: N_WS scalars, then an irregular sea's kinematics grid (fowt.hydro._kernel)
-#: MoorDyn slots (``iv``): lines (0 = no MoorDyn), nodes per line written to the output (0 = none), st offsets of
+#: MoorDyn slots (``layout``): lines (0 = no MoorDyn), nodes per line written to the output (0 = none), st offsets of
 #: the outputs (fairlead tension, anchor tension, node positions) and of the scratch (fairleads at the start and
 #: end of the step, their chord velocity, the point forces, t, dt, one 3-vector), the addresses of MoorDyn's C
 #: functions MoorDyn_Step, MoorDyn_GetLineNodePos, MoorDyn_GetLineNodeTen and of the system, then of each line

@@ -22,8 +22,8 @@ import numpy as np
 from numba import njit
 from numba.extending import register_jitable
 
-from fowt.control.baseline import baseline_update, torque_law_scalar
 from fowt import _jit
+from fowt.control.baseline import baseline_update, torque_law_scalar
 from fowt.geometry import euler_rotation_entries
 
 N_STATE = 19

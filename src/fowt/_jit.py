@@ -2,7 +2,8 @@
 
 numba is a hard dependency (pyproject.toml). Every compiled kernel is made by :func:`kernel` (``numba.njit``
 with the disk cache and no fast-math, so its results are reproducible and equal to the numpy reference to
-round-off), and one switch decides for the whole process whether the compiled kernels run: :data:`KERNELS`,
+round-off; the small scalar functions they share with numpy code, such as the rotation matrix, are made by
+:func:`helper`), and one switch decides for the whole process whether the compiled kernels run: :data:`KERNELS`,
 False when the environment sets ``FOWT_KERNELS=0``. Then every package takes its numpy reference path (the
 flow solver, actuator line, blades, Morison loads, mooring, the per-step coupled loop instead of the fused
 chunk), :func:`kernel` returns the plain Python function and numba is not imported by it. Paths with no numpy
@@ -54,6 +55,19 @@ def kernel(fn=None, *, signature=None, **options):
     return wrap(fn) if fn is not None else wrap
 
 
+def helper(fn):
+    """The decorator of a small scalar function that numpy code calls as plain Python and kernels call compiled
+    into their own code (``numba.extending.register_jitable``; e.g. :func:`fowt.geometry.euler_rotation`).
+    While :data:`KERNELS` is False it returns ``fn`` and numba is not imported. A helper is compiled into each
+    cached kernel that calls it, so that kernel's module lists the helper's module in its
+    :func:`flush_cache_when_callees_change` call."""
+    if not KERNELS:
+        return fn
+    from numba.extending import register_jitable
+
+    return register_jitable(fn)
+
+
 def refuse_without_kernels(field: str, value, alternative: str) -> None:
     """InputError when :data:`KERNELS` is off and ``field = value`` names a path that has no numpy formulation."""
     if not KERNELS:
@@ -64,7 +78,8 @@ def refuse_without_kernels(field: str, value, alternative: str) -> None:
 
 def flush_cache_when_callees_change(functions, modules, tag: str) -> None:
     """Flush the numba disk cache of each dispatcher in ``functions`` when the sources of ``modules`` changed
-    since the last call (a ``<tag>.<name>.callees.sha256`` stamp in the cache directory). Best effort: any I/O
+    since the last call (a ``<tag>.<name>.callees.sha256`` stamp in the cache directory), and recompile those
+    already compiled (an eager signature loaded from the stale cache at import). Best effort: any I/O
     problem (read-only install, an unusual cache locator) leaves numba's own behaviour unchanged."""
     try:
         import hashlib
@@ -78,6 +93,8 @@ def flush_cache_when_callees_change(functions, modules, tag: str) -> None:
             stamp = Path(fn._cache.cache_path) / f"{tag}.{fn.__name__}.callees.sha256"
             if not stamp.exists() or stamp.read_text() != digest:
                 fn._cache.flush()
+                if fn.signatures:     # compiled eagerly (kernel(signature=...)), maybe from the stale cache
+                    fn.recompile()
                 stamp.write_text(digest)
     except Exception:  # pragma: no cover - read-only installs, unusual cache locators
         pass

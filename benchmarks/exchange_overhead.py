@@ -94,8 +94,7 @@ def openfoam_case(transport: str, steps: int, workdir: Path, meshed: Path | None
 
     from fowt.cases.case import load_case
     from fowt.cases.foam import FoamCaseSpec, write_foam_case
-    from fowt.cli.couple import run_coupled
-    from fowt.cli.foam import run_mesh
+    from fowt.coupling.openfoam import run_coupled, run_mesh
 
     if meshed is None:
         spec = FoamCaseSpec(scale=0.5, cell_size=24.0, rotor_refinement=1, dt=0.1, n_steps=steps,
@@ -143,7 +142,7 @@ def main() -> None:
     result["python_peer"]["file_over_socket"] = pp["file"]["round_trip_ms_median"] / pp["socket"]["round_trip_ms_median"]
     if not args.no_openfoam:
         try:
-            from fowt.cli.couple import adapter_info
+            from fowt.coupling.openfoam import adapter_info
 
             adapter_info()
             have = shutil.which("pimpleFoam") is not None

@@ -11,7 +11,7 @@ import pytest
 
 from fowt.cases.foam import spec_from_case, write_foam_case
 from fowt.cases.oc3 import oc3_case
-from fowt.cli.couple import openfoam_adapter
+from fowt.coupling.openfoam import openfoam_adapter
 
 pytestmark = [pytest.mark.openfoam, pytest.mark.slow]
 
@@ -21,8 +21,7 @@ if INFO is None:
 
 
 def test_interfoam_runs_the_irregular_inlet_with_the_case_sea(tmp_path):
-    from fowt.cli.couple import run_coupled
-    from fowt.cli.foam import run_mesh
+    from fowt.coupling.openfoam import run_coupled, run_mesh
 
     case = oc3_case(1, duration=0.5)
     case = case.replace(dt=0.1, waves=dataclasses.replace(case.waves, kind="jonswap", hs=6.0, tp=10.0, gamma=3.3,

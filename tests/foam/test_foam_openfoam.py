@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from fowt.cases.foam import FoamCaseSpec, write_foam_case
-from fowt.cli.couple import openfoam_adapter
+from fowt.coupling.openfoam import openfoam_adapter
 
 pytestmark = [pytest.mark.openfoam, pytest.mark.slow]
 
@@ -41,7 +41,7 @@ def _env():
 
 @pytest.fixture(scope="module")
 def meshed(tmp_path_factory):
-    from fowt.cli.foam import run_mesh
+    from fowt.coupling.openfoam import run_mesh
 
     root = write_foam_case(SPEC, tmp_path_factory.mktemp("foam") / "base")
     assert run_mesh(root) == "Mesh OK"
@@ -93,7 +93,7 @@ def _couple(case, *args, timeout=240, env=None):
 @pytest.fixture(scope="module")
 def runs(meshed, tmp_path_factory):
     """The four coupled runs of the done-when list: serial/parallel x file/socket."""
-    from fowt.cli.couple import run_coupled
+    from fowt.coupling.openfoam import run_coupled
 
     out = {}
     base = tmp_path_factory.mktemp("runs")
@@ -235,8 +235,7 @@ def test_fault_corrupt_and_wrong_step_frames(meshed, tmp_path, fault, pattern, t
 
 
 def test_vof_case_passes_checkmesh_and_runs_interfoam_with_waves(tmp_path):
-    from fowt.cli.couple import run_coupled
-    from fowt.cli.foam import run_mesh
+    from fowt.coupling.openfoam import run_coupled, run_mesh
 
     spec = SPEC.with_(variant="vof", surface_refinement=1, n_steps=5, wave_height=2.0, wave_period=8.0,
                       wave_ramp=0.25)
@@ -303,7 +302,7 @@ def test_ctrl_c_stops_both_sides_cleanly(meshed, tmp_path):
                                            ("badsize", "must carry")])
 def test_adapter_refuses_bad_frames_from_fowt(meshed, tmp_path, fault, pattern):
     """The C++ side's checks: fowt's side is played by hand here, sending one bad FORCES frame."""
-    from fowt.cli.couple import foam_env, prepare_case, stop_process
+    from fowt.coupling.openfoam import foam_env, prepare_case, stop_process
     from fowt.coupling import exchange as ex
 
     case = _copy(meshed, tmp_path)

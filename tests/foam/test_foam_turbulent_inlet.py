@@ -60,7 +60,7 @@ def test_openfoam_inlet_faces_carry_the_box_wind(tmp_path):
         pytest.skip("OpenFOAM (pimpleFoam) is not installed")
     from foamlib import FoamFieldFile
 
-    from fowt.cli.foam import openfoam_env, run_mesh
+    from fowt.coupling.openfoam import openfoam_env, run_mesh
 
     c, spec = _case(tmp_path)
     root = write_foam_case(spec, tmp_path / "foam", case=c)

@@ -44,7 +44,7 @@ import numpy as np
 import pytest
 
 from fowt.cli import main
-from fowt.cli.couple import openfoam_adapter
+from fowt.coupling.openfoam import openfoam_adapter
 
 pytestmark = [pytest.mark.openfoam, pytest.mark.slow]
 
@@ -68,8 +68,7 @@ def foam_case(tmp_path_factory):
     """One coupled run (serial, socket transport); the case directory holds the latest time with UMean and
     UPrime2Mean, the probes and fowt's run.h5."""
     from fowt.cases.foam import write_foam_case
-    from fowt.cli.couple import run_coupled
-    from fowt.cli.foam import run_mesh
+    from fowt.coupling.openfoam import run_coupled, run_mesh
 
     case = write_foam_case(_spec(), tmp_path_factory.mktemp("foam_e2e") / "case")
     assert run_mesh(case) == "Mesh OK"

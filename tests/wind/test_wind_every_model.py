@@ -113,7 +113,7 @@ def test_interfoam_runs_the_case_with_the_box_inlet_and_the_irregular_sea(case_d
         pytest.skip("OpenFOAM (interFoam) is not installed")
     from foamlib import FoamFieldFile
 
-    from fowt.cli.foam import openfoam_env, run_mesh
+    from fowt.coupling.openfoam import openfoam_env, run_mesh
 
     root = _foam_case(case_dir, tmp_path / "foam")
     assert run_mesh(root) == "Mesh OK"

@@ -11,10 +11,6 @@ case (``case.yaml``, model external) that ``fowt couple`` runs against it.
 from __future__ import annotations
 
 import math
-import os
-import subprocess
-import sys
-from pathlib import Path
 
 from fowt.errors import InputError
 
@@ -52,6 +48,8 @@ def _main(args) -> int:
     from fowt.cli import print_json
 
     if args.case == "build-adapter":
+        from fowt.coupling.openfoam import build_adapter
+
         return build_adapter(args.prefix, args.jobs)
     from fowt.cases.foam import load_spec, write_foam_case
 
@@ -80,6 +78,8 @@ def _main(args) -> int:
                "finest_cell": spec.finest_cell, "eps": spec.kernel_eps, "dt": spec.dt, "steps": spec.n_steps,
                "domain_min": spec.domain[0], "domain_max": spec.domain[1]}
     if args.mesh:
+        from fowt.coupling.openfoam import run_mesh
+
         summary["checkMesh"] = run_mesh(root)
     if args.json:
         print_json(summary)
@@ -87,36 +87,3 @@ def _main(args) -> int:
         print(f"fowt foam: wrote {spec.solver} case {root} (background {spec.cells}, finest cell "
               f"{spec.finest_cell:g} m); next: {root}/Allrun or `fowt couple {root}`")
     return 0
-
-
-def openfoam_env() -> dict:
-    """Environment to run Debian's OpenFOAM binaries (they need WM_PROJECT_DIR/etc)."""
-    env = dict(os.environ)
-    try:
-        from fowt.cli.couple import adapter_info, foam_env
-
-        return foam_env(adapter_info())
-    except InputError:
-        pass
-    if not env.get("WM_PROJECT_DIR") and Path("/usr/share/openfoam/etc/controlDict").exists():
-        env["WM_PROJECT_DIR"] = "/usr/share/openfoam"
-    return env
-
-
-def run_mesh(root: Path) -> str:
-    r = subprocess.run(["bash", str(Path(root) / "Allrun.pre")], env=dict(openfoam_env(), FOWT_NP="1"),
-                       capture_output=True, text=True, timeout=900)
-    if r.returncode != 0:
-        raise InputError("--mesh", str(root), f"a mesh that builds; Allrun.pre failed:\n{r.stdout[-2000:]}")
-    text = (Path(root) / "log.checkMesh.0").read_text()
-    return "Mesh OK" if "Mesh OK." in text else "checkMesh reported problems"
-
-
-def build_adapter(prefix: str | None, jobs: int | None) -> int:
-    script = Path(__file__).resolve().parents[1] / "coupling" / "adapter" / "build.sh"
-    cmd = ["bash", str(script)]
-    if prefix:
-        cmd += ["--prefix", prefix]
-    if jobs:
-        cmd += ["--jobs", str(jobs)]
-    return subprocess.call(cmd, stdout=sys.stdout, stderr=sys.stderr)

@@ -64,6 +64,8 @@ def run(args: argparse.Namespace) -> int:
         png = None
         if not args.no_plot:
             png = out.with_suffix(".png")
+            from fowt.post.plots import plot_cp_surface
+
             plot_cp_surface(png, turbine.name, pitch_deg, tsr, cp, ct)
         i, j = np.unravel_index(np.argmax(cp), cp.shape)
         summary = {"file": str(out), "plot": None if png is None else str(png), "cp_max": float(cp[i, j]),
@@ -101,53 +103,3 @@ def _check_pitch_deg(pitch_deg: np.ndarray, text) -> np.ndarray:
     if not np.isfinite(pitch_deg).all() or (np.abs(pitch_deg) > 90.0).any():
         raise InputError("--pitch", text, "blade pitch within -90..90 deg")
     return pitch_deg
-
-
-def plot_cp_surface(path: Path, name: str, pitch_deg, tsr, cp, ct) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    pitch_deg, tsr = np.asarray(pitch_deg, dtype=float), np.asarray(tsr, dtype=float)
-    if pitch_deg.size == 1 or tsr.size == 1:
-        # one row or column of the table: no surface to contour, draw Cp and Ct along the axis that varies
-        along_tsr = tsr.size > 1 or pitch_deg.size == 1
-        x = tsr if along_tsr else pitch_deg
-        fixed = f"pitch {pitch_deg[0]:g} deg" if along_tsr else f"TSR {tsr[0]:g}"
-        fig, ax = plt.subplots(figsize=(7, 5))
-        ax.plot(x, np.ravel(cp), "o-", label="power coefficient Cp")
-        ax.plot(x, np.ravel(ct), "s--", label="thrust coefficient Ct")
-        ax.set_xlabel("tip-speed ratio (-)" if along_tsr else "blade pitch (deg)")
-        ax.set_ylabel("coefficient (-)")
-        ax.set_title(f"{name}: steady BEM Cp and Ct at {fixed}")
-        ax.grid(True, alpha=0.3)
-        ax.legend(loc="best")
-        fig.tight_layout()
-        _save_figure(fig, path)
-        return
-    fig, ax = plt.subplots(figsize=(7, 5))
-    levels = np.linspace(0.0, max(float(np.max(cp)), 0.05), 21)
-    cs = ax.contourf(tsr, pitch_deg, np.clip(cp, 0.0, None), levels=levels, cmap="viridis")
-    fig.colorbar(cs, ax=ax, label="power coefficient Cp (-)")
-    lines = ax.contour(tsr, pitch_deg, ct, levels=[0.25, 0.5, 0.75, 1.0], colors="w", linewidths=0.8)
-    ax.clabel(lines, fmt="Ct %.2f", fontsize=7)
-    i, j = np.unravel_index(np.argmax(cp), cp.shape)
-    ax.plot(tsr[j], pitch_deg[i], "r*", ms=12, label=f"peak Cp {cp[i, j]:.3f}")
-    ax.set_xlabel("tip-speed ratio (-)")
-    ax.set_ylabel("blade pitch (deg)")
-    ax.set_title(f"{name}: steady BEM power coefficient (white: thrust coefficient)")
-    ax.legend(loc="upper right")
-    fig.tight_layout()
-    _save_figure(fig, path)
-
-
-def _save_figure(fig, path: Path) -> None:
-    import matplotlib.pyplot as plt
-
-    from fowt.io import atomic_write
-
-    try:
-        atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=120))
-    finally:
-        plt.close(fig)

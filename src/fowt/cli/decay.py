@@ -10,36 +10,7 @@ from __future__ import annotations
 
 import argparse
 
-import numpy as np
-
-from fowt.coupling.decay import DEFAULT_OFFSET, DOFS, DecayResult, FloatingSystem, free_decay
-
-
-def _plot(res: DecayResult, path: str) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    j = DOFS.index(res.dof)
-    y = res.pose[:, j] if j < 3 else np.rad2deg(res.pose[:, j])
-    unit = "m" if j < 3 else "deg"
-    fig, ax = plt.subplots(figsize=(8, 4))
-    ax.plot(res.time, y, label=f"{res.dof}")
-    eq = res.equilibrium[j] if j < 3 else np.rad2deg(res.equilibrium[j])
-    ax.axhline(eq, color="k", lw=0.8, ls="--", label="static equilibrium")
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel(f"{res.dof} ({unit})")
-    ax.set_title(f"Free decay, {res.dof}: T = {res.period_s:.2f} s ({1 / res.period_s:.4f} Hz), "
-                 f"zeta = {res.damping_ratio:.3f}")
-    ax.legend()
-    ax.grid(True, alpha=0.3)
-    fig.tight_layout()
-    from fowt.io import atomic_write
-
-    try:
-        atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=120))
-    finally:
-        plt.close(fig)
+from fowt.coupling.decay import DEFAULT_OFFSET, DOFS, FloatingSystem, free_decay
 
 
 def register(subparsers) -> None:
@@ -73,7 +44,9 @@ def _run(args) -> int:
     png = None
     if args.png is not None:  # files only where the user asks for them
         png = args.png or f"decay_{args.dof}.png"
-        _plot(res, png)
+        from fowt.post.plots import plot_decay
+
+        plot_decay(res, png)
     freqs, _, names = system.linear_modes(res.equilibrium)
     linear = float(freqs[names.index(args.dof)]) if args.dof in names else float("nan")
     out = {"dof": args.dof, "period_s": res.period_s, "frequency_Hz": 1.0 / res.period_s,

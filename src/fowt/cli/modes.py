@@ -42,7 +42,9 @@ def run(args: argparse.Namespace) -> int:
     beam = BladeBeam(t.blade_structure, hub_radius=t.geometry.hub_radius, n_elements=args.elements)
     modes = beam.modes(args.n, rotor_speed=rpm * np.pi / 30, pitch=np.deg2rad(args.pitch))
     if args.png:
-        write_png(modes, args.png, title=f"{t.name} blade modes at {rpm:.4g} rpm, pitch {args.pitch:g} deg")
+        from fowt.post.plots import plot_blade_modes
+
+        plot_blade_modes(modes, args.png, title=f"{t.name} blade modes at {rpm:.4g} rpm, pitch {args.pitch:g} deg")
     if args.json:
         print_json({"frequencies_Hz": [float(f) for f in modes.frequencies], "kinds": list(modes.kinds),
                     "turbine": t.name, "rpm": rpm, "pitch_deg": args.pitch, "n_elements": args.elements})
@@ -54,42 +56,3 @@ def run(args: argparse.Namespace) -> int:
         if args.png:
             print(f"mode shapes written to {args.png}")
     return 0
-
-
-def write_png(modes, path: str, title: str = "blade modes") -> None:
-    """Mode shapes (flap, edge displacement, torsion; each normalised to its largest) against span."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    n = len(modes.frequencies)
-    cols = min(3, n)
-    rows = int(np.ceil(n / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), squeeze=False)
-    for i in range(rows * cols):
-        ax = axes.flat[i]
-        if i >= n:
-            ax.set_visible(False)
-            continue
-        sh = modes.shapes[i]
-        e = modes.energy[i]
-        # fields without a share of the modal kinetic energy (decoupled: no offsets) are left out
-        for col, field, label, style in ((0, 0, "flap w (out of plane, downwind)", "-"), (2, 1, "edge v (in plane, along y_c)", "-"),
-                                         (4, 2, "torsion phi (to feather)", "k:")):
-            if e[field] > 1e-8:
-                ax.plot(modes.span, sh[:, col], style, label=label)
-        ax.axhline(0.0, color="0.6", lw=0.5)
-        ax.set_xlabel("span from root (m)")
-        ax.set_ylabel("normalised shape (m/m, rad/rad)")
-        ax.set_title(f"mode {i + 1}: {modes.kinds[i]}, {modes.frequencies[i]:.4f} Hz", fontsize=9)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="upper left")
-    fig.suptitle(title)
-    fig.tight_layout()
-    from fowt.io import atomic_write
-
-    try:
-        atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=120, format="png"))
-    finally:
-        plt.close(fig)

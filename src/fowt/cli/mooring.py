@@ -19,40 +19,6 @@ def register(subparsers) -> None:
     p.set_defaults(func=_run)
 
 
-def plot_shapes(ms, q, path: str, title: str) -> None:
-    """Plan view and radial elevation of every line at pose ``q`` (written atomically)."""
-
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    nodes = ms.shapes(q)
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.5))
-    for i, nd in enumerate(nodes):
-        r = np.hypot(nd[:, 0] - nd[0, 0], nd[:, 1] - nd[0, 1])
-        ax1.plot(nd[:, 0], nd[:, 1], label=f"line {i + 1}")
-        ax2.plot(r, nd[:, 2], label=f"line {i + 1}")
-    ax1.plot(q[0], q[1], "k+", ms=10, label="reference point")
-    ax1.set_aspect("equal")
-    ax1.set_xlabel("x (m)")
-    ax1.set_ylabel("y (m)")
-    ax1.set_title("plan view")
-    ax2.set_xlabel("horizontal distance from the fairlead (m)")
-    ax2.set_ylabel("z (m)")
-    ax2.set_title("elevation along each line")
-    for ax in (ax1, ax2):
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=8)
-    fig.suptitle(title)
-    fig.tight_layout()
-    from fowt.io import atomic_write
-
-    try:
-        atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=120))
-    finally:
-        plt.close(fig)
-
-
 def parse_offset(text: str) -> np.ndarray:
     """'x,y,z,roll,pitch,yaw' in m and deg -> pose in m and rad."""
     from fowt.cli import parse_range
@@ -87,7 +53,9 @@ def _run(args) -> int:
     if args.stiffness:  # round-off of the central differences dropped (fowt.cli.drop_noise)
         out["stiffness"] = drop_noise(ms.stiffness(q)).tolist()
     if args.png:
-        plot_shapes(ms, q, args.png, f"{args.platform} mooring at offset {args.offset} (m, deg)")
+        from fowt.post.plots import plot_mooring_shapes
+
+        plot_mooring_shapes(ms, q, args.png, f"{args.platform} mooring at offset {args.offset} (m, deg)")
         out["png"] = args.png
     if args.json:
         print_json(out)

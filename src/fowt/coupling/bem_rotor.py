@@ -7,7 +7,8 @@ them (it lives in :mod:`fowt.coupling` because it combines packages that know no
   used to seed the exact steady solves and for cheap time marching.
 * :func:`frozen_wake_power_sensitivity`: dP/dtheta with the induction held at its equilibrium value (the
   "frozen wake" derivative that FAST's linearisation gives and Jonkman 2009 sec. 7.2 tuned the baseline with).
-* :func:`bem_operating_curve`: steady operating points with the exact BEM torque.
+* :func:`bem_operating_curve`: steady operating points with the exact BEM torque;
+  :func:`marched_operating_curve`: the same by marching the controlled rotor in time to steady state.
 * :func:`bem_section_loads`, :func:`blade_static_state`: the BEM loads on the blade beam and the aeroelastic
   steady state of the rotating blade (torsion fed back as a twist offset).
 """
@@ -20,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fowt.control import (DrivetrainParameters, OperatingPoint, RotorPerformance, steady_operating_point)
+from fowt.errors import InputError
 
 
 @dataclass
@@ -102,6 +104,40 @@ def bem_operating_curve(turbine, constants, winds, *, n_sections=None, progress=
         op: OperatingPoint = steady_operating_point(aero.torque, constants, params, V, guess=seed)
         res = aero.result(V, op.rotor_speed, op.pitch)
         rows.append(operating_row(op, res.thrust, res.cp, turbine.rotor_radius, res.converged))
+        if progress is not None:
+            progress.update(1)
+    return rows
+
+
+def marched_operating_curve(turbine, constants, winds, *, t_end, dt, n_sections=None,
+                            progress=None) -> list[dict]:
+    """Time-march rotor + drivetrain + controller (tabulated BEM rotor) to steady state at each wind; thrust
+    and Cp of the final state from the exact BEM; the rows of :func:`bem_operating_curve` plus ``settled``."""
+    from fowt.control import REGIONS, BaselineController, Drivetrain, simulate
+
+    if t_end <= 0 or dt <= 0:
+        raise InputError("--t-end/--dt", (t_end, dt), "positive times (s)")
+    table = bem_table(turbine, n_sections=n_sections)
+    aero = bem_aero(turbine, n_sections)
+    params = DrivetrainParameters.from_turbine(turbine)
+    rows = []
+    for V in winds:
+        ctrl = BaselineController(constants)
+        ctrl.initialize(0.0, constants.pc_ref_speed, constants.pc_min_pitch)
+        dtr = Drivetrain(params, constants.pc_ref_speed / params.gearbox_ratio)
+        res = simulate(table.torque, ctrl, dtr, V, t_end, dt, record_every=max(1, int(round(1.0 / dt))))
+        omega, pitch, q = res["rotor_speed"][-1], res["pitch"][-1], res["generator_torque"][-1]
+        m = res["aero_torque"][-1]
+        op = OperatingPoint(wind_speed=V, rotor_speed=omega, pitch=pitch, generator_torque=q, aero_torque=m,
+                            generator_speed=params.gearbox_ratio * omega,
+                            generator_power=float(params.generator_power(q, params.gearbox_ratio * omega)),
+                            rotor_power=m * omega,
+                            region=REGIONS[int(ctrl.law.region(params.gearbox_ratio * omega, pitch))])
+        r = aero.result(V, omega, pitch)
+        row = operating_row(op, r.thrust, r.cp, turbine.rotor_radius, r.converged)
+        tail = res["time"] > res["time"][-1] - 30.0
+        row["settled"] = bool(np.ptp(res["rotor_speed"][tail]) < 1e-3 * omega)
+        rows.append(row)
         if progress is not None:
             progress.update(1)
     return rows

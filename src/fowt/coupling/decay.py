@@ -111,6 +111,11 @@ class DecayResult:
     period_s: float
     damping_ratio: float
 
+    @property
+    def column(self) -> int:
+        """The column of :attr:`pose` that decays (the order of :data:`DOFS`)."""
+        return DOFS.index(self.dof)
+
 
 def decay_metrics(t: np.ndarray, x: np.ndarray, x_eq: float) -> tuple[float, float]:
     """Natural period from the mean spacing of up-crossings of x through x_eq (linear interpolation) and

@@ -1,4 +1,5 @@
-"""Figures (matplotlib, Agg backend): time histories, spectra, ratio bars, wake planes, profiles, ratio maps.
+"""Figures (matplotlib, Agg backend): time histories, spectra, ratio bars, wake planes, profiles, ratio maps; and
+the figures of single commands: operating curve, Cp surface, blade modes, mooring line shapes, free decay.
 
 Every figure has a title, axes with units and a legend where more than one line is drawn; every function
 writes a PNG atomically (temp file + rename) and returns its path.
@@ -24,14 +25,15 @@ from fowt.post.wake import TI_KINDS, RatioMap, WakePlane  # noqa: E402
 
 _STYLES = ("-", "--", ":", "-.")
 _DPI = 110
+_DPI_COMMANDS = 120   # the figures of single commands (operating curve, Cp surface, modes, mooring, decay)
 
 
-def _save(fig, path: str | Path) -> Path:
+def _save(fig, path: str | Path, dpi: int = _DPI, bbox_inches: str | None = "tight", **savefig) -> Path:
     from fowt.io import atomic_write
 
     path = Path(path)
     try:
-        atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=_DPI, bbox_inches="tight"))
+        atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=dpi, bbox_inches=bbox_inches, **savefig))
     finally:
         plt.close(fig)
     return path
@@ -432,3 +434,143 @@ def plot_ratio_map(rm: RatioMap, path: str | Path, title: str = "") -> Path:
             else TI_KINDS.get(rm.ti_kind, "TI"))
     ax.set_title(f"{title or name}: unprimed {rm.label_a}, primed {rm.label_b}; {plane}\n{what}", fontsize=10)
     return _save(fig, path)
+
+
+# --------------------------------------------------------------------------------------------- figures of one command
+
+
+def plot_operating_curve(path: str | Path, rows, title: str) -> Path:
+    """Power, rotor speed, pitch, thrust and Cp against wind speed of operating-curve rows (``fowt operate``)."""
+    V = np.array([r["wind_mps"] for r in rows])
+    fig, ax = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
+    ax[0, 0].plot(V, np.array([r["gen_power_W"] for r in rows]) / 1e6, "o-", label="generator (electrical)")
+    ax[0, 0].plot(V, np.array([r["rotor_power_W"] for r in rows]) / 1e6, "s--", label="rotor (aerodynamic)")
+    ax[0, 0].set_ylabel("power (MW)")
+    ax[0, 0].legend()
+    ax[0, 1].plot(V, [r["rpm"] for r in rows], "o-", label="rotor speed")
+    ax[0, 1].set_ylabel("rotor speed (rpm)")
+    ax[0, 1].legend()
+    ax[1, 0].plot(V, [r["pitch_deg"] for r in rows], "o-", label="collective pitch")
+    ax[1, 0].set_ylabel("blade pitch (deg)")
+    ax[1, 0].legend()
+    ax[1, 1].plot(V, np.array([r["thrust_N"] for r in rows]) / 1e3, "o-", label="rotor thrust")
+    ax2 = ax[1, 1].twinx()
+    ax2.plot(V, [r["cp"] for r in rows], "^:", color="tab:red", label="Cp")
+    ax2.set_ylabel("power coefficient Cp (-)")
+    ax[1, 1].set_ylabel("thrust (kN)")
+    lines = ax[1, 1].get_lines() + ax2.get_lines()
+    ax[1, 1].legend(lines, [ln.get_label() for ln in lines], loc="upper right")
+    for a in ax[1]:
+        a.set_xlabel("wind speed (m/s)")
+    for a in ax.flat:
+        a.grid(alpha=0.3)
+    fig.suptitle(f"Steady operating curve: {title}")
+    fig.tight_layout()
+    return _save(fig, path, dpi=_DPI_COMMANDS, bbox_inches=None)
+
+
+def plot_cp_surface(path: str | Path, name: str, pitch_deg, tsr, cp, ct) -> Path:
+    """Cp contours over TSR and pitch with Ct lines and the peak (``fowt bem --cp-surface``); one row or column
+    of the table: Cp and Ct along the axis that varies."""
+    pitch_deg, tsr = np.asarray(pitch_deg, dtype=float), np.asarray(tsr, dtype=float)
+    if pitch_deg.size == 1 or tsr.size == 1:
+        # one row or column of the table: no surface to contour, draw Cp and Ct along the axis that varies
+        along_tsr = tsr.size > 1 or pitch_deg.size == 1
+        x = tsr if along_tsr else pitch_deg
+        fixed = f"pitch {pitch_deg[0]:g} deg" if along_tsr else f"TSR {tsr[0]:g}"
+        fig, ax = plt.subplots(figsize=(7, 5))
+        ax.plot(x, np.ravel(cp), "o-", label="power coefficient Cp")
+        ax.plot(x, np.ravel(ct), "s--", label="thrust coefficient Ct")
+        ax.set_xlabel("tip-speed ratio (-)" if along_tsr else "blade pitch (deg)")
+        ax.set_ylabel("coefficient (-)")
+        ax.set_title(f"{name}: steady BEM Cp and Ct at {fixed}")
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="best")
+        fig.tight_layout()
+        return _save(fig, path, dpi=_DPI_COMMANDS, bbox_inches=None)
+    fig, ax = plt.subplots(figsize=(7, 5))
+    levels = np.linspace(0.0, max(float(np.max(cp)), 0.05), 21)
+    cs = ax.contourf(tsr, pitch_deg, np.clip(cp, 0.0, None), levels=levels, cmap="viridis")
+    fig.colorbar(cs, ax=ax, label="power coefficient Cp (-)")
+    lines = ax.contour(tsr, pitch_deg, ct, levels=[0.25, 0.5, 0.75, 1.0], colors="w", linewidths=0.8)
+    ax.clabel(lines, fmt="Ct %.2f", fontsize=7)
+    i, j = np.unravel_index(np.argmax(cp), cp.shape)
+    ax.plot(tsr[j], pitch_deg[i], "r*", ms=12, label=f"peak Cp {cp[i, j]:.3f}")
+    ax.set_xlabel("tip-speed ratio (-)")
+    ax.set_ylabel("blade pitch (deg)")
+    ax.set_title(f"{name}: steady BEM power coefficient (white: thrust coefficient)")
+    ax.legend(loc="upper right")
+    fig.tight_layout()
+    return _save(fig, path, dpi=_DPI_COMMANDS, bbox_inches=None)
+
+
+def plot_blade_modes(modes, path: str | Path, title: str = "blade modes") -> Path:
+    """Mode shapes (flap, edge displacement, torsion; each normalised to its largest) against span."""
+    n = len(modes.frequencies)
+    cols = min(3, n)
+    rows = int(np.ceil(n / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), squeeze=False)
+    for i in range(rows * cols):
+        ax = axes.flat[i]
+        if i >= n:
+            ax.set_visible(False)
+            continue
+        sh = modes.shapes[i]
+        e = modes.energy[i]
+        # fields without a share of the modal kinetic energy (decoupled: no offsets) are left out
+        for col, field, label, style in ((0, 0, "flap w (out of plane, downwind)", "-"), (2, 1, "edge v (in plane, along y_c)", "-"),
+                                         (4, 2, "torsion phi (to feather)", "k:")):
+            if e[field] > 1e-8:
+                ax.plot(modes.span, sh[:, col], style, label=label)
+        ax.axhline(0.0, color="0.6", lw=0.5)
+        ax.set_xlabel("span from root (m)")
+        ax.set_ylabel("normalised shape (m/m, rad/rad)")
+        ax.set_title(f"mode {i + 1}: {modes.kinds[i]}, {modes.frequencies[i]:.4f} Hz", fontsize=9)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="upper left")
+    fig.suptitle(title)
+    fig.tight_layout()
+    return _save(fig, path, dpi=_DPI_COMMANDS, bbox_inches=None, format="png")
+
+
+def plot_mooring_shapes(ms, q, path: str | Path, title: str) -> Path:
+    """Plan view and radial elevation of every line of mooring system ``ms`` at pose ``q``."""
+    nodes = ms.shapes(q)
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.5))
+    for i, nd in enumerate(nodes):
+        r = np.hypot(nd[:, 0] - nd[0, 0], nd[:, 1] - nd[0, 1])
+        ax1.plot(nd[:, 0], nd[:, 1], label=f"line {i + 1}")
+        ax2.plot(r, nd[:, 2], label=f"line {i + 1}")
+    ax1.plot(q[0], q[1], "k+", ms=10, label="reference point")
+    ax1.set_aspect("equal")
+    ax1.set_xlabel("x (m)")
+    ax1.set_ylabel("y (m)")
+    ax1.set_title("plan view")
+    ax2.set_xlabel("horizontal distance from the fairlead (m)")
+    ax2.set_ylabel("z (m)")
+    ax2.set_title("elevation along each line")
+    for ax in (ax1, ax2):
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return _save(fig, path, dpi=_DPI_COMMANDS, bbox_inches=None)
+
+
+def plot_decay(res, path: str | Path) -> Path:
+    """Time history of a free decay (:class:`fowt.coupling.decay.DecayResult`) about its static equilibrium."""
+    j = res.column
+    y = res.pose[:, j] if j < 3 else np.rad2deg(res.pose[:, j])
+    unit = "m" if j < 3 else "deg"
+    fig, ax = plt.subplots(figsize=(8, 4))
+    ax.plot(res.time, y, label=f"{res.dof}")
+    eq = res.equilibrium[j] if j < 3 else np.rad2deg(res.equilibrium[j])
+    ax.axhline(eq, color="k", lw=0.8, ls="--", label="static equilibrium")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel(f"{res.dof} ({unit})")
+    ax.set_title(f"Free decay, {res.dof}: T = {res.period_s:.2f} s ({1 / res.period_s:.4f} Hz), "
+                 f"zeta = {res.damping_ratio:.3f}")
+    ax.legend()
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    return _save(fig, path, dpi=_DPI_COMMANDS, bbox_inches=None)

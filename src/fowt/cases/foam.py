@@ -391,6 +391,21 @@ def load_spec(path: str | os.PathLike | None) -> tuple[FoamCaseSpec, object]:
     return spec_from_case(case, base), case
 
 
+def spec_with(spec: FoamCaseSpec, case, **changes) -> FoamCaseSpec:
+    """``spec`` with ``changes`` (spec fields, SI); a new turbine, or no fowt case (``case`` None), sets the
+    hub height and rotor radius from the turbine preset or deck; a run shorter than the checkpoint interval
+    checkpoints at its end."""
+    if "turbine" in changes or case is None:
+        from fowt.cases.presets import turbine as load_turbine
+
+        turb = load_turbine(changes.get("turbine", spec.turbine))
+        changes.update(hub_height=float(turb.geometry.hub_height), rotor_radius=float(turb.geometry.tip_radius))
+    spec = spec.with_(**changes)
+    if spec.write_interval > spec.n_steps:   # --steps shorter than the case's checkpoint interval
+        spec = spec.with_(write_interval=spec.n_steps)
+    return spec
+
+
 # --------------------------------------------------------------------------------------------- writers
 
 

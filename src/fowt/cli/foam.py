@@ -51,7 +51,7 @@ def _main(args) -> int:
         from fowt.coupling.openfoam import build_adapter
 
         return build_adapter(args.prefix, args.jobs)
-    from fowt.cases.foam import load_spec, write_foam_case
+    from fowt.cases.foam import load_spec, spec_with, write_foam_case
 
     if not args.out:
         raise InputError("-o", None, "an output directory for the OpenFOAM case")
@@ -65,14 +65,7 @@ def _main(args) -> int:
         changes["rotor_speed"] = args.rpm * math.pi / 30
     if args.pitch is not None:
         changes["pitch"] = math.radians(args.pitch)
-    if "turbine" in changes or case is None:
-        from fowt.cases.presets import turbine as load_turbine
-
-        turb = load_turbine(changes.get("turbine", spec.turbine))
-        changes.update(hub_height=float(turb.geometry.hub_height), rotor_radius=float(turb.geometry.tip_radius))
-    spec = spec.with_(**changes)
-    if spec.write_interval > spec.n_steps:   # --steps shorter than the case's checkpoint interval
-        spec = spec.with_(write_interval=spec.n_steps)
+    spec = spec_with(spec, case, **changes)
     root = write_foam_case(spec, args.out, overwrite=args.overwrite, case=case)
     summary = {"case": str(root), "solver": spec.solver, "cells_background": list(spec.cells),
                "finest_cell": spec.finest_cell, "eps": spec.kernel_eps, "dt": spec.dt, "steps": spec.n_steps,

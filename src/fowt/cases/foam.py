@@ -517,10 +517,37 @@ def write_foam_case(spec: FoamCaseSpec, out: str | os.PathLike, overwrite: bool 
         raise InputError("-o", str(root), "a new or empty directory (pass --overwrite to replace it)")
     for sub in ("system", "constant", "0.orig"):
         (root / sub).mkdir(parents=True, exist_ok=True)
+    _write_control(spec, d, root)
+    _write_numerics(spec, d, root)
+    boxes = _write_mesh_dicts(spec, root)
+    _write_physics(spec, d, root)
+    _write_actuator(spec, d, root)
+
+    # ---- initial and boundary fields (a turbulent case: the box's inlet boundary data)
+    box = None
+    if case is not None and case.wind.turbulent:
+        from fowt.cases.presets import turbine as load_turbine
+        from fowt.cases.turbulence import box_for_case
+
+        box = box_for_case(case, load_turbine(case.turbine))
+    _write_fields(spec, d, root / "0.orig", turbulent=box is not None)
+    if box is not None:
+        write_inlet_boundary_data(spec, box, root, "inletAir" if spec.variant == "vof" else "inlet")
+
+    # ---- scripts and the fowt side's record of the case
+    _write_scripts(spec, d, root, boxes)
+    import json
+
+    external_case(spec, case).write(root)
+    (root / "fowt_case.json").write_text(json.dumps(
+        {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(spec).items()}, indent=2) + "\n")
+    return root
+
+
+def _write_control(spec: FoamCaseSpec, d: Dialect, root: Path) -> None:
+    """system/controlDict: run controls, the adapter library and the function objects (probes, averages, Q)."""
     vof = spec.variant == "vof"
     end = spec.n_steps * spec.dt
-
-    # ---- system/controlDict
     fields = ["U", "p_rgh" if vof else "p"] + ([d.alpha_name] if vof else [])
     functions = {
         "probes": {"type": "probes", "libs": [d.function_libs["probes"]], "writeControl": "timeStep",
@@ -545,7 +572,10 @@ def write_foam_case(spec: FoamCaseSpec, out: str | os.PathLike, overwrite: bool 
         "timePrecision": 12, "runTimeModifiable": False, "adjustTimeStep": False, "maxCo": 1.0,
         "maxAlphaCo": 1.0, "functions": functions}, location="system")
 
-    # ---- schemes and solution
+
+def _write_numerics(spec: FoamCaseSpec, d: Dialect, root: Path) -> None:
+    """system/fvSchemes and system/fvSolution."""
+    vof = spec.variant == "vof"
     div = {"default": "none", "div(phi,U)": ("Gauss", "LUST", "grad(U)"),
            "div((nuEff*dev2(T(grad(U)))))": ("Gauss", "linear"), "div(phi,k)": ("Gauss", "limitedLinear", 1)}
     if vof:
@@ -576,7 +606,9 @@ def write_foam_case(spec: FoamCaseSpec, out: str | os.PathLike, overwrite: bool 
     _foamfile(root / "system/fvSolution", "dictionary", "fvSolution", {"solvers": solvers, "PIMPLE": pimple},
               location="system")
 
-    # ---- mesh: blockMesh, refinement, decomposition
+
+def _write_mesh_dicts(spec: FoamCaseSpec, root: Path) -> list:
+    """blockMeshDict, the topoSet/refineMesh pair of every refinement box, decomposeParDict; the boxes."""
     _foamfile(root / "system/blockMeshDict", "dictionary", "blockMeshDict", _block_mesh(spec), location="system")
     boxes = _refinement_boxes(spec)
     for name, blo, bhi in boxes:
@@ -593,8 +625,13 @@ def write_foam_case(spec: FoamCaseSpec, out: str | os.PathLike, overwrite: bool 
         "numberOfSubdomains": spec.n_procs, "method": spec.decomposition,
         "simpleCoeffs": {"n": n, "delta": 0.001},
         "hierarchicalCoeffs": {"n": n, "delta": 0.001, "order": "xyz"}}, location="system")
+    return boxes
 
-    # ---- physics
+
+def _write_physics(spec: FoamCaseSpec, d: Dialect, root: Path) -> None:
+    """LES model, transport properties; VOF: gravity, the wave inlet/outlet and the initial water level;
+    sheared inflow: its initial profile."""
+    vof = spec.variant == "vof"
     les = {"simulationType": "LES", "LES": {
         d.les_model_key: "Smagorinsky", "turbulence": True, "printCoeffs": True, "delta": "cubeRootVol",
         "cubeRootVolCoeffs": {"deltaCoeff": 1},
@@ -631,33 +668,15 @@ def write_foam_case(spec: FoamCaseSpec, out: str | os.PathLike, overwrite: bool 
                 "defaultFieldValues": ["volVectorFieldValue", "U", [spec.wind_speed, 0.0, 0.0]],
                 "regions": _shear_regions(spec)}, location="system")
 
-    # ---- actuator-line exchange
+
+def _write_actuator(spec: FoamCaseSpec, d: Dialect, root: Path) -> None:
+    """The fowtActuatorSource fvOption and its exchange settings (when the case has the actuator)."""
     coeffs = {"selectionMode": "all", "fields": ["U"], "transport": spec.transport,
               "directory": '"<case>/fowt_exchange"', "address": '"tcp:127.0.0.1:0"', "timeout": spec.timeout,
               "cutoff": spec.cutoff, "rhoRef": spec.rho_air, "normalise": True}
     if spec.actuator:
         _foamfile(root / f"{d.fvoptions_location}/fvOptions", "dictionary", "fvOptions",
                   {"fowtActuatorLine": d.fvoption_entry(coeffs)}, location=d.fvoptions_location)
-
-    # ---- initial and boundary fields (a turbulent case: the box's inlet boundary data)
-    box = None
-    if case is not None and case.wind.turbulent:
-        from fowt.cases.presets import turbine as load_turbine
-        from fowt.cases.turbulence import box_for_case
-
-        box = box_for_case(case, load_turbine(case.turbine))
-    _write_fields(spec, d, root / "0.orig", turbulent=box is not None)
-    if box is not None:
-        write_inlet_boundary_data(spec, box, root, "inletAir" if spec.variant == "vof" else "inlet")
-
-    # ---- scripts and the fowt side's record of the case
-    _write_scripts(spec, d, root, boxes)
-    import json
-
-    external_case(spec, case).write(root)
-    (root / "fowt_case.json").write_text(json.dumps(
-        {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(spec).items()}, indent=2) + "\n")
-    return root
 
 
 def irregular_inlet_phases(spec: FoamCaseSpec) -> np.ndarray:

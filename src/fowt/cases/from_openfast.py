@@ -337,46 +337,64 @@ def check_named_files(fst: Path) -> None:
                                  file=str(fst))
 
 
-def read_openfast_model(fst: str | os.PathLike, case_dir: str | os.PathLike) -> DeckModel:
-    """The fowt case (file-unit dict) and platform of an OpenFAST model; paths in the case relative to
-    ``case_dir``."""
-    from fowt.cases.case import Case
-    from fowt.cases.openfast import _path, read_fst
-    from fowt.cases.platform import Platform
+@dataclass
+class _DeckReading:
+    """The state shared by the section readers of :func:`read_openfast_model`: the deck, the case being filled,
+    and the lists of what is not modelled and of notes (in the order they are found)."""
 
-    fst = Path(fst).resolve()
-    case_dir = Path(case_dir).resolve()
-    check_named_files(fst)
-    vt = read_fst(fst)
-    base = fst.parent
-    F = vt["Fst"]
-    not_modelled: list[str] = []
-    notes: list[str] = []
-    data = Case().to_dict()
-    data["name"] = fst.stem
-    data["description"] = f"read from {fst.name} by fowt new --from-openfast"
-    data["turbine"] = _rel(fst, case_dir)
+    fst: Path
+    case_dir: Path
+    vt: dict
+    data: dict
+    not_modelled: list = field(default_factory=list)
+    notes: list = field(default_factory=list)
+    g: float = 9.80665
+    rho_w: float = 1025.0
+    depth: float = 0.0
+
+    @property
+    def base(self) -> Path:
+        """The .fst's directory (module file names are relative to it)."""
+        return self.fst.parent
+
+    @property
+    def F(self) -> dict:
+        """The .fst's own settings."""
+        return self.vt["Fst"]
+
+
+def _read_fst_settings(r: _DeckReading) -> None:
+    """Name, duration and step, the environment and the module switches of the .fst."""
+    F, data = r.F, r.data
+    data["name"] = r.fst.stem
+    data["description"] = f"read from {r.fst.name} by fowt new --from-openfast"
+    data["turbine"] = _rel(r.fst, r.case_dir)
     tmax, dt = _num(F, "TMax", 300.0), _num(F, "DT", 0.01)
     if abs(tmax / dt - round(tmax / dt)) < 1e-6 * max(1.0, tmax / dt):
         data["duration_s"], data["dt_s"] = tmax, dt
     else:
         data["duration_s"] = tmax
-        notes.append(f"DT = {dt} s does not divide TMax: the case keeps dt_s = {data['dt_s']}")
-    g, rho_w, depth = _num(F, "Gravity", 9.80665), _num(F, "WtrDens", 1025.0), _num(F, "WtrDpth", 0.0)
+        r.notes.append(f"DT = {dt} s does not divide TMax: the case keeps dt_s = {data['dt_s']}")
+    r.g, r.rho_w, r.depth = _num(F, "Gravity", 9.80665), _num(F, "WtrDens", 1025.0), _num(F, "WtrDpth", 0.0)
     for key, off, what in (("CompSub", 0, "SubDyn substructure"), ("CompIce", 0, "ice loads"),
                            ("CompSoil", 0, "SoilDyn"), ("MHK", 0, "MHK turbine")):
         if int(_num(F, key, off)) != off:
-            not_modelled.append(f"{what} ({key} = {F.get(key)})")
+            r.not_modelled.append(f"{what} ({key} = {F.get(key)})")
     if int(_num(F, "CompElast", 1)) != 1:
-        not_modelled.append(f"CompElast = {F.get('CompElast')}: fowt's blades are its own Euler-Bernoulli beams "
-                            "(from the ElastoDyn and BeamDyn blade files)")
+        r.not_modelled.append(f"CompElast = {F.get('CompElast')}: fowt's blades are its own Euler-Bernoulli beams "
+                              "(from the ElastoDyn and BeamDyn blade files)")
     if int(_num(F, "NRotors", 1)) != 1:
-        raise InputError("NRotors", F.get("NRotors"), "1 (one rotor)", file=str(fst))
+        raise InputError("NRotors", F.get("NRotors"), "1 (one rotor)", file=str(r.fst))
 
-    # -- ElastoDyn -------------------------------------------------------------------------------------------
-    ed_file = str(_path(base, F.get("EDFile")))
-    ed = vt["ElastoDyn"]
-    bd = [_path(base, F.get(f"BDBldFile({i})")) for i in (1, 2, 3)]
+
+def _read_elastodyn(r: _DeckReading) -> None:
+    """ElastoDyn: DOF switches, initial conditions, platform reference point; BeamDyn blades named or not."""
+    from fowt.cases.openfast import _path
+
+    F, data, not_modelled = r.F, r.data, r.not_modelled
+    ed_file = str(_path(r.base, F.get("EDFile")))
+    ed = r.vt["ElastoDyn"]
+    bd = [_path(r.base, F.get(f"BDBldFile({i})")) for i in (1, 2, 3)]
     if all(p is None for p in bd):
         not_modelled.append("elastic blades: the deck names no BeamDyn blade (ElastoDyn blades have no torsional "
                             "stiffness or sectional inertia, which fowt's blade beams need): the case runs rigid "
@@ -403,68 +421,80 @@ def read_openfast_model(fst: str | os.PathLike, case_dir: str | os.PathLike) -> 
             not_modelled.append(f"ElastoDyn {key} = {ed.get(key)}: fowt's platform reference point is at still "
                                 "water on the centreline")
 
-    # -- InflowWind ------------------------------------------------------------------------------------------
-    if int(_num(F, "CompInflow", 1)) == 1:
-        ifw = vt["InflowWind"]
-        wt = int(_num(ifw, "WindType", 1))
-        data["wind"]["direction_deg"] = _num(ifw, "PropagationDir", 0.0)
-        if wt == 1:
-            pl = _num(ifw, "PLExp", 0.0)
-            data["wind"].update({"kind": "power_law" if pl > 0 else "steady", "speed_mps": _num(ifw, "HWindSpeed"),
-                                 "reference_height_m": _num(ifw, "RefHt", 90.0), "shear_exponent": pl})
-        elif wt == 3:
-            bts = ifw.get("FileName_BTS")
-            data["wind"].update({"kind": "turbulent", "turbulence_file": _rel(bts, case_dir),
-                                 "turbulence_format": "bts"})
-            if not Path(str(bts)).is_file():
-                not_modelled.append(f"TurbSim file {bts} named by InflowWind is missing")
-        else:
-            raise InputError("WindType", wt, "1 (steady / power law) or 3 (TurbSim full field)",
-                             file=str(_path(base, F.get("InflowFile"))))
-        if _num(ifw, "VFlowAng", 0.0) != 0.0:
-            not_modelled.append(f"InflowWind VFlowAng = {ifw.get('VFlowAng')} deg (upflow)")
 
-    # -- AeroDyn ---------------------------------------------------------------------------------------------
-    ad = vt.get("AeroDyn") or {}
-    if int(_num(F, "CompAero", 2)) == 2:
-        if int(_num(ad, "UA_Mod", 0) if "UA_Mod" in ad else (2 if _flag(ad.get("AFAeroMod", 1) == 2) else 0)):
-            not_modelled.append("AeroDyn unsteady airfoil aerodynamics (UA_Mod > 0): fowt uses static polars")
-        if int(_num(ad, "TwrPotent", 0)) and not data["wind"].get("tower_shadow"):
-            data["wind"]["tower_shadow"] = True
-        if int(_num(ad, "DBEMT_Mod", 0) if "DBEMT_Mod" in ad else 0) > 0:
-            notes.append("AeroDyn dynamic BEM: fowt's induction lag (wind.induction_time_constant_s) stands in")
+def _read_inflowwind(r: _DeckReading) -> None:
+    """InflowWind: steady / power-law wind or a TurbSim full field."""
+    from fowt.cases.openfast import _path
 
-    # -- ServoDyn --------------------------------------------------------------------------------------------
-    if int(_num(F, "CompServo", 1)) == 1:
-        sd = vt["ServoDyn"]
-        sd_file = str(_path(base, F.get("ServoFile")))
-        if int(_num(sd, "PCMode", 0)) == 5 or int(_num(sd, "VSContrl", 0)) == 5:
-            lib, infile = sd.get("DLL_FileName"), sd.get("DLL_InFile")
-            data["control"].update({"enabled": True, "controller": "discon", "discon_library": _rel(lib, case_dir),
-                                    "discon_infile": _rel(infile, case_dir) if infile else ""})
-            if not Path(str(lib)).is_file():
-                not_modelled.append(f"the DISCON library {lib} named by ServoDyn DLL_FileName does not exist here: "
-                                    "point control.discon_library (or DLL_FileName) at one before running")
-        else:
-            data["control"]["enabled"] = int(_num(sd, "PCMode", 0)) != 0 or int(_num(sd, "VSContrl", 0)) != 0
-            if data["control"]["enabled"]:
-                not_modelled.append(f"ServoDyn PCMode = {sd.get('PCMode')}, VSContrl = {sd.get('VSContrl')}: the "
-                                    "built-in 'oc3' controller constants stand in")
-        for k in ("NumBStC", "NumNStC", "NumTStC", "NumSStC"):
-            if int(_num(sd, k, 0)):
-                not_modelled.append(f"ServoDyn structural control ({k} = {sd.get(k)})")
-        if int(_num(sd, "HSSBrMode", 0)):
-            not_modelled.append("ServoDyn high-speed shaft brake")
-        if int(_num(sd, "YCMode", 0)):
-            not_modelled.append("ServoDyn nacelle-yaw control")
-        del sd_file
+    F, data = r.F, r.data
+    if int(_num(F, "CompInflow", 1)) != 1:
+        return
+    ifw = r.vt["InflowWind"]
+    wt = int(_num(ifw, "WindType", 1))
+    data["wind"]["direction_deg"] = _num(ifw, "PropagationDir", 0.0)
+    if wt == 1:
+        pl = _num(ifw, "PLExp", 0.0)
+        data["wind"].update({"kind": "power_law" if pl > 0 else "steady", "speed_mps": _num(ifw, "HWindSpeed"),
+                             "reference_height_m": _num(ifw, "RefHt", 90.0), "shear_exponent": pl})
+    elif wt == 3:
+        bts = ifw.get("FileName_BTS")
+        data["wind"].update({"kind": "turbulent", "turbulence_file": _rel(bts, r.case_dir),
+                             "turbulence_format": "bts"})
+        if not Path(str(bts)).is_file():
+            r.not_modelled.append(f"TurbSim file {bts} named by InflowWind is missing")
     else:
-        data["control"]["enabled"] = False
+        raise InputError("WindType", wt, "1 (steady / power law) or 3 (TurbSim full field)",
+                         file=str(_path(r.base, F.get("InflowFile"))))
+    if _num(ifw, "VFlowAng", 0.0) != 0.0:
+        r.not_modelled.append(f"InflowWind VFlowAng = {ifw.get('VFlowAng')} deg (upflow)")
 
-    # -- sea state -------------------------------------------------------------------------------------------
-    ss = vt.get("SeaState") if int(_num(F, "CompSeaSt", 0)) == 1 else vt.get("HydroDyn")
+
+def _read_aerodyn(r: _DeckReading) -> None:
+    """AeroDyn: unsteady airfoils, tower potential flow, dynamic BEM."""
+    ad = r.vt.get("AeroDyn") or {}
+    if int(_num(r.F, "CompAero", 2)) == 2:
+        if int(_num(ad, "UA_Mod", 0) if "UA_Mod" in ad else (2 if _flag(ad.get("AFAeroMod", 1) == 2) else 0)):
+            r.not_modelled.append("AeroDyn unsteady airfoil aerodynamics (UA_Mod > 0): fowt uses static polars")
+        if int(_num(ad, "TwrPotent", 0)) and not r.data["wind"].get("tower_shadow"):
+            r.data["wind"]["tower_shadow"] = True
+        if int(_num(ad, "DBEMT_Mod", 0) if "DBEMT_Mod" in ad else 0) > 0:
+            r.notes.append("AeroDyn dynamic BEM: fowt's induction lag (wind.induction_time_constant_s) stands in")
+
+
+def _read_servodyn(r: _DeckReading) -> None:
+    """ServoDyn: the DISCON library and its input file, or the built-in controller; what it has beyond."""
+    data, not_modelled = r.data, r.not_modelled
+    if int(_num(r.F, "CompServo", 1)) != 1:
+        data["control"]["enabled"] = False
+        return
+    sd = r.vt["ServoDyn"]
+    if int(_num(sd, "PCMode", 0)) == 5 or int(_num(sd, "VSContrl", 0)) == 5:
+        lib, infile = sd.get("DLL_FileName"), sd.get("DLL_InFile")
+        data["control"].update({"enabled": True, "controller": "discon", "discon_library": _rel(lib, r.case_dir),
+                                "discon_infile": _rel(infile, r.case_dir) if infile else ""})
+        if not Path(str(lib)).is_file():
+            not_modelled.append(f"the DISCON library {lib} named by ServoDyn DLL_FileName does not exist here: "
+                                "point control.discon_library (or DLL_FileName) at one before running")
+    else:
+        data["control"]["enabled"] = int(_num(sd, "PCMode", 0)) != 0 or int(_num(sd, "VSContrl", 0)) != 0
+        if data["control"]["enabled"]:
+            not_modelled.append(f"ServoDyn PCMode = {sd.get('PCMode')}, VSContrl = {sd.get('VSContrl')}: the "
+                                "built-in 'oc3' controller constants stand in")
+    for k in ("NumBStC", "NumNStC", "NumTStC", "NumSStC"):
+        if int(_num(sd, k, 0)):
+            not_modelled.append(f"ServoDyn structural control ({k} = {sd.get(k)})")
+    if int(_num(sd, "HSSBrMode", 0)):
+        not_modelled.append("ServoDyn high-speed shaft brake")
+    if int(_num(sd, "YCMode", 0)):
+        not_modelled.append("ServoDyn nacelle-yaw control")
+
+
+def _read_sea_state(r: _DeckReading) -> None:
+    """SeaState (or an older HydroDyn's wave section): still water, regular Airy, JONSWAP / PM; current."""
+    data = r.data
+    ss = r.vt.get("SeaState") if int(_num(r.F, "CompSeaSt", 0)) == 1 else r.vt.get("HydroDyn")
     ss = ss or {}
-    data["waves"]["depth_m"] = depth if depth > 0 else data["waves"]["depth_m"]
+    data["waves"]["depth_m"] = r.depth if r.depth > 0 else data["waves"]["depth_m"]
     wm = int(_num(ss, "WaveMod", 0)) if ss else 0
     if wm == 0:
         data["waves"]["kind"] = "none"
@@ -479,98 +509,143 @@ def read_openfast_model(fst: str | os.PathLike, case_dir: str | os.PathLike) -> 
                               "wave_seed": int(abs(_num(ss, "WaveSeed1", 1))) % (2 ** 31)})
     else:
         data["waves"]["kind"] = "none"
-        not_modelled.append(f"SeaState WaveMod = {wm} (fowt: still water, regular Airy/Stokes, JONSWAP, PM)")
+        r.not_modelled.append(f"SeaState WaveMod = {wm} (fowt: still water, regular Airy/Stokes, JONSWAP, PM)")
     if ss:
         data["waves"]["heading_deg"] = _num(ss, "WaveDir", 0.0)
         if int(_num(ss, "CurrMod", 0)):
-            not_modelled.append("SeaState current (CurrMod > 0)")
+            r.not_modelled.append("SeaState current (CurrMod > 0)")
         if int(_num(ss, "WaveStMod", 0)):
-            notes.append(f"SeaState WaveStMod = {ss.get('WaveStMod')}: fowt stretches the kinematics (Wheeler)")
+            r.notes.append(f"SeaState WaveStMod = {ss.get('WaveStMod')}: fowt stretches the kinematics (Wheeler)")
 
-    # -- HydroDyn + mooring: the platform --------------------------------------------------------------------
-    plat = None
-    if int(_num(F, "CompHydro", 0)) == 1:
-        hd = vt["HydroDyn"]
-        hd_file = str(_path(base, F.get("HydroFile")))
-        members = _hydrodyn_members(hd, hd_file, notes, not_modelled)
-        if not members:
-            raise InputError("NMembers", hd.get("NMembers"), "at least one HydroDyn member (fowt's platform is "
-                             "its strips)", file=hd_file)
-        hydro: dict = {}
-        if int(_num(hd, "PotMod", 0)) == 1:
-            root = (hd.get("PotFile") or [""])[0]
-            root = str(root).strip('"')
-            ulen = float((hd.get("WAMITULEN") or [1.0])[0])
-            files = {ext: f"{root}.{ext}" for ext in ("1", "3", "hst")}
-            hydro = {"potential_file": root, "wamit_files": {k: v for k, v in files.items() if Path(v).is_file()},
-                     "wamit_ulen_m": ulen, "volume_m3": float((hd.get("PtfmVol0") or [0.0])[0])}
-            if Path(files["hst"]).is_file():
-                from fowt.hydro.potential import read_wamit_hst
 
-                hydro["hst_restoring"] = read_wamit_hst(files["hst"], rho=rho_w, g=g, ulen=ulen).tolist()
-            if Path(files["1"]).is_file():
-                A0, A_inf = _wamit_zero_frequency_added_mass(files["1"], rho_w, ulen)
-                hydro["added_mass_zero_frequency"] = A0.tolist()
-                hydro["added_mass_infinite_frequency"] = A_inf.tolist()
-                members = list(_calibrate_potential_members(members, A0, rho_w, notes))
-            else:
-                not_modelled.append(f"WAMIT {files['1']} missing: the potential-flow members have no added mass")
-            if "hydro" in data and "wamit_root" in data["hydro"]:
-                # the case's potential-flow section (fowt.hydro.potential): the files recorded, the strips kept
-                data["hydro"]["wamit_root"] = _rel(root, case_dir)
-                data["hydro"]["wamit_ulen_m"] = ulen
-                not_modelled.append("HydroDyn potential flow (PotMod = 1): the case runs the strip model "
-                                    "(hydro.model: morison, WAMIT-calibrated added mass, no radiation damping or "
-                                    "WAMIT excitation); hydro.wamit_root names the WAMIT files, but fowt's "
-                                    "potential-flow model (hydro.model: hybrid) takes an axisymmetric hull so "
-                                    "far, not this deck's HydroDyn members")
-            else:
-                not_modelled.append("HydroDyn potential flow (PotMod = 1): radiation damping (memory) and the WAMIT "
-                                    "wave excitation are not applied by the strip model; the WAMIT files are "
-                                    "recorded in platform.yaml 'hydro' for the potential-flow model")
-        for k in ("MnDrift", "NewmanApp", "DiffQTF", "SumQTF"):
-            if int(_num(hd, k, 0)):
-                not_modelled.append(f"HydroDyn second-order forces ({k} = {hd.get(k)})")
-        mooring = None
-        cm = int(_num(F, "CompMooring", 0))
-        moor_file = str(_path(base, F.get("MooringFile")))
-        if cm == 1:
-            mooring = _map_mooring(vt["MAP"], moor_file, depth, rho_w, g)
-            notes.append("mooring: MAP++ quasi-static lines -> fowt's quasi-static catenaries")
-        elif cm == 3:
-            mooring = _moordyn_mooring(moor_file)
-            # a MoorDyn deck: the lines run in MoorDyn (as OpenFAST would), with a step dividing the case's
-            n_md = int(np.ceil(float(data["dt_s"]) / 0.005 - 1e-9))
-            data["mooring"].update({"model": "moordyn", "moordyn_file": _rel(moor_file, case_dir),
-                                    "dt_s": float(data["dt_s"]) / n_md})
-            notes.append(f"mooring: MoorDyn deck -> mooring.model moordyn (dt_s {data['mooring']['dt_s']:.6g} s); "
-                         "the quasi-static lines of the same definition remain available (mooring.model "
-                         "quasi_static)")
-        elif cm != 0:
-            not_modelled.append(f"CompMooring = {cm} (fowt reads MAP++ and MoorDyn decks)")
-        addf0 = np.asarray(hd.get("AddF0", np.zeros(6)), float).reshape(-1)[:6]
-        try:
-            plat = Platform(
-                name=fst.stem, mass=_num(ed, "PtfmMass", file=ed_file),
-                cm=(_num(ed, "PtfmCMxt", 0.0), _num(ed, "PtfmCMyt", 0.0), _num(ed, "PtfmCMzt", file=ed_file)),
-                inertia=[[_num(ed, "PtfmRIner"), _num(ed, "PtfmXYIner", 0.0), _num(ed, "PtfmXZIner", 0.0)],
-                         [_num(ed, "PtfmXYIner", 0.0), _num(ed, "PtfmPIner"), _num(ed, "PtfmYZIner", 0.0)],
-                         [_num(ed, "PtfmXZIner", 0.0), _num(ed, "PtfmYZIner", 0.0), _num(ed, "PtfmYIner")]],
-                hull_z=(), hull_diameter=(), cd=0.0, ca=0.0, members=tuple(members),
-                additional_damping=np.asarray(hd.get("AddBLin", np.zeros((6, 6))), float).reshape(6, 6),
-                additional_stiffness=np.asarray(hd.get("AddCLin", np.zeros((6, 6))), float).reshape(6, 6),
-                additional_force=addf0, water_depth=depth, rho=rho_w, g=g,
-                tower_base=_num(ed, "TowerBsHt", 0.0), mooring=mooring, source=str(fst), hydro=hydro)
-        except InputError as exc:
-            if exc.file is None:
-                raise InputError(exc.field, exc.value, exc.expected, file=hd_file) from None
-            raise
-        data["platform"]["name"] = PLATFORM_FILE
+def _read_potential_flow(r: _DeckReading, hd: dict, members: list) -> tuple[dict, list]:
+    """HydroDyn's WAMIT files (PotMod = 1): the platform's ``hydro`` section and the strip members with the
+    WAMIT-calibrated added mass; ({}, members) without potential flow."""
+    hydro: dict = {}
+    if int(_num(hd, "PotMod", 0)) != 1:
+        return hydro, members
+    data, notes, not_modelled, rho_w = r.data, r.notes, r.not_modelled, r.rho_w
+    root = (hd.get("PotFile") or [""])[0]
+    root = str(root).strip('"')
+    ulen = float((hd.get("WAMITULEN") or [1.0])[0])
+    files = {ext: f"{root}.{ext}" for ext in ("1", "3", "hst")}
+    hydro = {"potential_file": root, "wamit_files": {k: v for k, v in files.items() if Path(v).is_file()},
+             "wamit_ulen_m": ulen, "volume_m3": float((hd.get("PtfmVol0") or [0.0])[0])}
+    if Path(files["hst"]).is_file():
+        from fowt.hydro.potential import read_wamit_hst
+
+        hydro["hst_restoring"] = read_wamit_hst(files["hst"], rho=rho_w, g=r.g, ulen=ulen).tolist()
+    if Path(files["1"]).is_file():
+        A0, A_inf = _wamit_zero_frequency_added_mass(files["1"], rho_w, ulen)
+        hydro["added_mass_zero_frequency"] = A0.tolist()
+        hydro["added_mass_infinite_frequency"] = A_inf.tolist()
+        members = list(_calibrate_potential_members(members, A0, rho_w, notes))
     else:
+        not_modelled.append(f"WAMIT {files['1']} missing: the potential-flow members have no added mass")
+    if "hydro" in data and "wamit_root" in data["hydro"]:
+        # the case's potential-flow section (fowt.hydro.potential): the files recorded, the strips kept
+        data["hydro"]["wamit_root"] = _rel(root, r.case_dir)
+        data["hydro"]["wamit_ulen_m"] = ulen
+        not_modelled.append("HydroDyn potential flow (PotMod = 1): the case runs the strip model "
+                            "(hydro.model: morison, WAMIT-calibrated added mass, no radiation damping or "
+                            "WAMIT excitation); hydro.wamit_root names the WAMIT files, but fowt's "
+                            "potential-flow model (hydro.model: hybrid) takes an axisymmetric hull so "
+                            "far, not this deck's HydroDyn members")
+    else:
+        not_modelled.append("HydroDyn potential flow (PotMod = 1): radiation damping (memory) and the WAMIT "
+                            "wave excitation are not applied by the strip model; the WAMIT files are "
+                            "recorded in platform.yaml 'hydro' for the potential-flow model")
+    return hydro, members
+
+
+def _read_mooring(r: _DeckReading):
+    """The mooring the .fst names: MAP++ lines, a MoorDyn deck (the case's mooring runs in MoorDyn), or None."""
+    from fowt.cases.openfast import _path
+
+    data, notes = r.data, r.notes
+    mooring = None
+    cm = int(_num(r.F, "CompMooring", 0))
+    moor_file = str(_path(r.base, r.F.get("MooringFile")))
+    if cm == 1:
+        mooring = _map_mooring(r.vt["MAP"], moor_file, r.depth, r.rho_w, r.g)
+        notes.append("mooring: MAP++ quasi-static lines -> fowt's quasi-static catenaries")
+    elif cm == 3:
+        mooring = _moordyn_mooring(moor_file)
+        # a MoorDyn deck: the lines run in MoorDyn (as OpenFAST would), with a step dividing the case's
+        n_md = int(np.ceil(float(data["dt_s"]) / 0.005 - 1e-9))
+        data["mooring"].update({"model": "moordyn", "moordyn_file": _rel(moor_file, r.case_dir),
+                                "dt_s": float(data["dt_s"]) / n_md})
+        notes.append(f"mooring: MoorDyn deck -> mooring.model moordyn (dt_s {data['mooring']['dt_s']:.6g} s); "
+                     "the quasi-static lines of the same definition remain available (mooring.model "
+                     "quasi_static)")
+    elif cm != 0:
+        r.not_modelled.append(f"CompMooring = {cm} (fowt reads MAP++ and MoorDyn decks)")
+    return mooring
+
+
+def _read_platform(r: _DeckReading):
+    """HydroDyn + ElastoDyn platform + mooring: the :class:`Platform`, or None for a bottom-fixed turbine."""
+    from fowt.cases.openfast import _path
+    from fowt.cases.platform import Platform
+
+    F, data = r.F, r.data
+    if int(_num(F, "CompHydro", 0)) != 1:
         data["platform"]["name"] = "fixed"
         if int(_num(F, "CompMooring", 0)):
-            not_modelled.append("mooring without HydroDyn: the turbine is bottom-fixed in fowt")
-    return DeckModel(case=data, platform=plat, not_modelled=not_modelled, notes=notes)
+            r.not_modelled.append("mooring without HydroDyn: the turbine is bottom-fixed in fowt")
+        return None
+    ed = r.vt["ElastoDyn"]
+    ed_file = str(_path(r.base, F.get("EDFile")))
+    hd = r.vt["HydroDyn"]
+    hd_file = str(_path(r.base, F.get("HydroFile")))
+    members = _hydrodyn_members(hd, hd_file, r.notes, r.not_modelled)
+    if not members:
+        raise InputError("NMembers", hd.get("NMembers"), "at least one HydroDyn member (fowt's platform is "
+                         "its strips)", file=hd_file)
+    hydro, members = _read_potential_flow(r, hd, members)
+    for k in ("MnDrift", "NewmanApp", "DiffQTF", "SumQTF"):
+        if int(_num(hd, k, 0)):
+            r.not_modelled.append(f"HydroDyn second-order forces ({k} = {hd.get(k)})")
+    mooring = _read_mooring(r)
+    addf0 = np.asarray(hd.get("AddF0", np.zeros(6)), float).reshape(-1)[:6]
+    try:
+        plat = Platform(
+            name=r.fst.stem, mass=_num(ed, "PtfmMass", file=ed_file),
+            cm=(_num(ed, "PtfmCMxt", 0.0), _num(ed, "PtfmCMyt", 0.0), _num(ed, "PtfmCMzt", file=ed_file)),
+            inertia=[[_num(ed, "PtfmRIner"), _num(ed, "PtfmXYIner", 0.0), _num(ed, "PtfmXZIner", 0.0)],
+                     [_num(ed, "PtfmXYIner", 0.0), _num(ed, "PtfmPIner"), _num(ed, "PtfmYZIner", 0.0)],
+                     [_num(ed, "PtfmXZIner", 0.0), _num(ed, "PtfmYZIner", 0.0), _num(ed, "PtfmYIner")]],
+            hull_z=(), hull_diameter=(), cd=0.0, ca=0.0, members=tuple(members),
+            additional_damping=np.asarray(hd.get("AddBLin", np.zeros((6, 6))), float).reshape(6, 6),
+            additional_stiffness=np.asarray(hd.get("AddCLin", np.zeros((6, 6))), float).reshape(6, 6),
+            additional_force=addf0, water_depth=r.depth, rho=r.rho_w, g=r.g,
+            tower_base=_num(ed, "TowerBsHt", 0.0), mooring=mooring, source=str(r.fst), hydro=hydro)
+    except InputError as exc:
+        if exc.file is None:
+            raise InputError(exc.field, exc.value, exc.expected, file=hd_file) from None
+        raise
+    data["platform"]["name"] = PLATFORM_FILE
+    return plat
+
+
+def read_openfast_model(fst: str | os.PathLike, case_dir: str | os.PathLike) -> DeckModel:
+    """The fowt case (file-unit dict) and platform of an OpenFAST model; paths in the case relative to
+    ``case_dir``."""
+    from fowt.cases.case import Case
+    from fowt.cases.openfast import read_fst
+
+    fst = Path(fst).resolve()
+    case_dir = Path(case_dir).resolve()
+    check_named_files(fst)
+    r = _DeckReading(fst=fst, case_dir=case_dir, vt=read_fst(fst), data=Case().to_dict())
+    _read_fst_settings(r)
+    _read_elastodyn(r)
+    _read_inflowwind(r)
+    _read_aerodyn(r)
+    _read_servodyn(r)
+    _read_sea_state(r)
+    plat = _read_platform(r)
+    return DeckModel(case=r.data, platform=plat, not_modelled=r.not_modelled, notes=r.notes)
 
 
 def write_case_from_openfast(fst: str | os.PathLike, case_dir: str | os.PathLike, *, force: bool = False) -> DeckModel:

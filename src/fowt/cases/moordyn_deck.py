@@ -158,13 +158,9 @@ def _table(rows):
     return rows[2:] if len(rows) >= 2 else []
 
 
-def read_moordyn_input(path) -> MooringSystemDefinition:
-    """Read a MoorDyn (v1 or v2) input file into a :class:`MooringSystemDefinition` (see the module docstring).
-
-    Bad input raises :class:`InputError` naming the file, the line (file line number and MoorDyn line ID) and
-    the value: a missing file, an unknown line type or point, a line anchored above its fairlead, a line that is
-    not anchor-to-fairlead."""
-    path = Path(path)
+def _read_sections(path: Path) -> tuple[dict[str, list], bool]:
+    """The rows of each MoorDyn section by kind (types, points, lines, bodies, rods, options) and whether the
+    deck is v1; an InputError for a missing file or a missing LINE TYPES / POINTS / LINES section."""
     file = str(path)
     if not path.is_file():
         raise InputError("mooring.moordyn_file", file, "an existing MoorDyn input file", file=file)
@@ -192,11 +188,17 @@ def read_moordyn_input(path) -> MooringSystemDefinition:
         if need not in by_kind:
             label = {"types": "LINE TYPES", "points": "POINTS", "lines": "LINES"}[need]
             raise InputError(f"{label} section", "missing", f"a MoorDyn input with a {label} section", file=file)
-    # options: "value name" rows (v1 and v2)
+    return by_kind, v1
+
+
+def _read_options(rows, file: str) -> tuple[float | None, float, float, float]:
+    """Water depth (None when not given), water density, gravity and seabed friction from the OPTIONS rows
+    ("value name", v1 and v2)."""
     opts: dict[str, tuple[str, int]] = {}
-    for no, tok in by_kind.get("options", []):
+    for no, tok in rows:
         if len(tok) >= 2:
             opts[tok[1]] = (tok[0], no)
+
     def opt(names, default):
         for nm in names:
             for key, (val, no) in opts.items():
@@ -207,10 +209,13 @@ def read_moordyn_input(path) -> MooringSystemDefinition:
     rho = opt(("WtrDnsty", "rhoW", "rho"), 1025.0)
     g = opt(("g", "gravity"), 9.80665)
     mu = opt(("FrictionCoefficient", "mu_kT", "mu_kA"), 0.0)
+    return depth, rho, g, mu
 
-    # line types
+
+def _read_line_types(rows, v1: bool, mu: float, file: str) -> dict[str, MooringLineType]:
+    """The LINE TYPES (v2) or LINE DICTIONARY (v1) rows as line types (unit length) by lower-case name."""
     types: dict[str, MooringLineType] = {}
-    for no, tok in _table(by_kind["types"]):
+    for no, tok in _table(rows):
         if len(tok) < 4:
             raise InputError("LINE TYPES", " ".join(tok), "name, diameter, mass per length, EA, ...", file=file,
                              hint=f"line {no}")
@@ -237,10 +242,13 @@ def read_moordyn_input(path) -> MooringSystemDefinition:
         except InputError as exc:
             raise InputError(f"LINE TYPES {name} ({exc.field})", exc.value, exc.expected, file=file,
                              hint=f"line {no}") from None
+    return types
 
-    # coupled bodies: reference position (points "BodyN" are body-relative)
+
+def _read_bodies(rows, file: str) -> dict[str, np.ndarray]:
+    """Reference positions of the coupled bodies by ID (points "BodyN" are relative to them)."""
     bodies: dict[str, np.ndarray] = {}
-    for no, tok in _table(by_kind.get("bodies", [])):
+    for no, tok in _table(rows):
         if len(tok) < 8:
             continue
         bid = tok[0]
@@ -253,10 +261,13 @@ def read_moordyn_input(path) -> MooringSystemDefinition:
             raise InputError(f"BODIES {bid} attachment", tok[1], "a Coupled body (the platform)", file=file,
                              hint=f"line {no}")
         bodies[bid] = np.array(r6[:3])
+    return bodies
 
-    # points: ID Attachment X Y Z ...
+
+def _read_points(rows, bodies: dict, depth: float | None, file: str) -> dict[str, tuple[str, np.ndarray, int]]:
+    """The points (ID Attachment X Y Z ...) by ID: (anchor / fairlead / free, earth position, file line)."""
     points: dict[str, tuple[str, np.ndarray, int]] = {}
-    for no, tok in _table(by_kind["points"]):
+    for no, tok in _table(rows):
         if len(tok) < 5:
             raise InputError("POINTS", " ".join(tok), "ID, attachment, X, Y, Z, ...", file=file, hint=f"line {no}")
         pid, att = tok[0], tok[1].lower()
@@ -278,9 +289,14 @@ def read_moordyn_input(path) -> MooringSystemDefinition:
             raise InputError(f"POINTS {pid} attachment", tok[1], "Fixed, Coupled/Vessel, BodyN or Free",
                              file=file, hint=f"line {no}")
         points[pid] = (kind, xyz, no)
+    return points
 
+
+def _read_lines(rows, v1: bool, types: dict, points: dict, file: str) -> tuple[list, list, list]:
+    """The lines (v1 LINE PROPERTIES or v2 LINES rows), each from an anchor to a fairlead: (line types with
+    their lengths, fairlead positions, anchor positions)."""
     lines, fairleads, anchors = [], [], []
-    for no, tok in _table(by_kind["lines"]):
+    for no, tok in _table(rows):
         if v1:   # Line LineType UnstrLen NumSegs NodeAnch NodeFair Flags
             if len(tok) < 6:
                 raise InputError("LINE PROPERTIES", " ".join(tok), "ID, type, length, segments, anchor node, "
@@ -321,6 +337,23 @@ def read_moordyn_input(path) -> MooringSystemDefinition:
         fairleads.append(fl)
     if not lines:
         raise InputError("LINES", "no lines", "at least one line", file=file)
+    return lines, fairleads, anchors
+
+
+def read_moordyn_input(path) -> MooringSystemDefinition:
+    """Read a MoorDyn (v1 or v2) input file into a :class:`MooringSystemDefinition` (see the module docstring).
+
+    Bad input raises :class:`InputError` naming the file, the line (file line number and MoorDyn line ID) and
+    the value: a missing file, an unknown line type or point, a line anchored above its fairlead, a line that is
+    not anchor-to-fairlead."""
+    path = Path(path)
+    file = str(path)
+    by_kind, v1 = _read_sections(path)
+    depth, rho, g, mu = _read_options(by_kind.get("options", []), file)
+    types = _read_line_types(by_kind["types"], v1, mu, file)
+    bodies = _read_bodies(by_kind.get("bodies", []), file)
+    points = _read_points(by_kind["points"], bodies, depth, file)
+    lines, fairleads, anchors = _read_lines(by_kind["lines"], v1, types, points, file)
     if depth is None:   # v1/v2 without WtrDpth: the deepest anchor is on the seabed
         depth = -min(a[2] for a in anchors)
     try:

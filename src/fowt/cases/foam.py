@@ -493,19 +493,10 @@ def _decompose_n(n: int) -> list[int]:
     return [nx, n // nx, 1]
 
 
-def write_foam_case(spec: FoamCaseSpec, out: str | os.PathLike, overwrite: bool = False, case=None) -> Path:
-    """Write the OpenFOAM case for ``spec`` into ``out`` (plus ``case.yaml``, the fowt side of the coupled run:
-    ``case`` made external, see :func:`external_case`); returns the path."""
-    d = DIALECTS[spec.dialect]
-    root = Path(out)
-    if root.exists() and any(root.iterdir()) and not overwrite:
-        raise InputError("-o", str(root), "a new or empty directory (pass --overwrite to replace it)")
-    for sub in ("system", "constant", "0.orig"):
-        (root / sub).mkdir(parents=True, exist_ok=True)
+def _write_control_dict(spec: FoamCaseSpec, d: Dialect, root: Path) -> None:
+    """system/controlDict: run times, writes and the function objects (probes, averages, Q, inlet water column)."""
     vof = spec.variant == "vof"
     end = spec.n_steps * spec.dt
-
-    # ---- system/controlDict
     fields = ["U", "p_rgh" if vof else "p"] + ([d.alpha_name] if vof else [])
     functions = {
         "probes": {"type": "probes", "libs": [d.function_libs["probes"]], "writeControl": "timeStep",
@@ -530,7 +521,10 @@ def write_foam_case(spec: FoamCaseSpec, out: str | os.PathLike, overwrite: bool 
         "timePrecision": 12, "runTimeModifiable": False, "adjustTimeStep": False, "maxCo": 1.0,
         "maxAlphaCo": 1.0, "functions": functions}, location="system")
 
-    # ---- schemes and solution
+
+def _write_schemes_and_solution(spec: FoamCaseSpec, d: Dialect, root: Path) -> None:
+    """system/fvSchemes and system/fvSolution (single-phase LES or VOF interFoam settings)."""
+    vof = spec.variant == "vof"
     div = {"default": "none", "div(phi,U)": ("Gauss", "LUST", "grad(U)"),
            "div((nuEff*dev2(T(grad(U)))))": ("Gauss", "linear"), "div(phi,k)": ("Gauss", "limitedLinear", 1)}
     if vof:
@@ -561,7 +555,9 @@ def write_foam_case(spec: FoamCaseSpec, out: str | os.PathLike, overwrite: bool 
     _foamfile(root / "system/fvSolution", "dictionary", "fvSolution", {"solvers": solvers, "PIMPLE": pimple},
               location="system")
 
-    # ---- mesh: blockMesh, refinement, decomposition
+
+def _write_mesh_dicts(spec: FoamCaseSpec, root: Path) -> list:
+    """blockMeshDict, the topoSet/refineMesh pair of each refinement box and decomposeParDict; returns the boxes."""
     _foamfile(root / "system/blockMeshDict", "dictionary", "blockMeshDict", _block_mesh(spec), location="system")
     boxes = _refinement_boxes(spec)
     for name, blo, bhi in boxes:
@@ -578,8 +574,12 @@ def write_foam_case(spec: FoamCaseSpec, out: str | os.PathLike, overwrite: bool 
         "numberOfSubdomains": spec.n_procs, "method": spec.decomposition,
         "simpleCoeffs": {"n": n, "delta": 0.001},
         "hierarchicalCoeffs": {"n": n, "delta": 0.001, "order": "xyz"}}, location="system")
+    return boxes
 
-    # ---- physics
+
+def _write_physics(spec: FoamCaseSpec, d: Dialect, root: Path) -> None:
+    """Turbulence model, transport properties and, for VOF, gravity, wave boundary properties and setFields."""
+    vof = spec.variant == "vof"
     les = {"simulationType": "LES", "LES": {
         d.les_model_key: "Smagorinsky", "turbulence": True, "printCoeffs": True, "delta": "cubeRootVol",
         "cubeRootVolCoeffs": {"deltaCoeff": 1},
@@ -616,7 +616,9 @@ def write_foam_case(spec: FoamCaseSpec, out: str | os.PathLike, overwrite: bool 
                 "defaultFieldValues": ["volVectorFieldValue", "U", [spec.wind_speed, 0.0, 0.0]],
                 "regions": _shear_regions(spec)}, location="system")
 
-    # ---- actuator-line exchange
+
+def _write_actuator_options(spec: FoamCaseSpec, d: Dialect, root: Path) -> None:
+    """fvOptions of the fowt actuator-line source (when the case has an actuator)."""
     coeffs = {"selectionMode": "all", "fields": ["U"], "transport": spec.transport,
               "directory": '"<case>/fowt_exchange"', "address": '"tcp:127.0.0.1:0"', "timeout": spec.timeout,
               "cutoff": spec.cutoff, "rhoRef": spec.rho_air, "normalise": True}
@@ -624,7 +626,9 @@ def write_foam_case(spec: FoamCaseSpec, out: str | os.PathLike, overwrite: bool 
         _foamfile(root / f"{d.fvoptions_location}/fvOptions", "dictionary", "fvOptions",
                   {"fowtActuatorLine": d.fvoption_entry(coeffs)}, location=d.fvoptions_location)
 
-    # ---- initial and boundary fields (a turbulent case: the box's inlet boundary data)
+
+def _write_initial_fields(spec: FoamCaseSpec, d: Dialect, root: Path, case) -> None:
+    """0.orig fields and, for a turbulent case, the turbulence box's inlet boundary data."""
     box = None
     if case is not None and case.wind.turbulent:
         from fowt.cases.presets import turbine as load_turbine
@@ -634,6 +638,23 @@ def write_foam_case(spec: FoamCaseSpec, out: str | os.PathLike, overwrite: bool 
     _write_fields(spec, d, root / "0.orig", turbulent=box is not None)
     if box is not None:
         write_inlet_boundary_data(spec, box, root, "inletAir" if spec.variant == "vof" else "inlet")
+
+
+def write_foam_case(spec: FoamCaseSpec, out: str | os.PathLike, overwrite: bool = False, case=None) -> Path:
+    """Write the OpenFOAM case for ``spec`` into ``out`` (plus ``case.yaml``, the fowt side of the coupled run:
+    ``case`` made external, see :func:`external_case`); returns the path."""
+    d = DIALECTS[spec.dialect]
+    root = Path(out)
+    if root.exists() and any(root.iterdir()) and not overwrite:
+        raise InputError("-o", str(root), "a new or empty directory (pass --overwrite to replace it)")
+    for sub in ("system", "constant", "0.orig"):
+        (root / sub).mkdir(parents=True, exist_ok=True)
+    _write_control_dict(spec, d, root)
+    _write_schemes_and_solution(spec, d, root)
+    boxes = _write_mesh_dicts(spec, root)
+    _write_physics(spec, d, root)
+    _write_actuator_options(spec, d, root)
+    _write_initial_fields(spec, d, root, case)
 
     # ---- scripts and the fowt side's record of the case
     _write_scripts(spec, d, root, boxes)

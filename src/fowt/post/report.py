@@ -404,58 +404,52 @@ def _choose_stats(stats: Sequence[str], n: int = 6) -> list[str]:
     return out[:n]
 
 
-def build_report(path: str | Path, out: str | Path, vs: str | Path | None = None, t_start: float | None = None,
-                 ti_kind: str = "streamwise", diameter: float | None = None, hub: Sequence[float] | None = None,
-                 u_in: float | None = None, q_level: float | None = None, progress: bool = True) -> dict:
-    """Write ``out/index.html`` and ``out/report.md`` (figures in ``out/figures``); returns a summary dict
-    {"html", "markdown", "figures": [...], "sections": [...], "warnings": [...]}."""
-    if ti_kind not in TI_KINDS:
-        raise InputError("ti kind", ti_kind, f"one of {sorted(TI_KINDS)}")
-    out = Path(out)
-    stage = _Stages(progress)
-    stage("reading the inputs")
-    figdir = out / "figures"
-    figdir.mkdir(parents=True, exist_ok=True)
-    a = discover(path)
-    b = discover(vs) if vs is not None else None
-    runs_a = _load_runs(a)
-    runs_b = _load_runs(b) if b is not None else []
-    warnings: list[str] = []
-    figures: list[str] = []
-    sections: list[Section] = []
-    la = a.label
-    lb = b.label if b is not None else ""
-    if b is not None and lb == la:
-        la, lb = f"{la} (A)", f"{lb} (B)"
+@dataclass
+class _Report:
+    """What the section builders of :func:`build_report` share: the inputs (A and the optional --vs B), their
+    runs and labels, the options, and the figures and warnings collected in order."""
 
-    from fowt.post import plots
+    out: Path
+    a: Source
+    b: Source | None
+    runs_a: list
+    runs_b: list
+    la: str
+    lb: str
+    t_start: float | None
+    figures: list[str] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
 
-    def fig(name: str) -> Path:
-        p = figdir / name
-        figures.append(str(p))
+    def fig(self, name: str) -> Path:
+        """The path of figure ``name`` under out/figures, recorded in the report's figure list."""
+        p = self.out / "figures" / name
+        self.figures.append(str(p))
         return p
 
-    # ---- case settings and resolution
-    stage("reading the flow fields")
-    mean_a, inst_a = a.fields()
-    mean_b, _ = b.fields() if b is not None else (None, None)
-    meta_a = _meta_for_frame(a, runs_a, mean_a or inst_a)
+    def rel(self, p: Path) -> str:
+        """A written file's path relative to the report directory (as the pages link it)."""
+        return p.relative_to(self.out).as_posix()
+
+
+def _case_section(r: _Report, fld: RectField | None, meta: dict[str, Any]) -> Section:
+    """The case table: inputs, versions, runs and their windows, settings, resolution of the flow field."""
+    a, runs_a = r.a, r.runs_a
     sec = Section("Case")
     rows = [["input", str(a.path)], ["report written by fowt", __version__],
-            ["run written by fowt", _fmt(meta_a.get("fowt_version", "unknown"))],
+            ["run written by fowt", _fmt(meta.get("fowt_version", "unknown"))],
             ["generated (UTC)", _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M")]]
-    if b is not None:
-        rows.insert(1, ["compared with (--vs)", str(b.path)])
+    if r.b is not None:
+        rows.insert(1, ["compared with (--vs)", str(r.b.path)])
     if len(runs_a) == 1:
         rows.append(["run", str(runs_a[0].path)])
         rows.append(["case", runs_a[0].case])
     elif runs_a:
-        rows.append(["runs", f"{len(runs_a)}: " + ", ".join(_run_label(r, a.path) for r in runs_a)])
-    for r in runs_a[:12]:
-        rows.append([f"simulated (s){'' if len(runs_a) == 1 else ', ' + _run_label(r, a.path)}",
-                     f"{_fmt(_run_duration(r))} (t = {_fmt(float(r.time[0]))} .. {_fmt(float(r.time[-1]))})"])
+        rows.append(["runs", f"{len(runs_a)}: " + ", ".join(_run_label(x, a.path) for x in runs_a)])
+    for x in runs_a[:12]:
+        rows.append([f"simulated (s){'' if len(runs_a) == 1 else ', ' + _run_label(x, a.path)}",
+                     f"{_fmt(_run_duration(x))} (t = {_fmt(float(x.time[0]))} .. {_fmt(float(x.time[-1]))})"])
     if len(runs_a) == 1:
-        w = runs_a[0].window(t_start)
+        w = runs_a[0].window(r.t_start)
         rows.append(["statistics and spectra window (s)",
                      f"{_fmt(float(runs_a[0].time[w][0]))} .. {_fmt(float(runs_a[0].time[-1]))}"])
     sec.table(["item", "value"], rows)
@@ -474,218 +468,293 @@ def build_report(path: str | Path, out: str | Path, vs: str | Path | None = None
         if settings:
             srows = [[k, _fmt(v)] for k, v in sorted(settings.items()) if k not in ("fowt_version",)]
             sec.table(["setting", "value"], srows, "case settings (from the run file and case files)")
-    sec.table(["resolution", "value"], resolution_rows(mean_a or inst_a, meta_a),
+    sec.table(["resolution", "value"], resolution_rows(fld, meta),
               "grid of the flow field and actuator-line smoothing width eps")
-    sections.append(sec)
+    return sec
 
-    # ---- single-run time series
-    if len(runs_a) == 1 and (b is None or len(runs_b) <= 1):
-        stage("time histories, statistics, spectra")
-        run = runs_a[0]
-        compare = [run] + runs_b[:1]
-        sec = Section("Time histories")
-        groups = ts.group_channels(list(run.channels))
-        constant = []
-        for key, title, names in groups:
-            names = [n for n in names if run.channels[n].ndim == 1 or run.channels[n].shape[1] <= 8]
-            if not names:
-                continue
-            # a group that is constant in every run (a fixed platform's motions, rigid blades' deflections) is
-            # a table row, not a figure of flat lines
-            flat = [n for n in names if all(_is_constant(r.channels[n]) for r in compare if n in r.channels)]
-            if len(flat) == len(names):
-                constant.append([title, ", ".join(f"{n} = {_fmt(float(np.ravel(run.channels[n])[0]))}"
-                                                  for n in names)])
-                continue
-            p = plots.plot_time_histories(compare, names, title, fig(f"time_{key}.png"), t_start=t_start,
-                                          labels=[la, lb][: len(compare)])
-            sec.figure(p.relative_to(out).as_posix(), title)
-        if constant:
-            sec.table(["constant over the run (not plotted)", "value"], constant,
-                      "channel groups without any variation in " + (f"{la} and {lb}" if runs_b else la))
-        sections.append(sec)
 
-        sec = Section("Statistics")
-        window = run.window(t_start)
-        sec.text(f"Over t = {run.time[window][0]:.4g} .. {run.time[-1]:.4g} s (population standard deviation).")
-        stats_a = ts.statistics(run, t_start)
-        header = ["channel", "column", "units", "mean", "std", "min", "max"]
-        if runs_b:
-            stats_b = {(r["channel"], r["column"]): r for r in ts.statistics(runs_b[0], t_start)}
-            header += [f"mean {la}/{lb}", f"std {la}/{lb}"]
-        trows = []
-        for r in stats_a:
-            row = [r["channel"], r["column"], r["units"], r["mean"], r["std"], r["min"], r["max"]]
-            if runs_b:
-                rb = stats_b.get((r["channel"], r["column"]))
-                # a ratio to a constant (std at round-off level) or to a zero mean says nothing: "-"
-                scale = max(abs(r["mean"]), abs(r["std"]), abs(rb["mean"]) if rb else 0.0, 1e-300)
-                row += [r["mean"] / rb["mean"] if rb and abs(rb["mean"]) > 1e-9 * scale else float("nan"),
-                        r["std"] / rb["std"] if rb and rb["std"] > 1e-9 * scale else float("nan")]
-            trows.append(row)
-        sec.table(header, trows)
-        sections.append(sec)
+def _time_history_section(r: _Report, compare: list) -> Section:
+    """One figure per channel group of the run (and the --vs run); constant groups as a table row."""
+    from fowt.post import plots
 
-        spec_names = [n for n in run.channels if re.search(
-            r"^platform_(surge|sway|heave|roll|pitch|yaw)_(m|deg)$|root_oop|mooring_tension|rotor_thrust|"
-            r"rotor_torque|tip_flap|wave_elev", n) and not _is_constant(run.channels[n][run.window(t_start)])]
-        if spec_names:
-            sec = Section("Spectra")
-            f1p = ts.rotor_frequency(run, t_start)
-            fw = ts.wave_frequency(run, t_start)
-            sec.text("Welch PSD (Hann window, 50 % overlap, linear detrend). Marked: "
-                     + ", ".join(x for x in (f"wave peak {fw:.3g} Hz" if fw else "", f"1P {f1p:.3g} Hz, "
-                                             f"{run.n_blades}P {run.n_blades * f1p:.3g} Hz" if f1p else "") if x)
-                     + ".")
-            motions = [n for n in spec_names if n.startswith("platform_") or n.startswith("wave")]
-            loads = [n for n in spec_names if n not in motions]
-            for key, title, names in (("motions", "Spectra of platform motions", motions),
-                                      ("loads", "Spectra of loads", loads)):
-                if names:
-                    p = plots.plot_spectra(compare, names, title, fig(f"psd_{key}.png"), t_start=t_start,
-                                           labels=[la, lb][: len(compare)])
-                    sec.figure(p.relative_to(out).as_posix(), title)
-            sections.append(sec)
+    run, la, lb = compare[0], r.la, r.lb
+    sec = Section("Time histories")
+    groups = ts.group_channels(list(run.channels))
+    constant = []
+    for key, title, names in groups:
+        names = [n for n in names if run.channels[n].ndim == 1 or run.channels[n].shape[1] <= 8]
+        if not names:
+            continue
+        # a group that is constant in every run (a fixed platform's motions, rigid blades' deflections) is
+        # a table row, not a figure of flat lines
+        flat = [n for n in names if all(_is_constant(x.channels[n]) for x in compare if n in x.channels)]
+        if len(flat) == len(names):
+            constant.append([title, ", ".join(f"{n} = {_fmt(float(np.ravel(run.channels[n])[0]))}"
+                                              for n in names)])
+            continue
+        p = plots.plot_time_histories(compare, names, title, r.fig(f"time_{key}.png"), t_start=r.t_start,
+                                      labels=[la, lb][: len(compare)])
+        sec.figure(r.rel(p), title)
+    if constant:
+        sec.table(["constant over the run (not plotted)", "value"], constant,
+                  "channel groups without any variation in " + (f"{la} and {lb}" if r.runs_b else la))
+    return sec
 
-    # ---- sweep: summary table and ratio bars
-    if a.is_sweep:
-        stage("sweep table and figures")
-        sec = Section("Sweep")
-        rows_a = _summary_rows(a, runs_a, t_start)
-        cond, stat = ts.summary_columns(rows_a)
-        cols = cond + stat
-        # one column per run, one row per quantity: readable for the dozens of statistics of a sweep
-        names = [str(r.get("run", r.get("case", r.get("name", f"run {i + 1}")))) for i, r in enumerate(rows_a)]
-        sec.table(["quantity"] + names, [[c] + [r.get(c, "") for r in rows_a] for c in cols],
-                  f"summary ({a.summary.name if a.summary else 'built from the run files'}), one column per run")
-        pairs = None
-        if b is not None and b.is_sweep:
-            pairs = (la, lb, ts.paired_ratios(rows_a, _summary_rows(b, runs_b, t_start)))
-        else:
-            split = ts.split_by_controller(rows_a)
-            if split is not None:
-                na, ra, nb, rb = split
-                pairs = (f"controllers {na}", f"controllers {nb}", ts.paired_ratios(ra, rb))
-        if pairs is not None and pairs[2]:
-            pa, pb, prs = pairs
-            stats = _choose_stats([k for k in prs[0] if k in stat])
-            if stats:
-                p = plots.plot_ratio_bars(prs, stats, f"Ratios {pa} / {pb} against wind speed and sea state",
-                                          fig("sweep_ratio_bars.png"), label_a=pa, label_b=pb)
-                sec.figure(p.relative_to(out).as_posix(), f"ratios {pa} / {pb}; R = 1 dashed")
-                pcond = [k for k in prs[0] if k not in stat]
-                sec.table(pcond + stats, [[r[c] for c in pcond + stats] for r in prs], f"ratios {pa} / {pb}")
-        else:
-            warnings.append("sweep: no on/off pairs (no --vs sweep and no controller column with two values)")
-        if len(runs_a) > 1:  # small multiples: one panel per run (natural order), one figure per channel
-            shown = runs_a[:SWEEP_PANELS]
-            if len(runs_a) > SWEEP_PANELS:
-                warnings.append(f"sweep: time histories of the first {SWEEP_PANELS} of {len(runs_a)} runs")
-            labels = [_run_label(r, a.path) for r in shown]
-            for name in SWEEP_CHANNELS:
-                if name in runs_a[0].channels:
-                    if all(_is_constant(r.channels[name]) for r in shown if name in r.channels):
-                        continue
-                    p = plots.plot_small_multiples(shown, name, fig(f"sweep_time_{name}.png"), labels=labels,
-                                                   t_start=t_start)
-                    sec.figure(p.relative_to(out).as_posix(), f"{ts.strip_unit(name).replace('_', ' ')}, one "
-                               "panel per run (shared axes)")
-        sections.append(sec)
 
-    # ---- OpenFOAM probes
-    for src, lab in ((a, la),):
+def _statistics_section(r: _Report, run) -> Section:
+    """Mean, std, min, max of every channel over the window; with --vs the mean and std ratios A/B."""
+    la, lb, t_start = r.la, r.lb, r.t_start
+    sec = Section("Statistics")
+    window = run.window(t_start)
+    sec.text(f"Over t = {run.time[window][0]:.4g} .. {run.time[-1]:.4g} s (population standard deviation).")
+    stats_a = ts.statistics(run, t_start)
+    header = ["channel", "column", "units", "mean", "std", "min", "max"]
+    if r.runs_b:
+        stats_b = {(x["channel"], x["column"]): x for x in ts.statistics(r.runs_b[0], t_start)}
+        header += [f"mean {la}/{lb}", f"std {la}/{lb}"]
+    trows = []
+    for x in stats_a:
+        row = [x["channel"], x["column"], x["units"], x["mean"], x["std"], x["min"], x["max"]]
+        if r.runs_b:
+            rb = stats_b.get((x["channel"], x["column"]))
+            # a ratio to a constant (std at round-off level) or to a zero mean says nothing: "-"
+            scale = max(abs(x["mean"]), abs(x["std"]), abs(rb["mean"]) if rb else 0.0, 1e-300)
+            row += [x["mean"] / rb["mean"] if rb and abs(rb["mean"]) > 1e-9 * scale else float("nan"),
+                    x["std"] / rb["std"] if rb and rb["std"] > 1e-9 * scale else float("nan")]
+        trows.append(row)
+    sec.table(header, trows)
+    return sec
+
+
+def _spectra_section(r: _Report, compare: list) -> Section | None:
+    """Welch spectra of the platform motions and of the loads with the wave, 1P and nP frequencies marked;
+    None when no such channel varies."""
+    from fowt.post import plots
+
+    run, t_start = compare[0], r.t_start
+    spec_names = [n for n in run.channels if re.search(
+        r"^platform_(surge|sway|heave|roll|pitch|yaw)_(m|deg)$|root_oop|mooring_tension|rotor_thrust|"
+        r"rotor_torque|tip_flap|wave_elev", n) and not _is_constant(run.channels[n][run.window(t_start)])]
+    if not spec_names:
+        return None
+    sec = Section("Spectra")
+    f1p = ts.rotor_frequency(run, t_start)
+    fw = ts.wave_frequency(run, t_start)
+    sec.text("Welch PSD (Hann window, 50 % overlap, linear detrend). Marked: "
+             + ", ".join(x for x in (f"wave peak {fw:.3g} Hz" if fw else "", f"1P {f1p:.3g} Hz, "
+                                     f"{run.n_blades}P {run.n_blades * f1p:.3g} Hz" if f1p else "") if x)
+             + ".")
+    motions = [n for n in spec_names if n.startswith("platform_") or n.startswith("wave")]
+    loads = [n for n in spec_names if n not in motions]
+    for key, title, names in (("motions", "Spectra of platform motions", motions),
+                              ("loads", "Spectra of loads", loads)):
+        if names:
+            p = plots.plot_spectra(compare, names, title, r.fig(f"psd_{key}.png"), t_start=t_start,
+                                   labels=[r.la, r.lb][: len(compare)])
+            sec.figure(r.rel(p), title)
+    return sec
+
+
+def _sweep_section(r: _Report) -> Section:
+    """The sweep's summary table (one column per run), on/off (or --vs) ratio bars, small-multiple histories."""
+    from fowt.post import plots
+
+    a, b, runs_a, t_start = r.a, r.b, r.runs_a, r.t_start
+    sec = Section("Sweep")
+    rows_a = _summary_rows(a, runs_a, t_start)
+    cond, stat = ts.summary_columns(rows_a)
+    cols = cond + stat
+    # one column per run, one row per quantity: readable for the dozens of statistics of a sweep
+    names = [str(x.get("run", x.get("case", x.get("name", f"run {i + 1}")))) for i, x in enumerate(rows_a)]
+    sec.table(["quantity"] + names, [[c] + [x.get(c, "") for x in rows_a] for c in cols],
+              f"summary ({a.summary.name if a.summary else 'built from the run files'}), one column per run")
+    pairs = None
+    if b is not None and b.is_sweep:
+        pairs = (r.la, r.lb, ts.paired_ratios(rows_a, _summary_rows(b, r.runs_b, t_start)))
+    else:
+        split = ts.split_by_controller(rows_a)
+        if split is not None:
+            na, ra, nb, rb = split
+            pairs = (f"controllers {na}", f"controllers {nb}", ts.paired_ratios(ra, rb))
+    if pairs is not None and pairs[2]:
+        pa, pb, prs = pairs
+        stats = _choose_stats([k for k in prs[0] if k in stat])
+        if stats:
+            p = plots.plot_ratio_bars(prs, stats, f"Ratios {pa} / {pb} against wind speed and sea state",
+                                      r.fig("sweep_ratio_bars.png"), label_a=pa, label_b=pb)
+            sec.figure(r.rel(p), f"ratios {pa} / {pb}; R = 1 dashed")
+            pcond = [k for k in prs[0] if k not in stat]
+            sec.table(pcond + stats, [[x[c] for c in pcond + stats] for x in prs], f"ratios {pa} / {pb}")
+    else:
+        r.warnings.append("sweep: no on/off pairs (no --vs sweep and no controller column with two values)")
+    if len(runs_a) > 1:  # small multiples: one panel per run (natural order), one figure per channel
+        shown = runs_a[:SWEEP_PANELS]
+        if len(runs_a) > SWEEP_PANELS:
+            r.warnings.append(f"sweep: time histories of the first {SWEEP_PANELS} of {len(runs_a)} runs")
+        labels = [_run_label(x, a.path) for x in shown]
+        for name in SWEEP_CHANNELS:
+            if name in runs_a[0].channels:
+                if all(_is_constant(x.channels[name]) for x in shown if name in x.channels):
+                    continue
+                p = plots.plot_small_multiples(shown, name, r.fig(f"sweep_time_{name}.png"), labels=labels,
+                                               t_start=t_start)
+                sec.figure(r.rel(p), f"{ts.strip_unit(name).replace('_', ' ')}, one "
+                           "panel per run (shared axes)")
+    return sec
+
+
+def _probe_sections(r: _Report) -> list[Section]:
+    """The velocity at the OpenFOAM probes of the input's OpenFOAM case, when it has postProcessing."""
+    sections = []
+    for src, lab in ((r.a, r.la),):
         if src.foam_case is not None and (src.foam_case / "postProcessing").is_dir():
             try:
                 probe = read_probes(src.foam_case, "U")
             except FowtError as exc:
-                warnings.append(f"probes: {exc}")
+                r.warnings.append(f"probes: {exc}")
                 continue
             sec = Section("Probes")
-            p = _plot_probes(probe, fig("probes_U.png"), lab)
-            sec.figure(p.relative_to(out).as_posix(), "velocity at the OpenFOAM probe locations")
+            p = _plot_probes(probe, r.fig("probes_U.png"), lab)
+            sec.figure(r.rel(p), "velocity at the OpenFOAM probe locations")
             sections.append(sec)
+    return sections
 
-    # ---- wake
+
+def _wake_plane_part(r: _Report, sec: Section, plane: str, wa, mean_b, meta_b, frame_opts: dict) -> None:
+    """One wake plane into ``sec``: deficit/TI map, profiles, centreline, centre/width tables, --vs ratio maps."""
+    from fowt.post import plots
+
+    la, lb = r.la, r.lb
+    u_in, ti_kind = frame_opts["u_in"], frame_opts["ti_kind"]
+    planes = [(la, wa)]
+    wb = None
+    if mean_b is not None:
+        try:
+            fb = rotor_frame(meta_b, frame_opts["diameter"], frame_opts["hub"])
+            wb = wake_plane(mean_b, fb, plane, u_in, ti_kind, meta=meta_b)
+            planes.append((lb, wb))
+        except InputError as exc:
+            r.warnings.append(f"wake {plane} (--vs): {exc}")
+    name = "hub-height horizontal plane" if plane == "hub" else "vertical plane through the rotor axis"
+    p = plots.plot_wake_plane(wa, r.fig(f"wake_{plane}.png"), title=f"Time-averaged wake, {la}")
+    sec.figure(r.rel(p), f"deficit and TI, {name}")
+    p = plots.plot_profiles(planes, r.fig(f"profiles_{plane}.png"))
+    sec.figure(r.rel(p), f"profiles at x/D = 1..8, {name}")
+    if plane == "hub":
+        p = plots.plot_centreline(planes, r.fig("centreline.png"))
+        sec.figure(r.rel(p), "deficit and TI along the rotor axis")
+    for lab, w in planes:
+        cl = {x["x_over_D"]: x for x in centreline(w)}
+        cw = {round(x["x_over_D"], 9): x for x in wake_centre_width(w, DEFAULT_STATIONS)}
+        trows = [[k, cl[k]["deficit"], cl[k]["ti"] if cl[k]["ti"] is not None else float("nan"),
+                  cw.get(round(k, 9), {}).get("centre", np.nan),
+                  cw.get(round(k, 9), {}).get("sigma", np.nan) / w.frame.diameter,
+                  cw.get(round(k, 9), {}).get("half_width", np.nan) / w.frame.diameter]
+                 for k in sorted(cl)]
+        where = "hub-height plane" if plane == "hub" else "vertical plane"
+        sec.table(["x/D", "centreline deficit", "centreline TI", f"wake centre {w.cross_label} (m)",
+                   "sigma / D", "half-deficit width / D"], trows,
+                  f"{lab}: centreline and wake centre/width on the {where}")
+    if wb is not None:
+        for q in ("u", "ti"):
+            if q == "ti" and (wa.ti is None or wb.ti is None):
+                continue
+            rm = ratio_map(wa, wb, q, la, lb)
+            p = plots.plot_ratio_map(rm, r.fig(f"ratio_{q}_{plane}.png"))
+            sec.figure(r.rel(p), f"{'R_Uw' if q == 'u' else 'R_TI'} = {la} / {lb}, {name}, R = 1 contour in black")
+
+
+def _wake_section(r: _Report, mean_a, meta_a: dict, mean_b, frame_opts: dict) -> Section | None:
+    """The wake of the time-averaged field on the hub-height and vertical planes (None without a rotor frame)."""
+    try:
+        frame = rotor_frame(meta_a, frame_opts["diameter"], frame_opts["hub"])
+    except InputError as exc:
+        r.warnings.append(f"wake: {exc}")
+        return None
+    sec = Section("Wake")
+    if r.a.mean_is_snapshot:
+        r.warnings.append("wake: no time-averaged field (UMean / UPrime2Mean) found; the wake figures show "
+                          "the instantaneous U of " + str(mean_a.source))
+    from fowt.post.wake import inflow_profile
+
+    sec.text(f"Rotor diameter D = {frame.diameter:g} m, hub at ({', '.join(f'{v:g}' for v in frame.hub)}) m. "
+             f"Deficit u_d = (u_in - u_w)/u_in with u_w the time-averaged streamwise velocity; "
+             f"{TI_KINDS[frame_opts['ti_kind']]}; "
+             f"{inflow_profile(mean_a, frame, frame_opts['u_in'], meta=meta_a)[1]}.")
+    meta_b = _meta_for_frame(r.b, r.runs_b, mean_b) if mean_b is not None else None
+    for plane in ("hub", "vertical"):
+        try:
+            wa = wake_plane(mean_a, frame, plane, frame_opts["u_in"], frame_opts["ti_kind"], meta=meta_a)
+        except InputError as exc:
+            r.warnings.append(f"wake {plane}: {exc}")
+            continue
+        _wake_plane_part(r, sec, plane, wa, mean_b, meta_b, frame_opts)
+    return sec
+
+
+def _vortex_section(r: _Report, qsrc, instantaneous: bool, q_level: float | None) -> Section:
+    """Q-criterion iso-surfaces of the flow field: a PNG and a VTK PolyData file for ParaView."""
+    from fowt.post.vortex import render_q
+
+    sec = Section("Vortices (Q-criterion)")
+    try:
+        res = render_q(qsrc, r.fig("q_criterion.png"), r.out / "q_isosurface.vtp", level=q_level,
+                       title=f"Q-criterion, {r.la}" + (" (instantaneous U)" if instantaneous else " (mean U)"))
+        sec.figure(Path(res["png"]).relative_to(r.out).as_posix(),
+                   f"Q = {res['level']:.3g} 1/s^2 iso-surfaces coloured by |U|, free surface if present")
+        sec.link("q_isosurface.vtp", "iso-surface for ParaView (VTK PolyData)")
+    except InputError as exc:
+        r.warnings.append(f"Q-criterion: {exc}")
+    return sec
+
+
+def build_report(path: str | Path, out: str | Path, vs: str | Path | None = None, t_start: float | None = None,
+                 ti_kind: str = "streamwise", diameter: float | None = None, hub: Sequence[float] | None = None,
+                 u_in: float | None = None, q_level: float | None = None, progress: bool = True) -> dict:
+    """Write ``out/index.html`` and ``out/report.md`` (figures in ``out/figures``); returns a summary dict
+    {"html", "markdown", "figures": [...], "sections": [...], "warnings": [...]}."""
+    if ti_kind not in TI_KINDS:
+        raise InputError("ti kind", ti_kind, f"one of {sorted(TI_KINDS)}")
+    out = Path(out)
+    stage = _Stages(progress)
+    stage("reading the inputs")
+    (out / "figures").mkdir(parents=True, exist_ok=True)
+    a = discover(path)
+    b = discover(vs) if vs is not None else None
+    runs_a = _load_runs(a)
+    runs_b = _load_runs(b) if b is not None else []
+    la = a.label
+    lb = b.label if b is not None else ""
+    if b is not None and lb == la:
+        la, lb = f"{la} (A)", f"{lb} (B)"
+    r = _Report(out=out, a=a, b=b, runs_a=runs_a, runs_b=runs_b, la=la, lb=lb, t_start=t_start)
+    sections: list[Section] = []
+
+    stage("reading the flow fields")
+    mean_a, inst_a = a.fields()
+    mean_b, _ = b.fields() if b is not None else (None, None)
+    meta_a = _meta_for_frame(a, runs_a, mean_a or inst_a)
+    sections.append(_case_section(r, mean_a or inst_a, meta_a))
+    if len(runs_a) == 1 and (b is None or len(runs_b) <= 1):
+        stage("time histories, statistics, spectra")
+        compare = [runs_a[0]] + runs_b[:1]
+        sections.append(_time_history_section(r, compare))
+        sections.append(_statistics_section(r, runs_a[0]))
+        sections += [s for s in (_spectra_section(r, compare),) if s is not None]
+    if a.is_sweep:
+        stage("sweep table and figures")
+        sections.append(_sweep_section(r))
+    sections += _probe_sections(r)
     if mean_a is not None:
         stage("wake planes and profiles")
-        try:
-            frame = rotor_frame(meta_a, diameter, hub)
-        except InputError as exc:
-            warnings.append(f"wake: {exc}")
-            frame = None
-        if frame is not None:
-            sec = Section("Wake")
-            if a.mean_is_snapshot:
-                warnings.append("wake: no time-averaged field (UMean / UPrime2Mean) found; the wake figures show "
-                                "the instantaneous U of " + str(mean_a.source))
-            from fowt.post.wake import inflow_profile
-
-            sec.text(f"Rotor diameter D = {frame.diameter:g} m, hub at ({', '.join(f'{v:g}' for v in frame.hub)}) m. "
-                     f"Deficit u_d = (u_in - u_w)/u_in with u_w the time-averaged streamwise velocity; "
-                     f"{TI_KINDS[ti_kind]}; {inflow_profile(mean_a, frame, u_in, meta=meta_a)[1]}.")
-            meta_b = _meta_for_frame(b, runs_b, mean_b) if mean_b is not None else None
-            for plane in ("hub", "vertical"):
-                try:
-                    wa = wake_plane(mean_a, frame, plane, u_in, ti_kind, meta=meta_a)
-                except InputError as exc:
-                    warnings.append(f"wake {plane}: {exc}")
-                    continue
-                planes = [(la, wa)]
-                wb = None
-                if mean_b is not None:
-                    try:
-                        fb = rotor_frame(meta_b, diameter, hub)
-                        wb = wake_plane(mean_b, fb, plane, u_in, ti_kind, meta=meta_b)
-                        planes.append((lb, wb))
-                    except InputError as exc:
-                        warnings.append(f"wake {plane} (--vs): {exc}")
-                name = "hub-height horizontal plane" if plane == "hub" else "vertical plane through the rotor axis"
-                p = plots.plot_wake_plane(wa, fig(f"wake_{plane}.png"), title=f"Time-averaged wake, {la}")
-                sec.figure(p.relative_to(out).as_posix(), f"deficit and TI, {name}")
-                p = plots.plot_profiles(planes, fig(f"profiles_{plane}.png"))
-                sec.figure(p.relative_to(out).as_posix(), f"profiles at x/D = 1..8, {name}")
-                if plane == "hub":
-                    p = plots.plot_centreline(planes, fig("centreline.png"))
-                    sec.figure(p.relative_to(out).as_posix(), "deficit and TI along the rotor axis")
-                for lab, w in planes:
-                    cl = {r["x_over_D"]: r for r in centreline(w)}
-                    cw = {round(r["x_over_D"], 9): r for r in wake_centre_width(w, DEFAULT_STATIONS)}
-                    trows = [[k, cl[k]["deficit"], cl[k]["ti"] if cl[k]["ti"] is not None else float("nan"),
-                              cw.get(round(k, 9), {}).get("centre", np.nan),
-                              cw.get(round(k, 9), {}).get("sigma", np.nan) / w.frame.diameter,
-                              cw.get(round(k, 9), {}).get("half_width", np.nan) / w.frame.diameter]
-                             for k in sorted(cl)]
-                    where = "hub-height plane" if plane == "hub" else "vertical plane"
-                    sec.table(["x/D", "centreline deficit", "centreline TI", f"wake centre {w.cross_label} (m)",
-                               "sigma / D", "half-deficit width / D"], trows,
-                              f"{lab}: centreline and wake centre/width on the {where}")
-                if wb is not None:
-                    for q in ("u", "ti"):
-                        if q == "ti" and (wa.ti is None or wb.ti is None):
-                            continue
-                        rm = ratio_map(wa, wb, q, la, lb)
-                        p = plots.plot_ratio_map(rm, fig(f"ratio_{q}_{plane}.png"))
-                        sec.figure(p.relative_to(out).as_posix(),
-                                   f"{'R_Uw' if q == 'u' else 'R_TI'} = {la} / {lb}, {name}, R = 1 contour in black")
-            sections.append(sec)
-
-    # ---- Q-criterion
+        frame_opts = {"diameter": diameter, "hub": hub, "u_in": u_in, "ti_kind": ti_kind}
+        sections += [s for s in (_wake_section(r, mean_a, meta_a, mean_b, frame_opts),) if s is not None]
     qsrc = inst_a if inst_a is not None else (mean_a if mean_a is not None and mean_a.has("U") else None)
     if qsrc is not None:
         stage("Q-criterion iso-surfaces")
-        from fowt.post.vortex import render_q
+        sections.append(_vortex_section(r, qsrc, qsrc is inst_a, q_level))
 
-        sec = Section("Vortices (Q-criterion)")
-        try:
-            res = render_q(qsrc, fig("q_criterion.png"), out / "q_isosurface.vtp", level=q_level,
-                           title=f"Q-criterion, {la}" + (" (instantaneous U)" if qsrc is inst_a else " (mean U)"))
-            sec.figure(Path(res["png"]).relative_to(out).as_posix(),
-                       f"Q = {res['level']:.3g} 1/s^2 iso-surfaces coloured by |U|, free surface if present")
-            sec.link("q_isosurface.vtp", "iso-surface for ParaView (VTK PolyData)")
-        except InputError as exc:
-            warnings.append(f"Q-criterion: {exc}")
-        sections.append(sec)
-
+    warnings = r.warnings
     if not sections or all(s.title == "Case" for s in sections):
         warnings.append("nothing to report beyond the case table: no run files, summary or flow fields found")
     stage("writing HTML and Markdown")
@@ -693,7 +762,7 @@ def build_report(path: str | Path, out: str | Path, vs: str | Path | None = None
     html_path = _write_atomic(out / "index.html", _render_html(title, sections, warnings))
     md_path = _write_atomic(out / "report.md", _render_markdown(title, sections, warnings))
     stage.close()
-    return {"html": str(html_path), "markdown": str(md_path), "figures": figures,
+    return {"html": str(html_path), "markdown": str(md_path), "figures": r.figures,
             "sections": [s.title for s in sections], "warnings": warnings}
 
 

@@ -150,22 +150,14 @@ def _wave_profiles(z: np.ndarray, omega: float, depth: float, g: float, rho: flo
     return c_s, s_s, c_c
 
 
-def build_parameters(turbine, platform, options: ReducedOptions = ReducedOptions(), *, wave_omega: float = 0.6,
-                     wave_heading: float = 0.0, wind_direction: float = 0.0, rotor=None,
-                     mooring_grid=MOORING_GRID, radiation=None) -> ReducedParameters:
-    """Assemble the reduced model's parameters from the same data the full model uses. ``radiation``: a
-    :class:`fowt.reduced.radiation.RadiationBlocks` (potential-flow radiation damping as extra states)."""
+def _rigid_body_matrices(turbine, p, options: ReducedOptions):
+    """Mass (rigid + added), hydrostatic restoring, additional stiffness/damping and still-water loads of the
+    platform DoFs in the generalised matrices; returns (comps, mass properties, Io, hull, A, hs, M, K, C, F0)."""
     from fowt.cases.platform import rigid_components
-    from fowt.control import DrivetrainParameters
     from fowt.hydro.hydrostatics import Hull, hydrostatics
     from fowt.hydro.morison import MorisonHull
-    from fowt.reduced.rotor import rotor_table
-    from fowt.reduced.tower import tower_modes
     from fowt.struct.rigid import combine_mass, _skew
 
-    if not wave_omega > 0:
-        raise InputError("wave_omega", wave_omega, "a wave frequency > 0 rad/s")
-    p = platform
     comps = rigid_components(turbine, p, 0.0)
     mp = combine_mass(comps)
     Io = mp.inertia_about(np.zeros(3))
@@ -188,7 +180,12 @@ def build_parameters(turbine, platform, options: ReducedOptions = ReducedOptions
     B = hs.buoyancy
     F0[:6] = np.array([0.0, 0.0, B, B * hs.centre_of_buoyancy[1], -B * hs.centre_of_buoyancy[0], 0.0])
     F0[:6] += np.asarray(p.additional_force, dtype=float)
-    # mooring: table (surge, heave, pitch) + linear stiffness for the other DoFs
+    return comps, mp, Io, hull, A, hs, M, K, C, F0
+
+
+def _mooring_part(p, K: np.ndarray, mooring_grid) -> tuple[np.ndarray, np.ndarray]:
+    """The mooring table (surge, heave, pitch) and its linear stiffness for the other DoFs added to K;
+    returns (table axes, table) (a zero table without mooring)."""
     if p.mooring is not None:
         moor_axes, moor, Km = mooring_table(p.name, mooring_grid)
         for c in (1, 3, 5):
@@ -196,8 +193,15 @@ def build_parameters(turbine, platform, options: ReducedOptions = ReducedOptions
     else:
         moor_axes = np.array([[0.0, 1.0, 2], [0.0, 1.0, 2], [0.0, 1.0, 2]], dtype=float)
         moor = np.zeros((2, 2, 2, 6))
-    # tower modes
-    tw = tower_modes(turbine, comps, g=p.g)
+    return moor_axes, moor
+
+
+def _tower_mode_part(turbine, comps, g: float, M: np.ndarray, K: np.ndarray, C: np.ndarray) -> dict:
+    """The fore-aft and side-side tower modes in M, K, C with their inertial and P-delta coupling to the
+    platform; returns the modes."""
+    from fowt.reduced.tower import tower_modes
+
+    tw = tower_modes(turbine, comps, g=g)
     for k, mode in enumerate(("fa", "ss")):
         r = 6 + k
         md = tw[mode]
@@ -207,7 +211,12 @@ def build_parameters(turbine, platform, options: ReducedOptions = ReducedOptions
         # inertial coupling to the platform (translation, rotation) and gravity coupling (P-delta)
         M[r, :6] = M[:6, r] = md.coupling
         K[r, 4 if mode == "fa" else 3] = K[4 if mode == "fa" else 3, r] = md.gravity_coupling
-    # strips (undisplaced, wetted to z = 0)
+    return tw
+
+
+def _strip_table(hull, p, wave_omega: float):
+    """The wetted strips (undisplaced, to z = 0): rows z, inertia, drag, Airy profiles and Froude-Krylov
+    pressure; returns (strips (6, n), the profiles c_s, s_s, c_c with the keel's last)."""
     frac = np.clip((0.0 - hull.z_lo) / hull.length, 0.0, 1.0)
     keep = frac > 0
     zc = (hull.z_lo + 0.5 * frac * hull.length)[keep]
@@ -219,15 +228,25 @@ def build_parameters(turbine, platform, options: ReducedOptions = ReducedOptions
     strips[3] = c_s[:-1]
     strips[4] = s_s[:-1]
     strips[5] = p.rho * p.g * c_c[:-1] * hull.d_area[keep] * (frac[keep] >= 1.0)
-    # rotor
-    tab = rotor if rotor is not None else rotor_table(turbine)
+    return strips, c_s, s_s, c_c
+
+
+def _rotor_axes(tab) -> np.ndarray:
+    """(start, step, count) of the rotor table's pitch and tip-speed-ratio axes; an InputError unless uniform."""
     for name, arr in (("tsr", tab.tsr), ("pitch", tab.pitch)):
         if not np.allclose(np.diff(arr), arr[1] - arr[0], rtol=1e-6, atol=1e-12):
             raise InputError(f"rotor.{name}", "a non-uniform grid", "uniformly spaced table axes")
-    rot_axes = np.array([tab.pitch[0], tab.pitch[1] - tab.pitch[0], tab.pitch.size,
-                         tab.tsr[0], tab.tsr[1] - tab.tsr[0], tab.tsr.size], dtype=float)
+    return np.array([tab.pitch[0], tab.pitch[1] - tab.pitch[0], tab.pitch.size,
+                     tab.tsr[0], tab.tsr[1] - tab.tsr[0], tab.tsr.size], dtype=float)
+
+
+def _scalars(turbine, p, *, mp, tab, tw, dp, hull, profiles, options: ReducedOptions, wave_omega: float,
+             wave_heading: float, wind_direction: float) -> np.ndarray:
+    """The kernel's scalar vector S (mass, rotor and drivetrain, tower tip, waves, keel, wind, switches)."""
+    from fowt.hydro.waves import wave_number
+
+    c_s, s_s, c_c = profiles
     geo = turbine.geometry
-    dp = DrivetrainParameters.from_turbine(turbine)
     S = np.zeros(kr.N_SCALARS)
     S[kr.S_MASS], (S[kr.S_CMX], S[kr.S_CMY], S[kr.S_CMZ]), S[kr.S_G] = mp.mass, mp.cm, p.g
     S[kr.S_RHO_AIR], S[kr.S_AREA], S[kr.S_RADIUS] = tab.rho, np.pi * geo.tip_radius ** 2, geo.tip_radius
@@ -241,8 +260,6 @@ def build_parameters(turbine, platform, options: ReducedOptions = ReducedOptions
     S[kr.S_PHI_SS], S[kr.S_DPHI_SS] = tw["ss"].tip, tw["ss"].tip_slope
     if options.actuator is not None:
         S[kr.S_WA], S[kr.S_ZA] = options.actuator
-    from fowt.hydro.waves import wave_number
-
     S[kr.S_WAVE_W], S[kr.S_WAVE_C], S[kr.S_WAVE_S] = wave_omega, np.cos(wave_heading), np.sin(wave_heading)
     S[kr.S_WAVE_K] = float(np.atleast_1d(wave_number(wave_omega, p.water_depth, p.g))[0])
     S[kr.S_KEEL_P] = p.rho * p.g * c_c[-1] * hull.keel_area
@@ -252,7 +269,13 @@ def build_parameters(turbine, platform, options: ReducedOptions = ReducedOptions
     S[kr.S_WIND_C], S[kr.S_WIND_S] = np.cos(wind_direction), np.sin(wind_direction)
     S[kr.S_AERO] = 1.0 if options.aero else 0.0
     S[kr.S_LOCKED] = 1.0 if options.locked else 0.0
-    # active generalised coordinates and states
+    return S
+
+
+def _active_states(options: ReducedOptions, M: np.ndarray, radiation):
+    """The inverse mass matrix on the active generalised coordinates, the active state indices and the
+    radiation state-space blocks; returns (Minv, active (list), Ar, Br, Cr)."""
+    n = kr.N_GEN
     gen = [PLATFORM_DOFS.index(d) for d in PLATFORM_DOFS if d in options.dofs]
     gen += [6 + TOWER_MODES.index(m) for m in TOWER_MODES if m in options.tower]
     gen = np.array(gen, dtype=int)
@@ -271,6 +294,30 @@ def build_parameters(turbine, platform, options: ReducedOptions = ReducedOptions
     if radiation is not None:
         Ar, Br, Cr = radiation.A, radiation.B, radiation.C
         active += list(range(kr.N_STATE, kr.N_STATE + Ar.shape[0]))
+    return Minv, active, Ar, Br, Cr
+
+
+def build_parameters(turbine, platform, options: ReducedOptions = ReducedOptions(), *, wave_omega: float = 0.6,
+                     wave_heading: float = 0.0, wind_direction: float = 0.0, rotor=None,
+                     mooring_grid=MOORING_GRID, radiation=None) -> ReducedParameters:
+    """Assemble the reduced model's parameters from the same data the full model uses. ``radiation``: a
+    :class:`fowt.reduced.radiation.RadiationBlocks` (potential-flow radiation damping as extra states)."""
+    from fowt.control import DrivetrainParameters
+    from fowt.reduced.rotor import rotor_table
+
+    if not wave_omega > 0:
+        raise InputError("wave_omega", wave_omega, "a wave frequency > 0 rad/s")
+    p = platform
+    comps, mp, Io, hull, A, hs, M, K, C, F0 = _rigid_body_matrices(turbine, p, options)
+    moor_axes, moor = _mooring_part(p, K, mooring_grid)
+    tw = _tower_mode_part(turbine, comps, p.g, M, K, C)
+    strips, c_s, s_s, c_c = _strip_table(hull, p, wave_omega)
+    tab = rotor if rotor is not None else rotor_table(turbine)
+    rot_axes = _rotor_axes(tab)
+    dp = DrivetrainParameters.from_turbine(turbine)
+    S = _scalars(turbine, p, mp=mp, tab=tab, tw=tw, dp=dp, hull=hull, profiles=(c_s, s_s, c_c), options=options,
+                 wave_omega=wave_omega, wave_heading=wave_heading, wind_direction=wind_direction)
+    Minv, active, Ar, Br, Cr = _active_states(options, M, radiation)
     info = {"mass": mp.mass, "cm": mp.cm, "added_mass": A, "tower": tw, "drivetrain": dp, "turbine": turbine,
             "platform": p, "rotor": tab, "options": options, "hydrostatics": hs}
     return ReducedParameters(S=S, Minv=Minv, M=M, K=K, C=C, F0=F0, Io=Io, strips=strips, moor_axes=moor_axes,

@@ -17,8 +17,9 @@ ratio 1000.
 The solver is assembled from components, each in its own module: the pressure methods
 (:mod:`fowt.solver.pressure`, one class per method; the default follows from the flow,
 :func:`fowt.solver.pressure.default_pressure`), the liquid fraction (:mod:`fowt.solver.free_surface`), the
-relaxation layer (:mod:`fowt.solver.sponge`) and the time averages (:mod:`fowt.solver.averaging`). This module
-holds the momentum equation, the time integration and the projection.
+relaxation layer (:mod:`fowt.solver.sponge`), the time averages (:mod:`fowt.solver.averaging`), the time
+schemes (:mod:`fowt.solver.time_schemes`, one class per scheme) and the stability limits
+(:mod:`fowt.solver.stability`). This module holds the momentum equation and the projection.
 """
 
 from __future__ import annotations
@@ -35,14 +36,13 @@ from fowt.solver.free_surface import TwoPhase, VolumeOfFluid, require
 from fowt.solver.grid import Grid
 from fowt.solver.poisson import PoissonSolver
 from fowt.solver.pressure import default_pressure, pressure_method
+from fowt.solver import stability
 from fowt.solver.sponge import Sponge, SpongeLayer
+from fowt.solver.time_schemes import time_scheme
 
 __all__ = ["FlowSolver", "Sponge", "TwoPhase", "trilinear"]
 
 I = slice(1, -1)
-
-RK3_GAMMA = (8.0 / 15.0, 5.0 / 12.0, 3.0 / 4.0)
-RK3_ZETA = (0.0, -17.0 / 60.0, -5.0 / 12.0)
 
 
 class FlowSolver:
@@ -75,8 +75,7 @@ class FlowSolver:
                  courant_max: float | None = None, convection: str | None = None,
                  pressure: str | None = None, pcg_tol: float = 1e-6, pcg_maxiter: int = 500,
                  mg_smoothing: int = 2, eddy_density: str = "mixture"):
-        if scheme not in ("rk3", "ab2"):
-            raise InputError("scheme", scheme, "'rk3' or 'ab2'")
+        self.time_scheme = time_scheme(scheme)
         if boundaries.grid is not grid:
             raise InputError("boundaries", "grid mismatch", "Boundaries built on the same Grid")
         if nu < 0 or rho <= 0:
@@ -113,7 +112,7 @@ class FlowSolver:
         # (mean of old and new, the earlier choice, kept only so benchmarks/solver_wave_energy.py can compare)
         self._alpha_time = "new"
         self._conv = ops.convection if self.convection == "central" else ops.convection_tvd
-        self.courant_max = courant_max if courant_max is not None else (1.3 if scheme == "rk3" else 0.4)
+        self.courant_max = courant_max if courant_max is not None else self.time_scheme.courant_max
         shp = grid.padded
         self.u, self.v, self.w, self.p = (np.zeros(shp) for _ in range(4))
         #: the liquid fraction (two-phase only; :class:`fowt.solver.free_surface.VolumeOfFluid`)
@@ -177,17 +176,7 @@ class FlowSolver:
         Dodd-Ferrante extrapolation starts from a balanced state."""
         rho_c = self._density_cells(self.alpha) if self.alpha is not None else np.full(self.grid.padded,
                                                                                         self.rho)
-        _, _, rw = ops.face_average(rho_c, self.m)
-        # discrete hydrostatic balance (p[k+1] - p[k]) / dzc[k] = rho_face g_z, integrated down from the top
-        gz = self.gravity[2]
-        p = np.zeros(self.grid.padded)
-        dzc = self.grid.dzc
-        nz = self.grid.nz
-        if self.bc.open_top:   # p = 0 on the top face (ghost mirrors)
-            p[I, I, nz] = -0.5 * rho_c[I, I, nz] * gz * self.grid.dz[-1]
-        for k in range(nz - 1, 0, -1):
-            p[I, I, k] = p[I, I, k + 1] - rw[:, :, k - 1] * gz * dzc[k]
-        self.bc.fill_pressure(p)
+        p = hydrostatic_field(self.grid, self.bc, self.m, rho_c, self.gravity[2])
         self.p[...] = p
         self.p_prev[...] = p
 
@@ -260,57 +249,20 @@ class FlowSolver:
             self.sponge_layer.relax_velocity(rhs, u, v, w, t)
         return rhs
 
-    # ------------------------------------------------------------------ stability
+    # ------------------------------------------------------------------ stability (fowt.solver.stability)
     def stability_numbers(self, dt: float) -> dict[str, float]:
         """Courant number (sum over directions, with the gravity term of Kang et al. 2000), per-direction
         maximum Courant number, diffusion number
         dt nu_max sum(1/h^2), and sponge number dt rate for time step ``dt``."""
-        m = self.m
-        cu = np.abs(self.u[:-1, I, I]).max() / m.dx
-        cv = np.abs(self.v[I, :-1, I]).max() / m.dy
-        cw = (np.abs(self.w[I, I, :-1]) / m.dzc).max()
-        if self.two_phase:
-            tp = self.two_phase
-            nu = max(tp.mu_liquid / tp.rho_liquid, tp.mu_gas / tp.rho_gas)
-        else:
-            nu = self.nu
-        nu += self.nut_max
-        dzmin = float(self.grid.dz.min())
-        inv_h2 = 1.0 / m.dx**2 + 1.0 / m.dy**2 + 1.0 / dzmin**2
-        # body accelerations (gravity) enter as in Kang, Fedkiw & Liu (2000): rate = (c + sqrt(c^2 + 4|g|/h))/2
-        hmin = min(m.dx, m.dy, float(self.grid.dz.min()))
-        ga = 4.0 * float(np.linalg.norm(self.gravity)) / hmin
-        c_sum, c_ax = cu + cv + cw, max(cu, cv, cw)
-        c_sum = 0.5 * (c_sum + np.sqrt(c_sum**2 + ga))
-        c_ax = 0.5 * (c_ax + np.sqrt(c_ax**2 + ga))
-        return {"courant": dt * c_sum, "courant_axis": dt * c_ax,
-                "diffusion": dt * nu * inv_h2, "sponge": dt * (self.sponge.rate if self.sponge else 0.0)}
-
-    def _limits(self) -> dict[str, float]:
-        lim = {"courant": self.courant_max, "diffusion": 0.6 if self.scheme == "rk3" else 0.25,
-               "sponge": 1.0}
-        if self.two_phase:
-            lim["courant_axis"] = 0.5
-        return lim
+        return stability.stability_numbers(self, dt)
 
     def stable_dt(self, safety: float = 1.0) -> float:
         """Largest dt satisfying every stability limit (times ``safety``)."""
-        nums = self.stability_numbers(1.0)
-        dt = np.inf
-        for key, lim in self._limits().items():
-            if nums[key] > 0:
-                dt = min(dt, lim / nums[key])
-        return float(safety * dt)
+        return stability.stable_dt(self, safety)
 
     def check_dt(self, dt: float) -> None:
-        if not (np.isfinite(dt) and dt > 0):
-            raise InputError("dt", dt, "a positive time step in s")
-        nums = self.stability_numbers(dt)
-        for key, lim in self._limits().items():
-            if nums[key] > lim * (1.0 + 1e-9):
-                raise InputError("dt", dt, f"<= {self.stable_dt():.4g} s",
-                                 hint=f"{key} number {nums[key]:.3g} exceeds the stable limit {lim} of the "
-                                      f"{self.scheme} scheme; reduce dt or use advance_to() with CFL control")
+        """An InputError unless ``dt`` satisfies every stability limit."""
+        stability.check_dt(self, dt)
 
     # ------------------------------------------------------------------ time stepping
     def advance(self, dt: float) -> None:
@@ -337,38 +289,7 @@ class FlowSolver:
             rho_f = (self.rho,) * 3
         vel = [self.u, self.v, self.w]
         self._vel_start = vel                 # step-start velocity (mass-consistent convection); not modified
-        if self.scheme == "rk3":
-            n_prev = None
-            t = t0
-            for k in range(3):
-                h = (RK3_GAMMA[k] + RK3_ZETA[k]) * dt
-                n_new = self._rhs(*vel, t, rho_c, rho_f, mu_c)
-                new = [q.copy() for q in vel]
-                for c in range(3):
-                    upd = RK3_GAMMA[k] * n_new[c]
-                    if n_prev is not None:
-                        upd += RK3_ZETA[k] * n_prev[c]
-                    new[c][I, I, I] += dt * upd
-                t = t + h
-                self._project(new, vel, t, h, rho_f)
-                vel = new
-                n_prev = n_new
-        else:
-            n_new = self._rhs(*vel, t0, rho_c, rho_f, mu_c)
-            new = [q.copy() for q in vel]
-            if self.n_old is None:
-                coef = (1.0, 0.0)
-            else:
-                beta = dt / (2.0 * self.dt_old)
-                coef = (1.0 + beta, -beta)
-            for c in range(3):
-                upd = coef[0] * n_new[c]
-                if self.n_old is not None:
-                    upd += coef[1] * self.n_old[c]
-                new[c][I, I, I] += dt * upd
-            self._project(new, vel, t0 + dt, dt, rho_f)
-            vel = new
-            self.n_old = n_new
+        vel = self.time_scheme.step(self, vel, t0, dt, rho_c, rho_f, mu_c)
         self.u, self.v, self.w = vel
         bc.fill_velocity(vel, t0 + dt)
         self.time = t0 + dt
@@ -518,6 +439,21 @@ class FlowSolver:
                              if k.startswith("avg_")}
         else:
             self.averages = None
+
+
+def hydrostatic_field(grid: Grid, bc: Boundaries, m, rho_c: np.ndarray, gz: float) -> np.ndarray:
+    """The discrete hydrostatic pressure (padded, ghosts filled) of the cell densities ``rho_c`` under
+    gravity ``gz``: (p[k+1] - p[k]) / dzc[k] = rho_face g_z integrated down from the top (p = 0 on an open top)."""
+    _, _, rw = ops.face_average(rho_c, m)
+    p = np.zeros(grid.padded)
+    dzc = grid.dzc
+    nz = grid.nz
+    if bc.open_top:   # p = 0 on the top face (ghost mirrors)
+        p[I, I, nz] = -0.5 * rho_c[I, I, nz] * gz * grid.dz[-1]
+    for k in range(nz - 1, 0, -1):
+        p[I, I, k] = p[I, I, k + 1] - rw[:, :, k - 1] * gz * dzc[k]
+    bc.fill_pressure(p)
+    return p
 
 
 def trilinear(grid: Grid, field: np.ndarray, points: np.ndarray) -> np.ndarray:

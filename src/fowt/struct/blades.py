@@ -130,6 +130,87 @@ def _upper_band(a: np.ndarray, p: int) -> np.ndarray:
     return ab
 
 
+def _stacked_loads(n_blades: int, pts: _Points, flap, edge, torsion) -> np.ndarray:
+    """(3 n_points, n_blades) stacked point loads (flap, edge, torsion rows; None rows zero)."""
+    nb, n = n_blades, pts.n
+    out = np.zeros((3 * n, nb))
+    for i, (name, f) in enumerate((("flap", flap), ("edge", edge), ("torsion", torsion))):
+        if f is None:
+            continue
+        f = np.asarray(f, dtype=float)
+        if f.shape != (nb, n):
+            raise InputError(name, f.shape, f"point loads of shape (n_blades, n_points) = ({nb}, {n})")
+        out[i * n:(i + 1) * n] = f.T
+    return out
+
+
+def _response(time: float, n_blades: int, outp: _Points, u, v, r) -> BladeResponse:
+    """The response of state (u, v) (n_free, n_blades) at the output points, with root DOF loads ``r``."""
+    n = outp.n
+    y = (outp.out @ np.concatenate([u, v], axis=1)).T    # (2 nb, 5 n)
+    nb = n_blades
+    disp, rate = y[:nb], y[nb:]
+    vals = {}
+    for i, (name, _, _) in enumerate(_OUT_FIELDS):
+        vals[name] = disp[:, i * n:(i + 1) * n]
+        vals[name + "_rate"] = rate[:, i * n:(i + 1) * n]
+    tip = u[-_NDOF:]
+    reac = reactions_from_root_dofs(r)
+    return BladeResponse(time=time, tip_flap=tip[0].copy(), tip_edge=tip[2].copy(),
+                         tip_torsion_deg=np.rad2deg(tip[4]), **vals,
+                         root_moment_oop=reac["moment_oop"], root_moment_ip=reac["moment_ip"],
+                         root_shear_oop=reac["shear_oop"], root_shear_ip=reac["shear_ip"],
+                         root_torsion=reac["torsion"])
+
+
+def _damping_coefficients(beam: BladeBeam, damping, rotor_speed: float, pitch: float):
+    """Rayleigh coefficients (a0, a1) and the two frequencies they were placed at (None unless 'rayleigh')
+    of ``damping``: 'rayleigh', None (no damping) or a pair (a0, a1)."""
+    if damping == "rayleigh":
+        a0, a1, f1, f2 = beam.rayleigh(rotor_speed, pitch)
+        return a0, a1, (f1, f2)
+    if damping is None:
+        return 0.0, 0.0, None
+    try:
+        a0, a1 = (float(x) for x in damping)
+    except (TypeError, ValueError):
+        raise InputError("damping", damping, "'rayleigh', None or a pair (a0, a1)") from None
+    return a0, a1, None
+
+
+def _root_operators(beam: BladeBeam, a0: float, a1: float, rotor_speed: float, pitch: float):
+    """The root rows (clamped DOFs x free DOFs) of the full matrices, the root damping rows and the compiled
+    kernel's stack of their first-node blocks: (dict by name, C_root, (7, 5, 5))."""
+    f = beam._full
+    root = {k: f[k][:_NDOF, _NDOF:].toarray() for k in ("mass", "k0", "kc", "ks", "kcf", "kgr")}
+    root_C = a0 * root["mass"] + a1 * (
+        root["k0"] + np.cos(2 * pitch) * root["kc"] + np.sin(2 * pitch) * root["ks"]
+        + rotor_speed ** 2 * root["kcf"])
+    rs = np.zeros((8, _NDOF, _NDOF))
+    for i, key in enumerate(("mass", None, "k0", "kc", "ks", "kcf", "kgr")):
+        if key is not None:
+            rs[i] = root[key][:, :_NDOF]
+    rs[1] = root_C[:, :_NDOF]
+    return root, root_C, np.ascontiguousarray(rs[:7])
+
+
+def _gravity_operators(beam: BladeBeam) -> tuple[np.ndarray, np.ndarray]:
+    """Free-DOF loads and root loads of unit gravitational accelerations along x_c and y_c (columns)."""
+    grav_free = np.stack([beam.gravity_loads(1.0, 0.0), beam.gravity_loads(0.0, 1.0)], axis=1)
+    r = np.zeros((_NDOF * beam.n_nodes, 2))
+    r[0::_NDOF, 0] = 1.0
+    r[2::_NDOF, 1] = 1.0
+    return grav_free, np.asarray(beam._full["mass"][:_NDOF, :] @ r)
+
+
+def _premultiplied(keff_inv: np.ndarray, M: np.ndarray, C: np.ndarray, stiffness_parts, coef):
+    """The numpy backend's operators pre-multiplied by Keff^-1: the Newmark history matrix
+    [c0 M + c1 C, c2 M + c4 C, c3 M + c5 C] (rhs = F + that @ [u; v; a]) and each stiffness part (Kw, Kc, Ks, Kg)."""
+    c0, c1, c2, c3, c4, c5 = coef
+    b = np.concatenate([c0 * M + c1 * C, c2 * M + c4 * C, c3 * M + c5 * C], axis=1)
+    return (keff_inv @ b,) + tuple(keff_inv @ k for k in stiffness_parts)
+
+
 class RotorBlades:
     """All blades of a rotor as Euler-Bernoulli beams, advanced together (Newmark average acceleration).
 
@@ -167,18 +248,7 @@ class RotorBlades:
         self.rotor_speed_tolerance = float(rotor_speed_tolerance)
         self.pitch_tolerance = float(pitch_tolerance)
         self.reference = (float(rotor_speed), float(pitch))
-        if damping == "rayleigh":
-            a0, a1, f1, f2 = beam.rayleigh(rotor_speed, pitch)
-            self.damping_frequencies = (f1, f2)
-        elif damping is None:
-            a0, a1 = 0.0, 0.0
-            self.damping_frequencies = None
-        else:
-            try:
-                a0, a1 = (float(x) for x in damping)
-            except (TypeError, ValueError):
-                raise InputError("damping", damping, "'rayleigh', None or a pair (a0, a1)") from None
-            self.damping_frequencies = None
+        a0, a1, self.damping_frequencies = _damping_coefficients(beam, damping, rotor_speed, pitch)
         self.rayleigh = (float(a0), float(a1))
         self._M = beam.mass.toarray()
         self._K_ref = beam.stiffness(rotor_speed, pitch).toarray()
@@ -188,17 +258,7 @@ class RotorBlades:
         self._Ks = beam._free("ks").toarray()
         self._Kw = beam.rotational_stiffness.toarray()
         self._Kg = beam.gravity_stiffness.toarray()
-        f = beam._full
-        self._root = {k: f[k][:_NDOF, _NDOF:].toarray() for k in ("mass", "k0", "kc", "ks", "kcf", "kgr")}
-        self._root_C = a0 * self._root["mass"] + a1 * (
-            self._root["k0"] + np.cos(2 * pitch) * self._root["kc"] + np.sin(2 * pitch) * self._root["ks"]
-            + rotor_speed ** 2 * self._root["kcf"])
-        rs = np.zeros((8, _NDOF, _NDOF))
-        for i, key in enumerate(("mass", None, "k0", "kc", "ks", "kcf", "kgr")):
-            if key is not None:
-                rs[i] = self._root[key][:, :_NDOF]
-        rs[1] = self._root_C[:, :_NDOF]
-        self._root_small = np.ascontiguousarray(rs[:7])
+        self._root, self._root_C, self._root_small = _root_operators(beam, a0, a1, rotor_speed, pitch)
         self._zero_extra = np.zeros((beam.n_free, self.n_blades))
         self._zero_extra_root = np.zeros((_NDOF, self.n_blades))
         cf = beam.centrifugal_loads(1.0, include_root=True)
@@ -211,11 +271,7 @@ class RotorBlades:
         self._csr_a = _kernels.csr_arrays([self._M, self._K_ref])
         self._csr_d = _kernels.csr_arrays([self._Kw, self._Kc, self._Ks, self._Kg])
         self._csr_d4 = _kernels.csr_pattern_values([self._Kw, self._Kc, self._Ks, self._Kg])
-        self._grav_free = np.stack([beam.gravity_loads(1.0, 0.0), beam.gravity_loads(0.0, 1.0)], axis=1)
-        r = np.zeros((_NDOF * beam.n_nodes, 2))
-        r[0::_NDOF, 0] = 1.0
-        r[2::_NDOF, 1] = 1.0
-        self._grav_root = np.asarray(f["mass"][:_NDOF, :] @ r)
+        self._grav_free, self._grav_root = _gravity_operators(beam)
         n = beam.n_free
         self.u = np.zeros((n, self.n_blades))
         self.v = np.zeros((n, self.n_blades))
@@ -271,14 +327,8 @@ class RotorBlades:
             # The effective matrix is small (5 N x 5 N) and shared by every blade: its inverse is computed
             # once from the Cholesky factor and a step is a few dense products (benchmarks/blade_step.py).
             self._keff_inv = sla.cho_solve(cf, np.eye(keff.shape[0]))
-            # rhs = F + [c0 M + c1 C, c2 M + c4 C, c3 M + c5 C] @ [u; v; a]; pre-multiplied by Keff^-1
-            b = np.concatenate([c0 * self._M + c1 * self._C, c2 * self._M + c4 * self._C,
-                                c3 * self._M + c5 * self._C], axis=1)
-            self._kb = self._keff_inv @ b
-            self._k_omega = self._keff_inv @ self._Kw
-            self._k_c = self._keff_inv @ self._Kc
-            self._k_s = self._keff_inv @ self._Ks
-            self._k_g = self._keff_inv @ self._Kg
+            self._kb, self._k_omega, self._k_c, self._k_s, self._k_g = _premultiplied(
+                self._keff_inv, self._M, self._C, (self._Kw, self._Kc, self._Ks, self._Kg), (c0, c1, c2, c3, c4, c5))
         self._coef = (c0, c2, c3)
         p = 2 * _NDOF - 1
         a0, a1 = self.rayleigh
@@ -342,19 +392,6 @@ class RotorBlades:
         return pts
 
     # ------------------------------------------------------------------ stepping
-    def _loads(self, pts: _Points, flap, edge, torsion) -> np.ndarray:
-        """(3 n_points, n_blades) stacked point loads."""
-        nb, n = self.n_blades, pts.n
-        out = np.zeros((3 * n, nb))
-        for i, (name, f) in enumerate((("flap", flap), ("edge", edge), ("torsion", torsion))):
-            if f is None:
-                continue
-            f = np.asarray(f, dtype=float)
-            if f.shape != (nb, n):
-                raise InputError(name, f.shape, f"point loads of shape (n_blades, n_points) = ({nb}, {n})")
-            out[i * n:(i + 1) * n] = f.T
-        return out
-
     def _load_arrays(self, pts: _Points, flap, edge, torsion):
         """The three (n_blades, n_points) contiguous load arrays (zeros for None)."""
         shape = (self.n_blades, pts.n)
@@ -397,14 +434,10 @@ class RotorBlades:
         pts = self.points(radius)
         outp = pts if output_radius is None else self.points(output_radius, "output_radius")
         fact = self._fact
-        g = None
-        if gravity is not None:
-            g = np.asarray(gravity, dtype=float)
-            if g.shape != (self.n_blades, 3) or not np.isfinite(g).all():
-                raise InputError("gravity", g.shape, f"finite accelerations of shape ({self.n_blades}, 3)")
+        g = self._gravity(gravity)
         if self.backend == "numba":
             return self._advance_numba(dt, pts, outp, *self._load_arrays(pts, flap, edge, torsion), omega, pit, g)
-        loads = self._loads(pts, flap, edge, torsion)
+        loads = _stacked_loads(self.n_blades, pts, flap, edge, torsion)
         u, v, a = self.u, self.v, self.a
         x = np.concatenate([u, v, a], axis=0)
         f_free = pts.load_free @ loads
@@ -431,17 +464,31 @@ class RotorBlades:
         self.u, self.v, self.a = u1, v1, a1
         self.time += dt
         self.rotor_speed, self.pitch = omega, pit
-        # root reactions from the full equilibrium of the clamped DOFs
+        r = self._root_dof_loads(u1, v1, a1, omega, pit, pts.load_root @ loads, g)
+        return _response(self.time, self.n_blades, outp, u1, v1, r)
+
+    def _gravity(self, gravity) -> np.ndarray | None:
+        """The (n_blades, 3) gravitational accelerations as an array (None stays None); an InputError otherwise."""
+        if gravity is None:
+            return None
+        g = np.asarray(gravity, dtype=float)
+        if g.shape != (self.n_blades, 3) or not np.isfinite(g).all():
+            raise InputError("gravity", g.shape, f"finite accelerations of shape ({self.n_blades}, 3)")
+        return g
+
+    def _root_dof_loads(self, u, v, a, omega, pit, point_root, g) -> np.ndarray:
+        """The loads on the clamped root DOFs from the full equilibrium of state (u, v, a) at (omega, pitch)
+        under the point loads' root part ``point_root``, the centrifugal load and gravity ``g`` (or None)."""
         rt = self._root
-        r = ((rt["k0"] + omega ** 2 * rt["kcf"]) @ u1 + (rt["kc"] @ u1) * np.cos(2 * pit)[None, :]
-             + (rt["ks"] @ u1) * np.sin(2 * pit)[None, :] + rt["mass"] @ a1 + self._root_C @ v1
-             - pts.load_root @ loads)
+        r = ((rt["k0"] + omega ** 2 * rt["kcf"]) @ u + (rt["kc"] @ u) * np.cos(2 * pit)[None, :]
+             + (rt["ks"] @ u) * np.sin(2 * pit)[None, :] + rt["mass"] @ a + self._root_C @ v
+             - point_root)
         if self._has_cf_load:
             r -= (omega * omega) * self._cf_root[:, None]
         if g is not None:
             r -= self._grav_root @ g[:, :2].T
-            r += (rt["kgr"] @ u1) * g_ax[None, :]
-        return self._response(outp, u1, v1, r)
+            r += (rt["kgr"] @ u) * g[:, 2][None, :]
+        return r
 
     def _advance_numba(self, dt, pts: _Points, outp: _Points, flap, edge, torsion, omega, pit, g
                        ) -> BladeResponse:
@@ -504,45 +551,16 @@ class RotorBlades:
                          self._chol_band.shape[0] - 1, int(self._has_cf_load), 0], dtype=np.int64)
         return fb, ib, dims
 
-    def _response(self, outp: _Points, u, v, r) -> BladeResponse:
-        n = outp.n
-        y = (outp.out @ np.concatenate([u, v], axis=1)).T    # (2 nb, 5 n)
-        nb = self.n_blades
-        disp, rate = y[:nb], y[nb:]
-        vals = {}
-        for i, (name, _, _) in enumerate(_OUT_FIELDS):
-            vals[name] = disp[:, i * n:(i + 1) * n]
-            vals[name + "_rate"] = rate[:, i * n:(i + 1) * n]
-        tip = u[-_NDOF:]
-        reac = reactions_from_root_dofs(r)
-        return BladeResponse(time=self.time, tip_flap=tip[0].copy(), tip_edge=tip[2].copy(),
-                             tip_torsion_deg=np.rad2deg(tip[4]), **vals,
-                             root_moment_oop=reac["moment_oop"], root_moment_ip=reac["moment_ip"],
-                             root_shear_oop=reac["shear_oop"], root_shear_ip=reac["shear_ip"],
-                             root_torsion=reac["torsion"])
-
     def root_reactions(self, flap=None, edge=None, torsion=None, *, radius, gravity=None) -> dict[str, np.ndarray]:
         """The root loads on the hub (:func:`fowt.struct.beam.reactions_from_root_dofs`: moment_oop, moment_ip,
         ...) of the present state (u, v, a at the present rotor speed and pitch) under these point loads and
         ``gravity`` ((n_blades, 3) in the coned frames): the equilibrium of the clamped DOFs that
         :meth:`advance` evaluates after each step, here for a state no step has produced (the start)."""
-        omega, pit = self.rotor_speed, self.pitch
         pts = self.points(radius)
-        loads = self._loads(pts, flap, edge, torsion)
-        u, v, a = self.u, self.v, self.a
-        rt = self._root
-        r = ((rt["k0"] + omega ** 2 * rt["kcf"]) @ u + (rt["kc"] @ u) * np.cos(2 * pit)[None, :]
-             + (rt["ks"] @ u) * np.sin(2 * pit)[None, :] + rt["mass"] @ a + self._root_C @ v
-             - pts.load_root @ loads)
-        if self._has_cf_load:
-            r -= (omega * omega) * self._cf_root[:, None]
-        if gravity is not None:
-            g = np.asarray(gravity, dtype=float)
-            if g.shape != (self.n_blades, 3) or not np.isfinite(g).all():
-                raise InputError("gravity", g.shape, f"finite accelerations of shape ({self.n_blades}, 3)")
-            r -= self._grav_root @ g[:, :2].T
-            r += (rt["kgr"] @ u) * g[:, 2][None, :]
-        return reactions_from_root_dofs(r)
+        loads = _stacked_loads(self.n_blades, pts, flap, edge, torsion)
+        g = self._gravity(gravity)
+        return reactions_from_root_dofs(self._root_dof_loads(self.u, self.v, self.a, self.rotor_speed, self.pitch,
+                                                             pts.load_root @ loads, g))
 
     def set_static(self, flap=None, edge=None, torsion=None, *, radius, rotor_speed: float | None = None,
                    pitch: float | None = None) -> None:
@@ -551,7 +569,7 @@ class RotorBlades:
         omega = self.rotor_speed if rotor_speed is None else float(rotor_speed)
         pit = self.pitch if pitch is None else self._pitch_array(pitch)
         pts = self.points(radius)
-        f = pts.load_free @ self._loads(pts, flap, edge, torsion) + (omega * omega) * self._cf_free[:, None]
+        f = pts.load_free @ _stacked_loads(self.n_blades, pts, flap, edge, torsion) + (omega * omega) * self._cf_free[:, None]
         self.u = np.stack([sla.solve(self.stiffness(omega, p), f[:, b], assume_a="sym")
                            for b, p in enumerate(pit)], axis=1)
         self.v = np.zeros_like(self.u)

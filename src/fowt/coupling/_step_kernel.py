@@ -45,6 +45,8 @@ try:
     from fowt.control._kernel import torsional_step as CK_torsional_step
     from fowt.coupling._platform_kernel import platform_step as PK_platform_step
     from fowt.coupling._platform_kernel import row_ok as PK_row_ok
+    from fowt.coupling.spin import carried_load as SP_carried_load
+    from fowt.coupling.spin import spin_momentum as SP_spin_momentum
     from fowt.coupling.tower_loads import tower_loads as TL_tower_loads
     from fowt.coupling.tower_loads import tower_loads_flexible as TL_tower_loads_flexible
     from fowt.coupling.flexible_tower import generalised_forces as FT_generalised_forces
@@ -573,14 +575,9 @@ def advance_steps(n_max, step0, loop_state, chunk_const, rows, bound_index, boun
         state.azimuth = az1
         # 9. platform
         status = 0
-        s0, s1, s2 = vectors[K.RV_SHAFT, 0], vectors[K.RV_SHAFT, 1], vectors[K.RV_SHAFT, 2]
-        if tors:   # H = J_r Omega_r + J_g N Omega_g (Simulation._finish_step, the same sums)
-            jr, jgn = const.rotor_inertia, const.generator_inertia_lss
-            hs = jr * wr_n + jgn * wg
-            ks = (jr * (omega1 - wr_n) + jgn * (wg1 - wg)) / dt
-        else:
-            si = const.spin_inertia
-            hs, ks = si * omega, si * (omega1 - omega) / dt
+        # the spinning parts' angular momentum and its rate (fowt.coupling.spin, the per-step path's function)
+        hs, ks = SP_spin_momentum(tors, const.rotor_inertia, const.generator_inertia_lss, const.spin_inertia,
+                                  wr_n if tors else omega, wg, omega1, wg1, dt)
         for j in range(6):
             tower.velocity_n[j] = chunk.velocity[j]
         if flex:   # the modes' generalised forces, and their state at t_n for the tower loads; the RNA turns
@@ -592,17 +589,10 @@ def advance_steps(n_max, step0, loop_state, chunk_const, rows, bound_index, boun
             for j in range(8):
                 tower.work[j] = tower_state[K.TW_Q + j]
         if const.platform_on != 0.0:
-            h0, h1, h2 = hs * s0, hs * s1, hs * s2
-            w0, w1, w2 = chunk.velocity[3], chunk.velocity[4], chunk.velocity[5]
-            if flex:
-                w0, w1, w2 = tower.work[8], tower.work[9], tower.work[10]
-            lf = K.IO_LOAD_F
-            chunk.platform_loads[0] = rotor.integral_out[lf]
-            chunk.platform_loads[1] = rotor.integral_out[lf + 1]
-            chunk.platform_loads[2] = rotor.integral_out[lf + 2]
-            chunk.platform_loads[3] = rotor.integral_out[lf + 3] - (ks * s0 + (w1 * h2 - w2 * h1))
-            chunk.platform_loads[4] = rotor.integral_out[lf + 4] - (ks * s1 + (w2 * h0 - w0 * h2))
-            chunk.platform_loads[5] = rotor.integral_out[lf + 5] - (ks * s2 + (w0 * h1 - w1 * h0))
+            # the aerodynamic load less the spinning parts' angular-momentum rate; the RNA turns with the
+            # platform, or with the flexible tower's top
+            SP_carried_load(rotor.integral_out[K.IO_LOAD_F:K.IO_LOAD_F + 6], vectors[K.RV_SHAFT], hs, ks,
+                            tower.work[8:11] if flex else chunk.velocity[3:6], chunk.platform_loads)
             PK_platform_step(platform.packed, platform.index, platform.state, chunk.platform_loads, t, dt)
             status = int(platform.state[16])
             state.platform_status = status
@@ -677,10 +667,11 @@ if _jit.KERNELS and K.AVAILABLE and SK_blades_step is not None:
         from fowt.control import drivetrain as cd
         from fowt.coupling import tower_loads as tl
         from fowt.coupling import flexible_tower as ft
+        from fowt.coupling import spin as sp
         from fowt import geometry as geo
 
         flush_cache_when_callees_change((aero_step, advance_steps),
-                                        (K, ck, cb, cd, pk, hk, hp, mk, sk, UA, DI, EB, tl, ft, geo),
+                                        (K, ck, cb, cd, pk, hk, hp, mk, sk, UA, DI, EB, tl, ft, geo, sp),
                                         "_step_kernel")
 
     _refresh_cache()

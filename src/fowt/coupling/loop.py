@@ -47,6 +47,8 @@ from fowt._jit import compile_count, restart_eta_after_compile
 from fowt.cases.case import Case
 from fowt.coupling.checkpoint import read_checkpoint, write_checkpoint
 from fowt.coupling.output import RunWriter, standard_channels
+from fowt.coupling.spin import carried_load as _carried_load
+from fowt.coupling.spin import spin_momentum as _spin_momentum
 from fowt.coupling.tower_loads import tower_loads as _tower_loads
 from fowt.coupling.tower_loads import tower_loads_numpy as _tower_loads_numpy
 from fowt.coupling.tower_loads import tower_loads_flexible as _tower_loads_flexible
@@ -366,16 +368,13 @@ class Simulation:
         c = self._toc("control", c)
         # 9. platform: aerodynamic load less the rate of change of the spinning parts' angular momentum
         #    H = I_spin Omega e_shaft (gyroscopic omega_p x H and the drivetrain's acceleration reaction)
-        # in Python floats (six numbers): the same operations as the array expression, without its overhead
-        s0, s1, s2 = np.asarray(loads.shaft, dtype=float).tolist()
+        # (fowt.coupling.spin: the functions the fused chunk calls, so both paths give the same bits)
         if self.torsional:   # H = J_r Omega_r + J_g N Omega_g (the generator turns at N Omega_g)
-            jr, jgn = self.rotor.rotor_inertia, self.rotor.generator_spin_inertia
             x1 = self.control.drive.x
-            hs = jr * x_n[2] + jgn * x_n[3]
-            ks = (jr * (x1[2] - x_n[2]) + jgn * (x1[3] - x_n[3])) / dt
+            hs, ks = _spin_momentum(True, self.rotor.rotor_inertia, self.rotor.generator_spin_inertia, 0.0,
+                                    float(x_n[2]), float(x_n[3]), float(x1[2]), float(x1[3]), dt)
         else:
-            si = self.rotor.spin_inertia
-            hs, ks = si * omega_n, si * (self.rotor_speed - omega_n) / dt
+            hs, ks = _spin_momentum(False, 0.0, 0.0, self.rotor.spin_inertia, omega_n, 0.0, self.rotor_speed, 0.0, dt)
         if self.flexible_tower:
             # the tower modes' generalised forces (fowt.coupling.flexible_tower), and their state at t_n
             own = self._tower_owner
@@ -386,13 +385,12 @@ class Simulation:
                                 self.n_rotor_nacelle, hs, ks, loads.shaft, w_rna, Q)
             modal_n = own.modal_state.copy()
         if self.platform is not None:
-            f0, f1, f2, m0, m1, m2 = np.asarray(loads.platform_load, dtype=float).tolist()
-            h0, h1, h2 = hs * s0, hs * s1, hs * s2
-            w0, w1, w2 = vel[3:].tolist() if not self.flexible_tower else w_rna.tolist()
-            load = np.array([f0, f1, f2, m0 - (ks * s0 + (w1 * h2 - w2 * h1)),      # omega_p x H
-                             m1 - (ks * s1 + (w2 * h0 - w0 * h2)), m2 - (ks * s2 + (w0 * h1 - w1 * h0))])
+            load = np.empty(10 if self.flexible_tower else 6)
+            _carried_load(np.asarray(loads.platform_load, dtype=float).tolist(),
+                          np.asarray(loads.shaft, dtype=float).tolist(), hs, ks,
+                          (w_rna if self.flexible_tower else vel[3:]).tolist(), load)
             if self.flexible_tower:     # ... after the platform's load: one 10-DoF step
-                load = np.concatenate([load, Q])
+                load[6:] = Q
             self.platform.advance(dt, t, load)
         elif self.flexible_tower:       # the tower on a fixed base
             self.tower.advance(Q, dt, t)

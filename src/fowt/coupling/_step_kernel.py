@@ -45,6 +45,8 @@ try:
     from fowt.control._kernel import torsional_step as CK_torsional_step
     from fowt.coupling._platform_kernel import platform_step as PK_platform_step
     from fowt.coupling._platform_kernel import row_ok as PK_row_ok
+    from fowt.coupling.rotor_row import rotor_head as RR_rotor_head
+    from fowt.coupling.rotor_row import tower_top_displacement as RR_tower_top_displacement
     from fowt.coupling.spin import carried_load as SP_carried_load
     from fowt.coupling.spin import spin_momentum as SP_spin_momentum
     from fowt.coupling.tower_loads import tower_loads as TL_tower_loads
@@ -463,27 +465,11 @@ def advance_steps(n_max, step0, loop_state, chunk_const, rows, bound_index, boun
             az1 = (state.azimuth + omega * dt) % (2.0 * math.pi)
         # ---- the output row at t_n (commands of step 4, blade response at t_n)
         row = rows[k]
-        q = 0.5 * const.rho * const.rotor_area * (u_ref * u_ref)
-        power = rotor.integral_out[K.IO_POWER]
-        thrust = rotor.integral_out[K.IO_THRUST]
         RPM, DEG = const.rpm, const.deg
-        row[0] = t
-        row[1] = uvw[N, 0]
-        row[2] = uvw[N, 1]
-        row[3] = uvw[N, 2]
-        row[4] = u_ref
-        row[5] = omega * RPM
-        row[6] = wg * const.gearbox_ratio * RPM
-        row[7] = state.azimuth * DEG
-        row[8] = pitch_new * DEG
-        row[9] = torque
-        row[10] = gen_torque
-        row[11] = power
-        row[12] = const.generator_efficiency * gen_torque * wg * const.gearbox_ratio
-        row[13] = thrust
-        row[14] = power / (q * u_ref)
-        row[15] = thrust / q
-        row[16] = omega * const.tip_radius / u_ref
+        # the rotor's channels (fowt.coupling.rotor_row, the per-step path's function)
+        RR_rotor_head(row, t, uvw[N], u_ref, omega, wg, state.azimuth, pitch_new, torque, gen_torque,
+                      rotor.integral_out[K.IO_POWER], rotor.integral_out[K.IO_THRUST],
+                      (const.rho, const.rotor_area, const.gearbox_ratio, const.generator_efficiency, const.tip_radius))
         o = 17
         for j in range(n):
             row[o + j] = rotor.section_out[K.SO_ALPHA, j] * DEG
@@ -527,9 +513,7 @@ def advance_steps(n_max, step0, loop_state, chunk_const, rows, bound_index, boun
         flex = const.flexible_tower != 0.0
         if flex:   # the tower-top displacement at t_n (before the tower loads)
             ot = width - 14
-            row[ot] = tower_state[K.TW_P] * tower_state[K.TW_Q] + tower_state[K.TW_P + 1] * tower_state[K.TW_Q + 1]
-            row[ot + 1] = (tower_state[K.TW_P + 2] * tower_state[K.TW_Q + 2]
-                           + tower_state[K.TW_P + 3] * tower_state[K.TW_Q + 3])
+            RR_tower_top_displacement(tower_state, K.TW_P, K.TW_Q, row[ot:ot + 2])
         # ---- commit: blades, controller, drivetrain
         if const.blades_on != 0.0:
             for i_ in range(blades.u.shape[0]):
@@ -667,11 +651,12 @@ if _jit.KERNELS and K.AVAILABLE and SK_blades_step is not None:
         from fowt.control import drivetrain as cd
         from fowt.coupling import tower_loads as tl
         from fowt.coupling import flexible_tower as ft
+        from fowt.coupling import rotor_row as rr
         from fowt.coupling import spin as sp
         from fowt import geometry as geo
 
         flush_cache_when_callees_change((aero_step, advance_steps),
-                                        (K, ck, cb, cd, pk, hk, hp, mk, sk, UA, DI, EB, tl, ft, geo, sp),
+                                        (K, ck, cb, cd, pk, hk, hp, mk, sk, UA, DI, EB, tl, ft, geo, sp, rr),
                                         "_step_kernel")
 
     _refresh_cache()

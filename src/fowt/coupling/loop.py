@@ -47,6 +47,8 @@ from fowt._jit import compile_count, restart_eta_after_compile
 from fowt.cases.case import Case
 from fowt.coupling.checkpoint import read_checkpoint, write_checkpoint
 from fowt.coupling.output import RunWriter, standard_channels
+from fowt.coupling.rotor_row import rotor_head as _rotor_head
+from fowt.coupling.rotor_row import tower_top_displacement as _tower_top_displacement
 from fowt.coupling.spin import carried_load as _carried_load
 from fowt.coupling.spin import spin_momentum as _spin_momentum
 from fowt.coupling.tower_loads import tower_loads as _tower_loads
@@ -457,14 +459,10 @@ class Simulation:
         """The output row at t_n; u_ref is :meth:`reference_speed` at the hub (loads.hub, the rotor apex)."""
         r = self.rotor
         L = self._layout if self._layout is not None else self.row_layout()
-        q = 0.5 * r.rho * r.area * (u_ref * u_ref)   # a product (pow may differ by 1 ulp): as the fused kernel
-        omega = self.rotor_speed
-        wg = self.generator_omega()
-        vec[:L.n_head] = (
-            t, monitor[0], monitor[1], monitor[2], u_ref, omega * _RPM, wg * r.gearbox_ratio * _RPM,
-            self.azimuth * _DEG, self.pitch * _DEG, loads.torque, self.gen_torque, loads.power,
-            r.generator_efficiency * self.gen_torque * wg * r.gearbox_ratio, loads.thrust,
-            loads.power / (q * u_ref), loads.thrust / q, omega * r.tip_radius / u_ref)
+        # the rotor's channels (fowt.coupling.rotor_row: the function the fused chunk calls)
+        _rotor_head(vec, t, monitor, u_ref, self.rotor_speed, self.generator_omega(), self.azimuth, self.pitch,
+                    loads.torque, self.gen_torque, loads.power, loads.thrust,
+                    (r.rho, r.area, r.gearbox_ratio, r.generator_efficiency, r.tip_radius))
         a, n = L.aoa
         np.multiply(loads.aoa[0], _DEG, out=vec[a:a + n])
         nb = self.n_blades
@@ -495,11 +493,8 @@ class Simulation:
             vec[o] = 0.0
         if L.lss is not None:              # the torsional drivetrain's shaft torque at t_n
             vec[L.lss] = self.control.drive.lss_torque
-        if L.ttd is not None:              # the flexible tower's top displacement at t_n (the fused kernel's sums)
-            tw = self._tower_owner.tower_vector
-            P, Q = _TW_P, _TW_Q
-            vec[L.ttd] = tw[P] * tw[Q] + tw[P + 1] * tw[Q + 1]
-            vec[L.ttd + 1] = tw[P + 2] * tw[Q + 2] + tw[P + 3] * tw[Q + 3]
+        if L.ttd is not None:              # the flexible tower's top displacement at t_n
+            _tower_top_displacement(self._tower_owner.tower_vector, _TW_P, _TW_Q, vec[L.ttd:L.ttd + 2])
 
     # -- guard ------------------------------------------------------------------------------------------------
     def check_vector(self, vec: np.ndarray) -> None:

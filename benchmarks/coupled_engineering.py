@@ -420,10 +420,10 @@ def fused_kernel_costs(case, t_record: float = 20.0, reps: int = 2000) -> dict:
     if "a" not in rec:
         return {"note": "no full chunk recorded"}
     a = rec["a"]
-    # advance_steps(n_max, step0, loop_state, chunk_const, rows, bound_index, bound_value, chunk, rotor, inflow,
-    #               blades, platform, control, tower)
+    # advance_steps(n_max, step0, loop_state, chunk_const, rows, chunk, rotor, inflow, blades, platform, control,
+    #               tower)
     ls, cv = a[2][0], a[3][0]     # the loop state and the chunk's constants (records)
-    chunk, R, I, Bl, P, _C, T = (_arrays_copy([x])[0] for x in a[7:14])
+    chunk, R, I, Bl, P, _C, T = (_arrays_copy([x])[0] for x in a[5:12])
 
     @numba.njit
     def loop_kin(n, R, pose6, vel6, az, om, dfm):

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fowt._jit import helper
 from fowt.cases import validate as v
 from fowt.errors import InputError
 
@@ -58,6 +59,18 @@ class DrivetrainParameters:
         """Electrical power P_G = eta_gen M_gen Omega_gen (W)."""
         return self.generator_efficiency * np.asarray(generator_torque, dtype=float) * np.asarray(
             generator_speed, dtype=float)
+
+
+@helper
+def rigid_step(locked, omega0, azimuth0, aero_torque, generator_torque, dt, inertia, gearbox_ratio,
+               gearbox_efficiency):
+    """(Omega, azimuth) of the rigid drivetrain after one step with the torques held over it:
+    I_D dOmega/dt = Q_aero - N Q_gen / eta_gb (explicit Euler), the azimuth by the trapezoidal rule of the two
+    speeds, in [0, 2 pi); ``locked``: the speed held. One function for :meth:`Drivetrain.step` and the fused
+    chunk (fowt.coupling._step_kernel), which then agree bit for bit."""
+    omega1 = omega0 if locked else omega0 + dt * (
+        aero_torque - gearbox_ratio * generator_torque / gearbox_efficiency) / inertia
+    return omega1, (azimuth0 + 0.5 * dt * (omega0 + omega1)) % (2.0 * math.pi)
 
 
 class Drivetrain:
@@ -99,15 +112,14 @@ class Drivetrain:
             generator_torque = float(p.generator_torque_balancing(aero_torque))
         elif generator_torque is None:
             raise InputError("generator_torque", None, "a generator torque (N m) for a free drivetrain")
-        omega0 = self.rotor_speed
-        omega1 = omega0 if self.locked else omega0 + dt * (
-            aero_torque - p.gearbox_ratio * generator_torque / p.gearbox_efficiency) / p.inertia
+        omega1, azimuth1 = rigid_step(self.locked, self.rotor_speed, self.azimuth, aero_torque, generator_torque, dt,
+                                      p.inertia, p.gearbox_ratio, p.gearbox_efficiency)
         if not math.isfinite(omega1):
             from fowt.errors import DivergenceError
 
             raise DivergenceError(f"drivetrain rotor speed became {omega1} at t = {self.time + dt:.4f} s")
         self.rotor_speed = omega1
-        self.azimuth = (self.azimuth + 0.5 * dt * (omega0 + omega1)) % (2.0 * math.pi)
+        self.azimuth = azimuth1
         self.time += dt
         self.aero_torque = float(aero_torque)
         self.generator_torque = float(generator_torque)

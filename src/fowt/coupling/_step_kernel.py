@@ -43,6 +43,7 @@ DB_U0 = DI.P_U0
 try:
     from fowt.control._kernel import baseline_update as CK_baseline_update
     from fowt.control._kernel import torsional_step as CK_torsional_step
+    from fowt.control.drivetrain import rigid_step as CD_rigid_step
     from fowt.coupling._platform_kernel import platform_step as PK_platform_step
     from fowt.coupling._platform_kernel import row_ok as PK_row_ok
     from fowt.coupling.rotor_row import rotor_head as RR_rotor_head
@@ -132,15 +133,16 @@ def normal_wind(wind, f0, f1, f2, rv):
     return ((f0 - hv[0]) * e[0] + (f1 - hv[1]) * e[1]) + (f2 - hv[2]) * e[2]
 
 
-def aero_step(rotor, inflow, elastic, blades, pose, vel, azimuth, omega, deform, sample_xyz, sample_uvw, t, induction,
-              wind_direction):
+def aero_step(rotor, inflow, elastic, blades, pose, vel, azimuth, omega, deform, samples, t, induction):
     """Steps 2-5 and 7 of the coupled step (module docstring) in the records of :func:`advance_steps`
     (``rotor``: :class:`fowt.alm.compiled.RotorArrays`, ``inflow``: :class:`fowt.coupling.engineering.InflowArrays`,
     ``blades``: :class:`fowt.struct.blades.BladeArrays`, advanced when ``elastic``). deform: the blades'
-    flap, edge, torsion (B, n) and their rates (a tuple of six arrays). sample_xyz / sample_uvw
-    (N + 1, 3): sample points and velocities (the last row the monitor point); the rotor's force options
+    flap, edge, torsion (B, n) and their rates (a tuple of six arrays). samples: (sample_xyz, sample_uvw,
+    wind_direction), the sample points and velocities (N + 1, 3; the last row the monitor point) and the unit wind
+    direction; the rotor's force options
     (FO_WIND, FO_RHO) and its dynamic-stall time as the loop sets them; induction: whether the BEM induction
     applies. Returns (status, u_ref)."""
+    sample_xyz, sample_uvw, wind_direction = samples
     rc = K.rotor_kinematics(rotor.kinematics_const, rotor.section_const, rotor.drag_stations, rotor.n_nacelle, pose,
                             vel, azimuth, omega, 0.0, 0.0, rotor.pitch, rotor.pitch_rate, deform[0], deform[1],
                             deform[2], deform[3], deform[4], deform[5], rotor.points, rotor.blade_axes,
@@ -227,13 +229,15 @@ DONE, STOP_BEFORE, BAD_ROW, PLATFORM_STATUS, STOP_REFACTOR = 0, 1, 2, 3, 4
 #: sample points and velocities (N + 1, 3; the last row the monitor point), the unit wind direction (3), the blade
 #: response the next step's kinematics take (deform (6, B, n): flap, edge, torsion and their rates; tips (3, B):
 #: flap, edge, torsion in degrees; root_moments (2, B): out-of-plane, in-plane), the platform pose and velocity at
-#: t_n (6) and the loads on it (6; 10 with the flexible tower: its generalised forces last)
+#: t_n (6) and the loads on it (6; 10 with the flexible tower: its generalised forces last), and the guard's
+#: bounds on the row (the row indices and their largest magnitudes, fowt.coupling.loop.RowLayout)
 ChunkBuffers = namedtuple("ChunkBuffers", ("sample_xyz", "sample_uvw", "wind_direction", "deform", "tips",
-                                           "root_moments", "pose", "velocity", "platform_loads"))
+                                           "root_moments", "pose", "velocity", "platform_loads", "bound_index",
+                                           "bound_value"))
 
 
-def advance_steps(n_max, step0, loop_state, chunk_const, rows, bound_index, bound_value, chunk, rotor, inflow, blades,
-                  platform, control, tower):
+def advance_steps(n_max, step0, loop_state, chunk_const, rows, chunk, rotor, inflow, blades, platform, control,
+                  tower):
     """Up to n_max coupling steps of the engineering model from step index step0, in the order of
     :meth:`fowt.coupling.loop.Simulation.step_into`, each output row into rows[k].
 
@@ -244,7 +248,7 @@ def advance_steps(n_max, step0, loop_state, chunk_const, rows, bound_index, boun
     ``tower`` (:class:`fowt.coupling.tower_loads.TowerArrays`); ``chunk`` (:class:`ChunkBuffers`) holds the loop's
     buffers between them (sample points and velocities, the blade response, the platform pose, velocity and loads).
     loop_state (1,) :data:`LOOP_STATE` and chunk_const (1,) :data:`CHUNK_CONST`: the loop state and the chunk's
-    constants; bound_index / bound_value: the guard's bounds on the row.
+    constants; chunk.bound_index / bound_value: the guard's bounds on the row.
 
     Stops before a step the per-step path must run (the first step, any bad input, a blade refactorisation the
     compiled factorisation refuses), after a row the guard rejects and after a platform step with a status other
@@ -455,11 +459,11 @@ def advance_steps(n_max, step0, loop_state, chunk_const, rows, bound_index, boun
             omega1 = control.drivetrain_work[1, 2]
             wg1 = control.drivetrain_work[1, 3]
         elif const.control_on != 0.0:
-            omega1 = omega + dt * (torque - const.drive_gearbox_ratio * gen_torque
-                                   / const.drive_gearbox_efficiency) / const.drive_inertia
+            # the rigid drivetrain (fowt.control.drivetrain.rigid_step, Drivetrain.step's function)
+            omega1, az1 = CD_rigid_step(False, omega, state.drive_azimuth, torque, gen_torque, dt,
+                                        const.drive_inertia, const.drive_gearbox_ratio, const.drive_gearbox_efficiency)
             if not math.isfinite(omega1):
                 return k, STOP_BEFORE
-            az1 = (state.drive_azimuth + 0.5 * dt * (omega + omega1)) % (2.0 * math.pi)
         else:
             omega1 = omega
             az1 = (state.azimuth + omega * dt) % (2.0 * math.pi)
@@ -620,7 +624,7 @@ def advance_steps(n_max, step0, loop_state, chunk_const, rows, bound_index, boun
         state.flow_time += dt
         if status != 0:
             return k + 1, PLATFORM_STATUS
-        if not PK_row_ok(row, bound_index, bound_value):
+        if not PK_row_ok(row, chunk.bound_index, chunk.bound_value):
             return k + 1, BAD_ROW
     return n_max, DONE
 

@@ -125,8 +125,8 @@ class FusedStep:
         f.ua[3][self.SK.UA_CTL_T] = t
         status, u_ref = self.SK.aero_step(
             f.fused_arrays(), fl.fused_arrays(), self.blades, bargs, pose, vel, float(sim.azimuth), omega,
-            tuple(d[name] for name in _DEFORM), self.pbuf, self.ubuf, float(fl.time), fl._bem and fl._initialised,
-            self.wind_dir)
+            tuple(d[name] for name in _DEFORM), (self.pbuf, self.ubuf, self.wind_dir), float(fl.time),
+            fl._bem and fl._initialised)
         if status != 0:
             return self._undo(sim, snap, gen_torque_n, pitch_n)
         object.__setattr__(f.kin, "rotor_speed", omega)
@@ -279,7 +279,7 @@ class FusedChunks(FusedStep):
         self.twr_v = np.zeros(6)
         self._tower = TowerArrays(self.twr_tp, self.twr_v, self.twc, self.twy)
         self._chunk = SK.ChunkBuffers(self.pbuf, self.ubuf, self.wind_dir, self.dfm, self.tips, self.root, self.pose6,
-                                      self.vel6, self.aero6)
+                                      self.vel6, self.aero6, L.bound_index, L.bound_value)
         self._chunk_ready = True
 
     def advance(self, sim, rows: np.ndarray) -> tuple[int, int]:
@@ -299,10 +299,9 @@ class FusedChunks(FusedStep):
         control = self._control_in(sim)
         blades = self._blades_in(sim)
         platform = self._platform_in(sim)
-        L = sim.row_layout()
         k, why = SK.advance_steps(rows.shape[0], sim.step_index, self._loop_state, self._chunk_const, rows,
-                                  L.bound_index, L.bound_value, self._chunk, f.fused_arrays(), fl.fused_arrays(),
-                                  blades, platform, control, self._tower)
+                                  self._chunk, f.fused_arrays(), fl.fused_arrays(), blades, platform, control,
+                                  self._tower)
         if self.blades and ls["n_factorisations"]:
             self._take_factorisation(int(ls["n_factorisations"]))
         if k == 0:

@@ -40,26 +40,24 @@ from fowt.alm.element_bem import element_sample as EB_element_sample
 UA_CTL_T = UA.CTL_T
 DB_U0 = DI.P_U0
 
-try:
-    from fowt.control._kernel import baseline_update as CK_baseline_update
-    from fowt.control._kernel import torsional_step as CK_torsional_step
-    from fowt.control.drivetrain import rigid_step as CD_rigid_step
-    from fowt.coupling._platform_kernel import platform_step as PK_platform_step
-    from fowt.coupling._platform_kernel import row_ok as PK_row_ok
-    from fowt.coupling.rotor_row import rotor_head as RR_rotor_head
-    from fowt.coupling.rotor_row import tower_top_displacement as RR_tower_top_displacement
-    from fowt.coupling.spin import carried_load as SP_carried_load
-    from fowt.coupling.spin import spin_momentum as SP_spin_momentum
-    from fowt.coupling.tower_loads import tower_loads as TL_tower_loads
-    from fowt.coupling.tower_loads import tower_loads_flexible as TL_tower_loads_flexible
-    from fowt.coupling.flexible_tower import generalised_forces as FT_generalised_forces
-    from fowt.coupling.flexible_tower import fixed_tower_step as FT_fixed_tower_step
-    from fowt.coupling.flexible_tower import rna_angular_velocity as FT_rna_angular_velocity
-    from fowt.hydro._kernel import wave_elevation as HK_wave_elevation
-    from fowt.struct._kernels import blades_step as SK_blades_step
-    from fowt.struct._kernels import refactorise_packed as SK_refactorise
-except ImportError:  # pragma: no cover - numba missing
-    SK_blades_step = None
+from fowt.control._kernel import baseline_update as CK_baseline_update
+from fowt.control._kernel import torsional_step as CK_torsional_step
+from fowt.control.drivetrain import rigid_step as CD_rigid_step
+from fowt.coupling._platform_kernel import platform_step as PK_platform_step
+from fowt.coupling._platform_kernel import row_ok as PK_row_ok
+from fowt.coupling.rotor_row import DEG
+from fowt.coupling.rotor_row import rotor_head as RR_rotor_head
+from fowt.coupling.rotor_row import tower_top_displacement as RR_tower_top_displacement
+from fowt.coupling.spin import carried_load as SP_carried_load
+from fowt.coupling.spin import spin_momentum as SP_spin_momentum
+from fowt.coupling.tower_loads import tower_loads as TL_tower_loads
+from fowt.coupling.tower_loads import tower_loads_flexible as TL_tower_loads_flexible
+from fowt.coupling.flexible_tower import generalised_forces as FT_generalised_forces
+from fowt.coupling.flexible_tower import fixed_tower_step as FT_fixed_tower_step
+from fowt.coupling.flexible_tower import rna_angular_velocity as FT_rna_angular_velocity
+from fowt.hydro._kernel import wave_elevation as HK_wave_elevation
+from fowt.struct._kernels import blades_step as SK_blades_step
+from fowt.struct._kernels import refactorise_packed as SK_refactorise
 
 #: status of :func:`aero_step`
 OK, BAD_KINEMATICS, BAD_FLOW, BAD_FORCES, BAD_BLADES = 0, 1, 2, 3, 4
@@ -212,13 +210,13 @@ LOOP_STATE = np.dtype([(name, np.float64) for name in (
     "n_factorisations", "drive_twist", "drive_gen_speed")])
 #: the chunk's constants (:func:`advance_steps`; set by fowt.coupling.fused.FusedChunks): the step, the rotor's
 #: gearbox, efficiencies, spin inertia, air density, area and tip radius, the induction lag, the drivetrain's,
-#: the blades' refactorisation tolerances and factorised point, which components are on, unit factors, the BEM
-#: re-solve's geometry, the torsional shaft, the tower loads and the flexible tower
+#: the blades' refactorisation tolerances and factorised point, which components are on, the BEM re-solve's
+#: geometry, the torsional shaft, the tower loads and the flexible tower
 CHUNK_CONST = np.dtype([(name, np.float64) for name in (
     "dt", "gearbox_ratio", "gearbox_efficiency", "generator_efficiency", "spin_inertia", "rho", "rotor_area",
     "tip_radius", "lag_gain", "lag_on", "drive_inertia", "drive_gearbox_ratio", "drive_gearbox_efficiency",
     "pitch_tolerance", "speed_tolerance", "factorised_dt", "factorised_speed", "factorised_pitch", "control_on",
-    "blades_on", "platform_on", "waves_on", "bem_active", "rpm", "deg", "induction_on", "induction_update",
+    "blades_on", "platform_on", "waves_on", "bem_active", "induction_on", "induction_update",
     "cos_yaw", "cos_tilt", "cos_precone", "bem_tip_radius", "bem_hub_radius", "bem_tip_mode", "bem_hub_loss",
     "bem_n_blades", "torsional", "rotor_inertia", "generator_inertia_lss", "shaft_stiffness", "shaft_damping",
     "tower_loads_on", "n_rotor_nacelle", "flexible_tower")])
@@ -469,7 +467,6 @@ def advance_steps(n_max, step0, loop_state, chunk_const, rows, chunk, rotor, inf
             az1 = (state.azimuth + omega * dt) % (2.0 * math.pi)
         # ---- the output row at t_n (commands of step 4, blade response at t_n)
         row = rows[k]
-        RPM, DEG = const.rpm, const.deg
         # the rotor's channels (fowt.coupling.rotor_row, the per-step path's function)
         RR_rotor_head(row, t, uvw[N], u_ref, omega, wg, state.azimuth, pitch_new, torque, gen_torque,
                       rotor.integral_out[K.IO_POWER], rotor.integral_out[K.IO_THRUST],
@@ -629,7 +626,7 @@ def advance_steps(n_max, step0, loop_state, chunk_const, rows, chunk, rotor, inf
     return n_max, DONE
 
 
-if _jit.KERNELS and K.AVAILABLE and SK_blades_step is not None:
+if _jit.KERNELS and K.AVAILABLE:
     sample_points = kernel(sample_points, error_model="numpy")
     free_reference_wind = kernel(free_reference_wind, error_model="numpy")
     relative_speed = kernel(relative_speed, error_model="numpy")

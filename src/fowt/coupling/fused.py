@@ -14,8 +14,8 @@ wind, the built-in controllers, the elastic blades on the compiled backend with 
 platform's compiled step) and ``slot.fused_arrays()``, the record of arrays the slot's kernels work in (see
 :func:`fowt.coupling._step_kernel.advance_steps`). A slot without the capability (another flow model, the DISCON
 controller, a user's slot) keeps the run on the per-step path; so does ``build_simulation(case, fused=False)``,
-which tests that replace a slot's method (fault injection) use. A step at which the BEM induction is re-solved (every ``wind.induction_update`` s) or at which the kernel reports
-a bad input runs on the per-step path instead (which re-solves, or names the bad input). Results are the same
+which tests that replace a slot's method (fault injection) use. A step at which the BEM induction is re-solved
+(every ``wind.induction_update`` s) or at which the kernel reports a bad input runs on the per-step path instead (which re-solves, or names the bad input). Results are the same
 bit for bit as the per-step path (same kernels, same arguments, same order: ``tests/coupling/
 test_coupling_fused.py``).
 """
@@ -52,9 +52,9 @@ class FusedStep:
         for slot in (sim.control, sim.blades, sim.platform):
             if slot is not None and not getattr(slot, "fusable", False):
                 return None
-        return cls(sim, SK)
+        return cls(sim)
 
-    def __init__(self, sim, SK):
+    def __init__(self, sim):
         self.SK = SK
         rotor, flow = sim.rotor, sim.flow
         self.rotor, self.flow = rotor, flow
@@ -64,9 +64,7 @@ class FusedStep:
         self.pbuf = np.zeros((N + 1, 3))
         self.ubuf = np.zeros((N + 1, 3))
         self.zero6 = np.zeros(6)
-        K = f.K
-        self.K = K
-        t = f.table
+        self.K = f.K
         self.wind_dir = np.ascontiguousarray(rotor.wind_direction, dtype=float)
         # elastic blades through the fused call: one Newmark step per coupling step (ElasticBlades.fusable)
         bl = sim.blades
@@ -225,9 +223,6 @@ class FusedChunks(FusedStep):
         cv["rho"] = rotor.rho
         cv["rotor_area"] = rotor.area
         cv["tip_radius"] = rotor.tip_radius
-        from fowt.coupling import loop as _loop
-
-        cv["rpm"], cv["deg"] = _loop._RPM, _loop._DEG
         tau = fl.wind.induction_time_constant
         # Oye's dynamic inflow replaces the single lag (the chunk's step 10 runs it when lag_on is set)
         cv["lag_on"] = float(tau > 0.0 or fl.dynamic_inflow)

@@ -47,6 +47,7 @@ from fowt._jit import compile_count, restart_eta_after_compile
 from fowt.cases.case import Case
 from fowt.coupling.checkpoint import read_checkpoint, write_checkpoint
 from fowt.coupling.output import RunWriter, standard_channels
+from fowt.coupling.rotor_row import DEG as _DEG
 from fowt.coupling.rotor_row import rotor_head as _rotor_head
 from fowt.coupling.rotor_row import tower_top_displacement as _tower_top_displacement
 from fowt.coupling.spin import carried_load as _carried_load
@@ -69,8 +70,6 @@ except ImportError:  # pragma: no cover - numba missing
 
 #: most steps of one fused compiled call (fowt.coupling.fused): rows buffered per call
 _CHUNK = 400
-_RPM = 30.0 / np.pi
-_DEG = 180.0 / np.pi
 _POSE_CHANNELS = tuple(f"platform_{n}" for n in ("surge_m", "sway_m", "heave_m", "roll_deg", "pitch_deg", "yaw_deg"))
 from fowt.coupling.tower_loads import CHANNELS as _TOWER_CHANNELS  # noqa: E402
 
@@ -506,6 +505,7 @@ class Simulation:
         elif np.isfinite(vec).all() and not (np.abs(vec[L.bound_index]) > L.bound_value).any():
             return
         check_row(self.row_dict(vec))
+
 
 def check_row(row: dict[str, Any]) -> None:
     """Raise DivergenceError naming the first non-finite or blown-up channel."""
